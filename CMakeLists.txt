@@ -8,6 +8,9 @@ if(COMMAND ocv_define_module)
   if(NOT HAVE_EIGEN)
     ocv_module_disable(microdistort)   # returns
   endif()
+  # Dispatched SIMD kernel (map_compute.<isa>.cpp generated from src/map_compute.simd.hpp);
+  # must precede ocv_define_module.
+  ocv_add_dispatched_file(map_compute SSE2 AVX2)
   # Eigen needs no extra line: OpenCV links Eigen3::Eigen (OPENCV_LINKER_LIBS) into every module,
   # test and perf target, so src/ and the tests' "../src/*.hpp" includes see <Eigen/Core>.
   ocv_define_module(microdistort opencv_core opencv_imgproc opencv_calib3d WRAP python)

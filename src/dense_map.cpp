@@ -4,6 +4,7 @@
 
 #include "precomp.hpp"
 #include "dense_map.hpp"
+#include "map_compute.hpp"
 
 namespace cv {
 namespace microdistort {
@@ -15,74 +16,598 @@ namespace {
     uses its border, and still representable after the CV_16SC2 encoding saturates it. */
 const double kNoSource = -1e6;
 
-/** Exact source positions D(Pinv q) of output row y. This is the slot of a faster evaluator
-    (coarse lattice + bicubic interpolation): it only has to fill xs and ys. */
-void evalRowExact(const DistortionModel& model, const Matx33d& Pinv, int y, int width, double* xs, double* ys)
+/** Lattice cells from 256 px down to 8 px (powers of two: t = k / h is exact in float, and every
+    cell holds whole SIMD vectors of up to 8 floats). */
+const int kCoarsestShift = 8;
+const int kFinestShift = 3;
+
+/** Maps of at least this size (bytes) are written with non-temporal stores: they exceed the
+    caches, so filling cache lines before overwriting them only costs memory bandwidth. */
+const size_t kStreamMinBytes = (size_t)8 << 20;
+
+/** An affine newProjection that moves no image corner by more than this (px) keeps the pixel
+    itself as the base of the interpolation (float arithmetic); farther, the exact ideal point is
+    the base (float64), so the float rounding of the interpolated part stays ~1e-6 px. */
+const double kFloatBaseMaxShiftPx = 32;
+
+/** How output pixels map to the ideal frame and what the interpolated part is relative to. */
+struct Geometry
 {
-    for (int x = 0; x < width; x++)
+    Matx33d Pinv;
+    bool idealBase = false;   //!< base = exact ideal point u(q); otherwise base = q
+
+    Point2d base(double x, double y, const Point2d& u) const { return idealBase ? u : Point2d(x, y); }
+};
+
+int cellsFor(int length, int shift)
+{
+    return std::max(1, (length - 1 + (1 << shift) - 1) >> shift);
+}
+
+/** Whether every node of a lattice of step 2^shift has an ideal point on the same side of the
+    horizon of P (w has one sign on the node box; w is affine in q, so its corners decide). */
+bool latticeAvoidsHorizon(const Matx33d& Pinv, Size size, int shift)
+{
+    const double h = 1 << shift;
+    const double x0 = -h, y0 = -h, x1 = (cellsFor(size.width, shift) + 1) * h, y1 = (cellsFor(size.height, shift) + 1) * h;
+    int pos = 0, neg = 0;
+    for (int k = 0; k < 4; k++)
     {
+        const double x = k & 1 ? x1 : x0, y = k & 2 ? y1 : y0;
+        const double w = Pinv(2, 0) * x + Pinv(2, 1) * y + Pinv(2, 2);
+        pos += w > 0;
+        neg += w < 0;
+    }
+    return pos == 4 || neg == 4;
+}
+
+/** Exact G = D(u(q)) - base(q) at the nodes q = (i h, j h), i = -1..nx+1, j = -1..ny+1, of one
+    level (h = 2^shift; nx, ny cells cover the image; the outer ring gives every cell a centred
+    4 x 4 stencil). Nodes are evaluated on demand and stored in blocks of 16 x 16 nodes allocated
+    when first touched, so that fine levels used around a few points stay small. A node holds NaN
+    until requested, +inf while queued for evaluation. */
+struct LevelGrid
+{
+    enum { BLOCK_SHIFT = 4, BLOCK = 1 << BLOCK_SHIFT };
+    int shift = 0, nx = 0, ny = 0;
+
+    bool ready() const { return !blocks_.empty(); }
+    void init(Size size, int s)
+    {
+        shift = s;
+        nx = cellsFor(size.width, s);
+        ny = cellsFor(size.height, s);
+        blockCols_ = (nx + 3 + BLOCK - 1) >> BLOCK_SHIFT;
+        blocks_.assign((size_t)blockCols_ * ((ny + 3 + BLOCK - 1) >> BLOCK_SHIFT), std::vector<double>());
+    }
+    /** The node, allocating its block (not thread-safe). */
+    double* node(int i, int j)
+    {
+        std::vector<double>& b = blocks_[blockIndex(i, j)];
+        if (b.empty())
+            b.assign(2 * BLOCK * BLOCK, std::numeric_limits<double>::quiet_NaN());
+        return &b[offset(i, j)];
+    }
+    /** The node if its block exists, else null. */
+    const double* find(int i, int j) const
+    {
+        const std::vector<double>& b = blocks_[blockIndex(i, j)];
+        return b.empty() ? nullptr : &b[offset(i, j)];
+    }
+    bool has(int i, int j) const
+    {
+        const double* g = find(i, j);
+        return g && std::isfinite(g[0]);
+    }
+
+private:
+    size_t blockIndex(int i, int j) const { return (size_t)((j + 1) >> BLOCK_SHIFT) * blockCols_ + ((i + 1) >> BLOCK_SHIFT); }
+    static size_t offset(int i, int j) { return 2 * ((size_t)((j + 1) & (BLOCK - 1)) * BLOCK + ((i + 1) & (BLOCK - 1))); }
+
+    int blockCols_ = 0;
+    std::vector<std::vector<double> > blocks_;
+};
+
+/** A cell of the adaptive lattice that interpolates: the bicubic in (tx, ty) in [0, 1]^2 of both
+    displacement components, A[c][k][l] the coefficient of tx^k ty^l. */
+struct Leaf
+{
+    double A[2][4][4];
+    double coefSum = 0;    //!< max over components of sum |A|: bounds the float rounding of the row polynomials
+};
+
+/** Power basis of the cubic through the values at t = -1, 0, 1, 2: c_k = sum_a kPow[k][a] v_a. */
+const double kPow[4][4] = { { 0, 1, 0, 0 },
+                            { -1.0 / 3, -0.5, 1, -1.0 / 6 },
+                            { 0.5, -1, 0.5, 0 },
+                            { -1.0 / 6, 0.5, -0.5, 1.0 / 6 } };
+
+/** Quadtree of lattice cells from 2^kCoarsestShift px down to 2^kFinestShift px. A cell whose
+    interpolation error, checked against exact evaluation at its centre and its four edge
+    midpoints (nodes of the level below) and at the kernel centres inside it, fits the budget is a
+    leaf; otherwise it is split into its four children; a cell of the finest size that still fails
+    is evaluated exactly. For a smooth field the leading error term of the tensor-product cubic is a
+    sum of two 1-D terms (t + 1) t (t - 1) (t - 2) f^(4) / 24, whose extremes over the cell are at
+    exactly the regular check points; within a few cells of a thin-plate centre higher terms
+    matter and the error between the samples was measured up to 1.5 times the sampled one, which
+    MAP_SAMPLE_SAFETY covers. Adjacent leaves of different sizes may differ on their common edge by
+    up to twice the bound. */
+class AdaptiveLattice
+{
+public:
+    /** Builds the tree; false when exact per-pixel evaluation is needed or cheaper. */
+    bool build(const BatchModel& bm, const DistortionModel& model, const Geometry& geo, Size size, double tolPx);
+
+    /** Fills the segments of output row y: segStart (numSegments + 1), segShift, coef (8 each);
+        returns numSegments. The indices of the segments to evaluate exactly (cells of the finest
+        size that fail the check) go to exactSeg (numExact of them). */
+    int rowSegments(int y, int width, int* segStart, int* segShift, float* coef, int* exactSeg, int& numExact) const;
+
+    /** Whether some cells are evaluated exactly. */
+    bool hasExactCells() const { return info_.exactCells > 0; }
+
+    /** Statistics of the built tree. */
+    MapBuildInfo info() const { return info_; }
+
+    /** Upper bound of the segments of a row. */
+    size_t maxSegments() const { return (size_t)cellsFor(size_.width, kFinestShift); }
+
+private:
+    enum { NOT_A_CELL = -1, SPLIT = -2, EXACT = -3 };
+    LevelGrid& grid(int s) { return grids_[s - (kFinestShift - 1)]; }
+    const LevelGrid& grid(int s) const { return grids_[s - (kFinestShift - 1)]; }
+    int& state(int s, int ci, int cj) { return states_[s - kFinestShift][(size_t)cj * grid(s).nx + ci]; }
+    int state(int s, int ci, int cj) const { return states_[s - kFinestShift][(size_t)cj * grid(s).nx + ci]; }
+    /** Queues a node for evaluateRequested() unless known or queued. */
+    void request(int s, int i, int j)
+    {
+        LevelGrid& L = grid(s);
+        if (!L.ready())
+            L.init(size_, s);
+        double* g = L.node(i, j);
+        if (cvIsNaN(g[0]))
+        {
+            g[0] = std::numeric_limits<double>::infinity();
+            queue_.push_back(Point3i(i, j, s));
+        }
+    }
+    size_t evaluateRequested();
+    double cellError(int s, int ci, int cj) const;
+    double interpolate(int s, int ci, int cj, double tx, double ty, int c) const;
+    void addSingularSamples(const BatchModel& bm, const DistortionModel& model, Size size);
+    void singularErrors(int s, const std::vector<Point>& active, std::vector<double>& err) const;
+    double threshold(double coefSum) const;
+    void computeLeaf(int s, int ci, int cj, Leaf& leaf) const;
+    void emit(int s, int ci, int y, int width, int* segStart, int* segShift, float* coef, int& n,
+              int* exactSeg, int& numExact) const;
+
+    const BatchModel* bm_ = nullptr;
+    const Geometry* geo_ = nullptr;
+    Size size_;
+    int top_ = kCoarsestShift;
+    std::vector<LevelGrid> grids_;           //!< levels kFinestShift - 1 .. top_
+    std::vector<std::vector<int> > states_;  //!< levels kFinestShift .. top_: leaf index, SPLIT or NOT_A_CELL
+    std::vector<Leaf> leaves_;
+    double tol_ = MAP_INTERP_TOL_PX;
+    MapBuildInfo info_;
+    std::vector<Point2d> singularQ_;   //!< output pixels where the kernels are not smooth (clamped to the image)
+    std::vector<Vec2d> singularG_;     //!< exact G there
+    std::vector<Point3i> queue_;       //!< requested nodes (i, j, level)
+};
+
+/** Evaluates every requested node not known yet; a node at the position of a known node of a
+    coarser level (both indices even) is copied. Returns the number of model evaluations. */
+size_t AdaptiveLattice::evaluateRequested()
+{
+    struct Task { int s, i, j; double* g; };
+    std::vector<Task> tasks;
+    for (const Point3i& q : queue_)
+    {
+        double* g = grid(q.z).node(q.x, q.y);
+        // The same position on a coarser level (both indices even) may be known already.
+        int t = q.z, a = q.x, b = q.y;
+        while (t < top_ && a % 2 == 0 && b % 2 == 0 && !grid(t).has(a, b))
+        {
+            a /= 2;
+            b /= 2;
+            t++;
+        }
+        if (grid(t).has(a, b))
+        {
+            g[0] = grid(t).find(a, b)[0];
+            g[1] = grid(t).find(a, b)[1];
+            continue;
+        }
+        tasks.push_back(Task{ q.z, q.x, q.y, g });
+    }
+    queue_.clear();
+    const int chunk = 128;
+    const int numChunks = (int)((tasks.size() + chunk - 1) / chunk);
+    parallel_for_(Range(0, numChunks), [&](const Range& r) {
+        CV_INSTRUMENT_REGION();
+        double ux[chunk], uy[chunk], bx[chunk], by[chunk], dx[chunk], dy[chunk];
+        for (int c = r.start; c < r.end; c++)
+        {
+            const int t0 = c * chunk, n = std::min((int)tasks.size() - t0, chunk);
+            for (int k = 0; k < n; k++)
+            {
+                const Task& t = tasks[t0 + k];
+                const double x = (double)t.i * (1 << t.s), y = (double)t.j * (1 << t.s);
+                Point2d u;
+                outputToIdeal(geo_->Pinv, x, y, u);   // latticeAvoidsHorizon() holds
+                const Point2d b = geo_->base(x, y, u);
+                ux[k] = u.x; uy[k] = u.y; bx[k] = b.x; by[k] = b.y;
+            }
+            evalForwardBatch(*bm_, ux, uy, n, dx, dy, nullptr);
+            for (int k = 0; k < n; k++)
+            {
+                tasks[t0 + k].g[0] = dx[k] - bx[k];
+                tasks[t0 + k].g[1] = dy[k] - by[k];
+            }
+        }
+    });
+    return tasks.size();
+}
+
+double AdaptiveLattice::cellError(int s, int ci, int cj) const
+{
+    const LevelGrid& L = grid(s);
+    const LevelGrid& F = grid(s - 1);
+    static const int kSamples[5][2] = { { 1, 0 }, { 0, 1 }, { 1, 1 }, { 2, 1 }, { 1, 2 } };   // in half cells
+    double err = 0;
+    for (int k = 0; k < 5; k++)
+    {
+        double wx[4], wy[4];
+        cubicLagrangeWeights(0.5 * kSamples[k][0], wx);
+        cubicLagrangeWeights(0.5 * kSamples[k][1], wy);
+        double gx = 0, gy = 0;
+        for (int b = 0; b < 4; b++)
+            for (int a = 0; a < 4; a++)
+            {
+                const double w = wx[a] * wy[b];
+                const double* g = L.find(ci - 1 + a, cj - 1 + b);
+                gx += w * g[0];
+                gy += w * g[1];
+            }
+        const double* e = F.find(2 * ci + kSamples[k][0], 2 * cj + kSamples[k][1]);
+        err = std::max(err, std::sqrt((gx - e[0]) * (gx - e[0]) + (gy - e[1]) * (gy - e[1])));
+    }
+    return err;
+}
+
+/** Largest sampled error a leaf with coefficient sum coefSum may have: MAP_SAMPLE_SAFETY times
+    what the tolerance leaves after the float rounding of the row polynomial (its coefficients
+    rounded to float and three Horner steps: under ten half ulps of the coefficient sum). The final
+    rounding of the result to float is outside the tolerance, as for exact evaluation. */
+double AdaptiveLattice::threshold(double coefSum) const
+{
+    return MAP_SAMPLE_SAFETY * (tol_ - 10 * coefSum * (1.0 / (1 << 24)));
+}
+
+/** Interpolant of component c of cell (ci, cj) of level s at (tx, ty). */
+double AdaptiveLattice::interpolate(int s, int ci, int cj, double tx, double ty, int c) const
+{
+    const LevelGrid& L = grid(s);
+    double wx[4], wy[4];
+    cubicLagrangeWeights(tx, wx);
+    cubicLagrangeWeights(ty, wy);
+    double v = 0;
+    for (int b = 0; b < 4; b++)
+        for (int a = 0; a < 4; a++)
+            v += wx[a] * wy[b] * L.find(ci - 1 + a, cj - 1 + b)[c];
+    return v;
+}
+
+/** Exact samples at the lattice centres of kernels that are not smooth at r = 0 (thin plate,
+    r^2 log r, has log-divergent second derivatives; cubic, linear and quintic lose a derivative
+    there): next to them the interpolation error is largest wherever the centre lies in the cell,
+    not at the regular check points. Centres outside the image are checked at the nearest pixel. */
+void AdaptiveLattice::addSingularSamples(const BatchModel& bm, const DistortionModel& model, Size size)
+{
+    singularQ_.clear();
+    singularG_.clear();
+    if (model.asymKernel != RBF_THIN_PLATE && model.asymKernel != RBF_CUBIC &&
+        model.asymKernel != RBF_LINEAR && model.asymKernel != RBF_QUINTIC)
+        return;
+    const Matx33d P = geo_->Pinv.inv();
+    std::vector<double> ux, uy, bx, by;
+    for (const Point2d& c : model.controlPoints)
+    {
+        const Vec3d q = P * Vec3d(model.origin.x + c.x * model.scale, model.origin.y + c.y * model.scale, 1.0);
+        if (!(q[2] != 0))
+            continue;
+        const Point2d qc(std::min(std::max(q[0] / q[2], 0.0), size.width - 1.0),
+                         std::min(std::max(q[1] / q[2], 0.0), size.height - 1.0));
         Point2d u;
-        if (outputToIdeal(Pinv, x, y, u))
-        {
-            const Point2d d = model.forward(u);
-            xs[x] = d.x;
-            ys[x] = d.y;
-        }
-        else
-        {
-            xs[x] = ys[x] = kNoSource;
-        }
+        if (!outputToIdeal(geo_->Pinv, qc.x, qc.y, u))
+            continue;
+        const Point2d b = geo_->base(qc.x, qc.y, u);
+        singularQ_.push_back(qc);
+        ux.push_back(u.x); uy.push_back(u.y); bx.push_back(b.x); by.push_back(b.y);
+    }
+    const int n = (int)singularQ_.size();
+    if (n == 0)
+        return;
+    std::vector<double> dx(n), dy(n);
+    evalForwardBatch(bm, ux.data(), uy.data(), n, dx.data(), dy.data(), nullptr);
+    for (int k = 0; k < n; k++)
+        singularG_.push_back(Vec2d(dx[k] - bx[k], dy[k] - by[k]));
+}
+
+/** err[a] = largest error at the singular samples inside active cell a of level s (0 if none). */
+void AdaptiveLattice::singularErrors(int s, const std::vector<Point>& active, std::vector<double>& err) const
+{
+    err.assign(active.size(), 0.0);
+    if (singularQ_.empty())
+        return;
+    const LevelGrid& L = grid(s);
+    std::vector<int> slot((size_t)L.nx * L.ny, -1);
+    for (size_t a = 0; a < active.size(); a++)
+        slot[(size_t)active[a].y * L.nx + active[a].x] = (int)a;
+    const double h = 1 << s;
+    for (size_t k = 0; k < singularQ_.size(); k++)
+    {
+        const Point2d& q = singularQ_[k];
+        const int ci = std::min((int)(q.x / h), L.nx - 1), cj = std::min((int)(q.y / h), L.ny - 1);
+        const int a = slot[(size_t)cj * L.nx + ci];
+        if (a < 0)
+            continue;
+        const double ex = interpolate(s, ci, cj, q.x / h - ci, q.y / h - cj, 0) - singularG_[k][0];
+        const double ey = interpolate(s, ci, cj, q.x / h - ci, q.y / h - cj, 1) - singularG_[k][1];
+        err[a] = std::max(err[a], std::sqrt(ex * ex + ey * ey));
     }
 }
 
-/** Stores one row of source positions in the layout of m1type. */
-void packRow(int m1type, const double* xs, const double* ys, int width, uchar* row1, uchar* row2)
+void AdaptiveLattice::computeLeaf(int s, int ci, int cj, Leaf& leaf) const
 {
-    if (m1type == CV_32FC1)
+    const LevelGrid& L = grid(s);
+    leaf.coefSum = 0;
+    for (int c = 0; c < 2; c++)
     {
-        float* mx = reinterpret_cast<float*>(row1);
-        float* my = reinterpret_cast<float*>(row2);
-        for (int x = 0; x < width; x++)
-        {
-            mx[x] = (float)xs[x];
-            my[x] = (float)ys[x];
-        }
+        double H[4][4];   // H[b][k]: coefficient of tx^k along stencil row b
+        for (int b = 0; b < 4; b++)
+            for (int k = 0; k < 4; k++)
+            {
+                H[b][k] = 0;
+                for (int a = 0; a < 4; a++)
+                    H[b][k] += kPow[k][a] * L.find(ci - 1 + a, cj - 1 + b)[c];
+            }
+        double sum = 0;
+        for (int k = 0; k < 4; k++)
+            for (int l = 0; l < 4; l++)
+            {
+                leaf.A[c][k][l] = 0;
+                for (int b = 0; b < 4; b++)
+                    leaf.A[c][k][l] += kPow[l][b] * H[b][k];
+                sum += std::abs(leaf.A[c][k][l]);
+            }
+        leaf.coefSum = std::max(leaf.coefSum, sum);
     }
-    else if (m1type == CV_32FC2)
+}
+
+bool AdaptiveLattice::build(const BatchModel& bm, const DistortionModel& model, const Geometry& geo, Size size,
+                            double tolPx)
+{
+    tol_ = tolPx;
+    bm_ = &bm;
+    geo_ = &geo;
+    size_ = size;
+    top_ = kCoarsestShift;
+    while (top_ >= kFinestShift && !latticeAvoidsHorizon(geo.Pinv, size, top_))
+        top_--;   // the node boxes shrink with the step: the finer levels avoid the horizon too
+    if (top_ < kFinestShift)
+        return false;
+    grids_.assign(top_ - kFinestShift + 2, LevelGrid());
+    states_.assign(top_ - kFinestShift + 1, std::vector<int>());
+
+    addSingularSamples(bm, model, size);
+    const double pixels = (double)size.area();
+    double evals = (double)singularQ_.size();
+    std::vector<Point> active, next;
+    grid(top_).init(size, top_);
+    for (int cj = 0; cj < grid(top_).ny; cj++)
+        for (int ci = 0; ci < grid(top_).nx; ci++)
+            active.push_back(Point(ci, cj));
+    for (int s = top_; !active.empty(); s--)
     {
-        float* mxy = reinterpret_cast<float*>(row1);
-        for (int x = 0; x < width; x++)
+        if (!grid(s).ready())
+            grid(s).init(size, s);
+        states_[s - kFinestShift].assign((size_t)grid(s).nx * grid(s).ny, (int)NOT_A_CELL);
+        for (const Point& c : active)
         {
-            mxy[2 * x] = (float)xs[x];
-            mxy[2 * x + 1] = (float)ys[x];
+            for (int b = -1; b <= 2; b++)
+                for (int a = -1; a <= 2; a++)
+                    request(s, c.x + a, c.y + b);
+            for (int b = 0; b <= 2; b++)
+                for (int a = 0; a <= 2; a++)
+                    if ((a & 1) || (b & 1))
+                        request(s - 1, 2 * c.x + a, 2 * c.y + b);
         }
+        evals += (double)evaluateRequested();
+        if (evals >= pixels)
+            return false;   // exact evaluation costs no more
+        std::vector<double> extra;
+        singularErrors(s, active, extra);
+        next.clear();
+        for (size_t a = 0; a < active.size(); a++)
+        {
+            const Point& c = active[a];
+            Leaf leaf;
+            computeLeaf(s, c.x, c.y, leaf);
+            const double err = std::max(cellError(s, c.x, c.y), extra[a]);
+            if (err <= threshold(leaf.coefSum))
+            {
+                state(s, c.x, c.y) = (int)leaves_.size();
+                leaves_.push_back(leaf);
+                info_.worstSampledError = std::max(info_.worstSampledError, err);
+                info_.coarsestCell = std::max(info_.coarsestCell, 1 << s);
+                info_.finestCell = 1 << s;
+                continue;
+            }
+            if (s == kFinestShift)
+            {
+                state(s, c.x, c.y) = EXACT;   // a cell of the finest size still fails
+                info_.exactCells++;
+                continue;
+            }
+            state(s, c.x, c.y) = SPLIT;
+            const LevelGrid& F = grid(s - 1);
+            for (int b = 0; b < 2; b++)
+                for (int i = 0; i < 2; i++)
+                    if (2 * c.x + i < F.nx && 2 * c.y + b < F.ny)
+                        next.push_back(Point(2 * c.x + i, 2 * c.y + b));
+        }
+        active.swap(next);
+    }
+    info_.lattice = true;
+    info_.leaves = (int)leaves_.size();
+    info_.evaluations = (size_t)evals + ((size_t)info_.exactCells << (2 * kFinestShift));
+    return evals + (double)info_.exactCells * (1 << (2 * kFinestShift)) < pixels;
+}
+
+/** Appends the segments of row y inside cell column ci of level s (descending into split cells). */
+void AdaptiveLattice::emit(int s, int ci, int y, int width, int* segStart, int* segShift, float* coef, int& n,
+                           int* exactSeg, int& numExact) const
+{
+    const int cj = std::min(y >> s, grid(s).ny - 1);
+    const int st = state(s, ci, cj);
+    if (st == SPLIT)
+    {
+        for (int a = 0; a < 2; a++)
+            if (2 * ci + a < grid(s - 1).nx)
+                emit(s - 1, 2 * ci + a, y, width, segStart, segShift, coef, n, exactSeg, numExact);
+        return;
+    }
+    float* k = coef + 8 * n;
+    if (st == EXACT)
+    {
+        std::fill(k, k + 8, 0.f);   // interpolated as zero, then overwritten
+        exactSeg[numExact++] = n;
     }
     else
     {
-        short* mxy = reinterpret_cast<short*>(row1);
-        ushort* mfrac = reinterpret_cast<ushort*>(row2);
-        for (int x = 0; x < width; x++)
-        {
-            // Round the float value scaled in float, as cv::convertMaps does from a CV_32FC2 map,
-            // so that both encodings agree bit for bit.
-            const int ix = saturate_cast<int>((float)xs[x] * INTER_TAB_SIZE);
-            const int iy = saturate_cast<int>((float)ys[x] * INTER_TAB_SIZE);
-            mxy[2 * x] = saturate_cast<short>(ix >> INTER_BITS);
-            mxy[2 * x + 1] = saturate_cast<short>(iy >> INTER_BITS);
-            mfrac[x] = (ushort)((iy & (INTER_TAB_SIZE - 1)) * INTER_TAB_SIZE + (ix & (INTER_TAB_SIZE - 1)));
-        }
+        CV_DbgAssert(st >= 0);
+        const Leaf& leaf = leaves_[st];
+        const double ty = (double)(y - (cj << s)) / (1 << s);
+        for (int c = 0; c < 2; c++)
+            for (int p = 0; p < 4; p++)
+            {
+                const double* A = leaf.A[c][p];
+                k[4 * c + p] = (float)(A[0] + ty * (A[1] + ty * (A[2] + ty * A[3])));
+            }
     }
+    segStart[n] = ci << s;
+    segShift[n] = s;
+    n++;
+    segStart[n] = width;   // overwritten by the next segment, if any
+}
+
+int AdaptiveLattice::rowSegments(int y, int width, int* segStart, int* segShift, float* coef, int* exactSeg,
+                                 int& numExact) const
+{
+    int n = 0;
+    numExact = 0;
+    for (int ci = 0; ci < grid(top_).nx; ci++)
+        emit(top_, ci, y, width, segStart, segShift, coef, n, exactSeg, numExact);
+    return n;
+}
+
+/** Exact source positions of the pixels [x0, x1) of output row y into xs, ys (from index 0; batched
+    SIMD model evaluation); buf holds 4 (x1 - x0) doubles. */
+void exactPixels(const BatchModel& bm, const Matx33d& Pinv, int y, int x0, int x1, double* buf, float* xs, float* ys)
+{
+    const int n = x1 - x0;
+    double* ux = buf;
+    double* uy = ux + n;
+    double* dx = uy + n;
+    double* dy = dx + n;
+    for (int k = 0; k < n; k++)
+    {
+        Point2d u;
+        if (!outputToIdeal(Pinv, x0 + k, y, u))
+            u = Point2d(std::numeric_limits<double>::quiet_NaN(), 0.0);
+        ux[k] = u.x;
+        uy[k] = u.y;
+    }
+    evalForwardBatch(bm, ux, uy, n, dx, dy, nullptr);
+    for (int k = 0; k < n; k++)
+    {
+        const bool ok = !cvIsNaN(ux[k]);
+        xs[k] = (float)(ok ? dx[k] : kNoSource);
+        ys[k] = (float)(ok ? dy[k] : kNoSource);
+    }
+}
+
+/** Destination rows of one output row of the maps. */
+struct MapRows
+{
+    int m1type;
+    uchar* row1;
+    uchar* row2;     //!< null for CV_32FC2
+    size_t elem1;    //!< bytes per pixel in row1 and row2
+    size_t elem2;
+};
+
+/** One output row from the lattice, written into the map rows; the cells that failed the check
+    are evaluated exactly (exactBuf, exactXY: 4 doubles and 2 floats per pixel of the row). */
+void latticeRow(const AdaptiveLattice& lattice, const BatchModel& bm, const Geometry& geo, int y, int width,
+                int* segStart, int* segShift, int* exactSeg, float* coef, double* exactBuf, float* exactXY,
+                const MapRows& out, bool stream)
+{
+    RowInterpJob job;
+    job.width = width;
+    int numExact = 0;
+    job.numSegments = lattice.rowSegments(y, width, segStart, segShift, coef, exactSeg, numExact);
+    job.segStart = segStart;
+    job.segShift = segShift;
+    job.coef = coef;
+    job.perspective = geo.idealBase;
+    job.y = (float)y;
+    const Matx33d& P = geo.Pinv;
+    job.numX0 = P(0, 1) * y + P(0, 2);
+    job.numXStep = P(0, 0);
+    job.numY0 = P(1, 1) * y + P(1, 2);
+    job.numYStep = P(1, 0);
+    job.w0 = P(2, 1) * y + P(2, 2);
+    job.wStep = P(2, 0);
+    job.m1type = out.m1type;
+    job.row1 = out.row1;
+    job.row2 = out.row2;
+    job.streamOut = stream && numExact == 0;   // plain stores only, where some are rewritten
+    interpolateMapRow(job);
+    for (int k = 0; k < numExact; k++)
+    {
+        const int x0 = segStart[exactSeg[k]], n = segStart[exactSeg[k] + 1] - x0;
+        exactPixels(bm, P, y, x0, x0 + n, exactBuf, exactXY, exactXY + n);
+        packMapRow(out.m1type, exactXY, exactXY + n, n, out.row1 + x0 * out.elem1,
+                   out.row2 ? out.row2 + x0 * out.elem2 : nullptr, false);
+    }
+}
+
+/** Largest |Pinv q - q| over the image corners for an affine Pinv, px. */
+double affineShift(const Matx33d& Pinv, Size size)
+{
+    double m = 0;
+    for (int k = 0; k < 4; k++)
+    {
+        Point2d u;
+        const double x = k & 1 ? size.width - 1.0 : 0.0, y = k & 2 ? size.height - 1.0 : 0.0;
+        outputToIdeal(Pinv, x, y, u);
+        m = std::max(m, cv::norm(u - Point2d(x, y)));
+    }
+    return m;
 }
 
 } // namespace
 
 void computeUndistortMaps(const DistortionModel& model, Size size, const Matx33d& Pinv, int m1type,
-                          OutputArray _map1, OutputArray _map2)
+                          OutputArray _map1, OutputArray _map2, MapBuildInfo* info, double tolPx)
 {
     CV_INSTRUMENT_REGION();
     CV_Assert(!model.empty());
     CV_Assert(size.width > 0 && size.height > 0);
     CV_Assert(m1type == CV_16SC2 || m1type == CV_32FC1 || m1type == CV_32FC2);
+    CV_CheckGT(tolPx, 0.0, "interpolation tolerance must be positive");
 
     _map1.create(size, m1type);
     Mat map1 = _map1.getMat(), map2;
@@ -96,14 +621,52 @@ void computeUndistortMaps(const DistortionModel& model, Size size, const Matx33d
         map2 = _map2.getMat();
     }
 
+    const BatchModelStorage storage(model);
+    const BatchModel& bm = storage.get();
+    Geometry geo;
+    geo.Pinv = Pinv;
+    const bool affine = Pinv(2, 0) == 0 && Pinv(2, 1) == 0 && Pinv(2, 2) != 0;
+    geo.idealBase = !affine || affineShift(Pinv, size) > kFloatBaseMaxShiftPx;
+    AdaptiveLattice lattice;
+    const bool useLattice = lattice.build(bm, model, geo, size, tolPx);
+    if (info)
+    {
+        *info = useLattice ? lattice.info() : MapBuildInfo();
+        info->idealBase = geo.idealBase;
+    }
+
+    const size_t mapBytes = map1.total() * map1.elemSize() + (map2.empty() ? 0 : map2.total() * map2.elemSize());
+    const bool stream = mapBytes >= kStreamMinBytes;
     parallel_for_(Range(0, size.height), [&](const Range& rows) {
-        std::vector<double> buf(2 * (size_t)size.width);
-        double* xs = buf.data();
-        double* ys = xs + size.width;
+        CV_INSTRUMENT_REGION();
+        const int W = size.width;
+        // Exact pixels: whole rows without the lattice, the exact cells of a row with it.
+        const int exactWidth = !useLattice || lattice.hasExactCells() ? W : 0;
+        std::vector<double> exactBuf(4 * (size_t)exactWidth);
+        std::vector<float> exactXY(2 * (size_t)exactWidth);
+        std::vector<int> segStart, segShift, exactSeg;
+        std::vector<float> coef;
+        if (useLattice)
+        {
+            segStart.resize(lattice.maxSegments() + 1);
+            segShift.resize(lattice.maxSegments());
+            exactSeg.resize(lattice.maxSegments());
+            coef.resize(8 * lattice.maxSegments());
+        }
         for (int y = rows.start; y < rows.end; y++)
         {
-            evalRowExact(model, Pinv, y, size.width, xs, ys);
-            packRow(m1type, xs, ys, size.width, map1.ptr(y), map2.empty() ? nullptr : map2.ptr(y));
+            const MapRows out = { m1type, map1.ptr(y), map2.empty() ? nullptr : map2.ptr(y), map1.elemSize(),
+                                  map2.empty() ? 0 : map2.elemSize() };
+            if (useLattice)
+            {
+                latticeRow(lattice, bm, geo, y, W, segStart.data(), segShift.data(), exactSeg.data(), coef.data(),
+                           exactBuf.data(), exactXY.data(), out, stream);
+            }
+            else
+            {
+                exactPixels(bm, Pinv, y, 0, W, exactBuf.data(), exactXY.data(), exactXY.data() + W);
+                packMapRow(m1type, exactXY.data(), exactXY.data() + W, W, out.row1, out.row2, stream);
+            }
         }
     }, size.area() / 65536.0);
 }

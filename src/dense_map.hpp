@@ -29,12 +29,56 @@ inline bool outputToIdeal(const Matx33d& Pinv, double x, double y, Point2d& u)
     return true;
 }
 
+/** Default interpolation tolerance (px) of computeUndistortMaps(): the CV_32F maps satisfy
+    |map(q) - D(Pinv q)| <= tolerance + half an ulp of the float value, the rounding that exact
+    evaluation has too (<= 3.1e-5 px below 1024 px, 1.2e-4 px below 4096 px, 2.4e-4 px below
+    8192 px). 5e-5 keeps maps below 1024 px within 1e-4 px of the model (the agreement the model's
+    tests ask of initUndistortRectifyMap and distortPoints); 7.5e-4 would keep every map below
+    8192 px within the 1e-3 px of issue 5, at about a quarter of the lattice evaluations. */
+const double MAP_INTERP_TOL_PX = 5e-5;
+
+/** Fraction of the interpolation budget that the error sampled at the check points may use; the
+    rest covers maxima between the samples (measured up to 1.5 times the sampled error next to
+    thin-plate centres of fitted models; at most 1.15 times elsewhere). */
+const double MAP_SAMPLE_SAFETY = 0.5;
+
+/** What computeUndistortMaps() did (for tests and benchmarks). */
+struct MapBuildInfo
+{
+    bool lattice = false;          //!< interpolated (true) or exact per pixel (false)
+    bool idealBase = false;        //!< interpolated the displacement from the exact ideal point
+    int leaves = 0;                //!< lattice cells used for interpolation
+    int exactCells = 0;            //!< cells of the finest size that failed the check: evaluated exactly
+    int finestCell = 0;            //!< smallest and largest cell used, px
+    int coarsestCell = 0;
+    size_t evaluations = 0;        //!< exact model evaluations: lattice, checks and exact cells
+    double worstSampledError = 0;  //!< largest interpolation error at the check points, px
+};
+
 /** map(q) = D(Pinv q) for every output pixel q, in the cv::remap layouts (m1type already
-    normalised to CV_16SC2, CV_32FC1 or CV_32FC2 and validated by the caller). D is evaluated exactly
-    per pixel; CV_16SC2 is encoded from the float value exactly as cv::convertMaps encodes a CV_32FC2
-    map. A pixel without an ideal point gets a source far outside the image (remap's border). */
+    normalised to CV_16SC2, CV_32FC1 or CV_32FC2 and validated by the caller).
+
+    D is evaluated exactly (batched SIMD evaluation) on an adaptive lattice of output pixels and
+    interpolated per pixel by the tensor-product cubic through the 4 x 4 nearest nodes. Cells are
+    squares of 2^k px, from 256 down to 8; a cell is kept when its interpolation error, compared
+    with exact evaluation at its centre and edge midpoints, is at most MAP_SAMPLE_SAFETY times what
+    the tolerance leaves after the float rounding of the row polynomial, and split into four otherwise (fine cells gather
+    around the singular points of the kernels, e.g. thin-plate centres). The interpolated quantity
+    is the displacement from the pixel itself when Pinv is affine and moves the image by at most
+    32 px, and otherwise the displacement D(u) - u from the exact ideal point u = Pinv q, whose
+    projective division is done per pixel in float64: a perspective Pinv stays exact up to the
+    interpolation of the (smooth) displacement. A cell of the finest size (8 px) that still fails is
+    evaluated exactly, pixel by pixel; when the lattice would cross the horizon of P or cost as
+    many evaluations as there are pixels, the whole map is. CV_16SC2 is encoded from the float value exactly as
+    cv::convertMaps encodes a CV_32FC2 map. A pixel without an ideal point gets a source far
+    outside the image (remap's border). Rows are computed in parallel stripes; the result does not
+    depend on the number of threads. Extra memory: the lattice levels (dense node grids of the
+    levels in use, ~17 bytes per node) and their cells, plus a few rows per thread. Maps of 8 MB
+    and more are written with non-temporal stores. */
 CV_EXPORTS void computeUndistortMaps(const DistortionModel& model, Size size, const Matx33d& Pinv, int m1type,
-                          OutputArray map1, OutputArray map2);
+                          OutputArray map1, OutputArray map2, MapBuildInfo* info = nullptr,
+                          double tolPx = MAP_INTERP_TOL_PX);
+
 
 /** Per output pixel, the standard deviation (px) of the ideal position D^-1(d) propagated from the
     covariance of the linear parameters: sqrt(trace(J^-1 B Sigma B^T J^-T)). CV_32FC1. Exact on a grid

@@ -7,6 +7,7 @@
 #include "fitting.hpp"
 #include "input_points.hpp"
 #include "persistence.hpp"
+#include "point_inverse.hpp"
 
 namespace cv {
 namespace microdistort {
@@ -96,15 +97,13 @@ public:
         Mat ok(d.rows, 1, CV_8U);
         const TermCriteria& tc = state_.params.inverseCriteria;
         const int maxIter = (tc.type & TermCriteria::COUNT) ? tc.maxCount : 50;
-        const DistortionModel& model = state_.model;
-        parallel_for_(Range(0, d.rows), [&](const Range& r) {
-            for (int i = r.start; i < r.end; i++)
-                ok.at<uchar>(i) = model.inverse(d.at<Point2d>(i), u.at<Point2d>(i), maxIter, tc.epsilon) ? 1 : 0;
-        }, d.rows / 4096.0);
+        CV_Assert(d.isContinuous() && u.isContinuous());
+        const int failed = inversePoints(state_.model, d.ptr<Point2d>(), d.rows, u.ptr<Point2d>(), ok.ptr<uchar>(),
+                                         maxIter, tc.epsilon);
         writePointsLike(u, srcm, dst);
         if (status.needed())
             ok.copyTo(status);
-        return d.rows - countNonZero(ok);
+        return failed;
     }
 
     void distortPoints(InputArray src, OutputArray dst) const CV_OVERRIDE

@@ -18,7 +18,7 @@
 #endif
 #include "opencv2/core/hal/intrin.hpp"
 
-// Standalone builds have no dispatcher: SIMD code compiles for the baseline only.
+// Standalone builds have no dispatcher: compile the baseline only (see map_compute.dispatch.cpp).
 #ifndef CV_CPU_OPTIMIZATION_NAMESPACE
 #  define CV_CPU_OPTIMIZATION_NAMESPACE cpu_baseline
 #  define CV_CPU_OPTIMIZATION_NAMESPACE_BEGIN namespace cpu_baseline {

@@ -1,0 +1,273 @@
+// This file is part of OpenCV project.
+// It is subject to the license terms in the LICENSE file found in the top-level directory
+// of this distribution and at http://opencv.org/license.html.
+
+// Side-by-side benchmark: GenericDistortion::initUndistortRectifyMap / undistortPoints against
+// cv::initUndistortRectifyMap / cv::undistortPoints (5-coefficient model) in one process. Each
+// case alternates ours and OpenCV's calls (so that load from other processes hits both alike) and
+// reports the median of the repeats and the ratio ours / OpenCV, single-threaded
+// (cv::setNumThreads(1)) and with all threads; single-threaded also the ratio of the calling
+// thread's CPU time, which the load of other processes on a shared machine does not inflate. Peak
+// extra memory of map generation is measured by
+// counting every operator new / delete during the call (the output maps are allocated beforehand;
+// the library allocates its working memory with std::vector; OpenCV's own malloc-based buffers,
+// if any, are not seen).
+//
+// Usage: microdistort_bench_perf [--repeats=N] [--quick]
+
+#include "perf_models.hpp"
+// Internal headers (as the accuracy tests include them): the batched inverse is timed directly as
+// well, and the map statistics are printed.
+#include "src/dense_map.hpp"
+#include "src/persistence.hpp"
+#include "src/point_inverse.hpp"
+
+#include "opencv2/core/utility.hpp"
+
+#include <atomic>
+#include <ctime>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <new>
+#include <string>
+
+namespace {
+
+std::atomic<long long> g_current(0), g_peak(0);
+
+void* countedAlloc(std::size_t n)
+{
+    // A 16-byte header keeps the size and the alignment of malloc.
+    void* p = std::malloc(n + 16);
+    if (!p)
+        throw std::bad_alloc();
+    *static_cast<std::size_t*>(p) = n;
+    const long long cur = g_current += (long long)n;
+    long long peak = g_peak.load();
+    while (cur > peak && !g_peak.compare_exchange_weak(peak, cur)) {}
+    return static_cast<char*>(p) + 16;
+}
+
+void countedFree(void* p)
+{
+    if (!p)
+        return;
+    void* base = static_cast<char*>(p) - 16;
+    g_current -= (long long)*static_cast<std::size_t*>(base);
+    std::free(base);
+}
+
+} // namespace
+
+void* operator new(std::size_t n) { return countedAlloc(n); }
+void* operator new[](std::size_t n) { return countedAlloc(n); }
+void operator delete(void* p) noexcept { countedFree(p); }
+void operator delete[](void* p) noexcept { countedFree(p); }
+
+namespace {
+
+using namespace cv;
+using namespace opencv_test::perf_models;
+
+double nowMs()
+{
+    return (double)getTickCount() * 1e3 / getTickFrequency();
+}
+
+/** CPU time of the calling thread, ms: with one thread parallel_for_ runs the body inline, so this
+    excludes the time the process waits for a core on a shared machine. */
+double threadCpuMs()
+{
+    timespec ts;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+
+double median(std::vector<double> v)
+{
+    std::sort(v.begin(), v.end());
+    const size_t n = v.size();
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+/** Medians (ms) of one side: wall clock and the calling thread's CPU time. */
+struct Timing
+{
+    double wall = 0, cpu = 0;
+};
+
+/** Alternates a and b `repeats` times (after one warm-up call each). */
+template<class A, class B>
+void sideBySide(int repeats, A a, B b, Timing& ta, Timing& tb)
+{
+    a();
+    b();
+    std::vector<double> wa, wb, ca, cb;
+    for (int r = 0; r < repeats; r++)
+    {
+        double t0 = nowMs(), c0 = threadCpuMs();
+        a();
+        wa.push_back(nowMs() - t0);
+        ca.push_back(threadCpuMs() - c0);
+        t0 = nowMs();
+        c0 = threadCpuMs();
+        b();
+        wb.push_back(nowMs() - t0);
+        cb.push_back(threadCpuMs() - c0);
+    }
+    ta.wall = median(wa);
+    ta.cpu = median(ca);
+    tb.wall = median(wb);
+    tb.cpu = median(cb);
+}
+
+/** The internal model of a fitted GenericDistortion (through its persisted state). */
+cv::microdistort::detail::DistortionModel internalModel(const microdistort::GenericDistortion& g)
+{
+    FileStorage fs("model.yml", FileStorage::WRITE | FileStorage::MEMORY);
+    g.write(fs);
+    const std::string text = fs.releaseAndGetString();
+    FileStorage in(text, FileStorage::READ | FileStorage::MEMORY);
+    cv::microdistort::detail::ModelState s;
+    cv::microdistort::detail::readState(in.root(), s);
+    return s.model;
+}
+
+const char* typeName(int t)
+{
+    return t == CV_32FC1 ? "CV_32FC1" : t == CV_32FC2 ? "CV_32FC2" : "CV_16SC2";
+}
+
+} // namespace
+
+int main(int argc, char** argv)
+{
+    int repeats = 15;
+    bool quick = false;
+    for (int i = 1; i < argc; i++)
+    {
+        if (std::strncmp(argv[i], "--repeats=", 10) == 0)
+            repeats = std::max(1, std::atoi(argv[i] + 10));
+        else if (std::strcmp(argv[i], "--quick") == 0)
+            quick = true;
+    }
+    const int allThreads = getNumThreads();
+    std::vector<Size> sizes = { Size(640, 480), Size(1920, 1080), Size(2448, 2048), Size(4096, 3000) };
+    if (quick)
+        sizes = { Size(2448, 2048) };
+    std::printf("microdistort side-by-side benchmark: median of %d alternating repeats, ratio = ours / OpenCV\n", repeats);
+    std::printf("OpenCV %s, threads available: %d, model: 6 control radii + 6x5 thin-plate lattice (fitted)\n\n",
+                CV_VERSION, allThreads);
+
+    std::printf("ratio = wall-clock medians; cpu ratio (1 thread) = medians of the calling thread's CPU time\n");
+    std::printf("%-26s %7s %9s %9s %7s %9s %10s\n", "initUndistortRectifyMap", "threads", "ours ms", "opencv ms",
+                "ratio", "cpu ratio", "extra mem");
+    for (const Size& size : sizes)
+    {
+        const Ptr<microdistort::GenericDistortion> model = fittedModel(size);
+        const cv::microdistort::detail::DistortionModel inner = internalModel(*model);
+        Mat K, dist;
+        opencvCamera(size, K, dist);
+        {
+            Mat a, b;
+            cv::microdistort::detail::MapBuildInfo info;
+            cv::microdistort::detail::computeUndistortMaps(inner, size, Matx33d::eye(), CV_32FC1, a, b, &info);
+            std::printf("  %dx%d lattice: %d cells of %d..%d px, %d exact cells, %zu model evaluations, "
+                        "worst sampled error %.2e px\n", size.width, size.height, info.leaves, info.finestCell,
+                        info.coarsestCell, info.exactCells, info.evaluations, info.worstSampledError);
+        }
+        for (int m1type : { CV_32FC1, CV_32FC2, CV_16SC2 })
+        {
+            Mat m1, m2, o1, o2;
+            allocateMaps(size, m1type, m1, m2);
+            allocateMaps(size, m1type, o1, o2);
+            for (int threads : { 1, allThreads })
+            {
+                setNumThreads(threads);
+                Timing ours, ocv;
+                sideBySide(repeats, [&] { model->initUndistortRectifyMap(size, m1type, m1, m2); },
+                           [&] { cv::initUndistortRectifyMap(K, dist, noArray(), K, size, m1type, o1, o2); }, ours, ocv);
+                const long long base = g_current.load();
+                g_peak = base;
+                model->initUndistortRectifyMap(size, m1type, m1, m2);
+                const double extraKB = (double)(g_peak.load() - base) / 1024.0;
+                std::printf("%-26s %7d %9.2f %9.2f %7.3f %9s %7.0f KB\n",
+                            format("%dx%d %s", size.width, size.height, typeName(m1type)).c_str(), threads, ours.wall,
+                            ocv.wall, ours.wall / ocv.wall,
+                            threads == 1 ? format("%.3f", ours.cpu / ocv.cpu).c_str() : "-", extraKB);
+            }
+        }
+    }
+
+    // The looser tolerance of issue 5 (maps within 1e-3 px of the model).
+    {
+        const Size size(2448, 2048);
+        const double tol = 7.5e-4;
+        const cv::microdistort::detail::DistortionModel inner = internalModel(*fittedModel(size));
+        Mat K, dist;
+        opencvCamera(size, K, dist);
+        Mat a, b;
+        cv::microdistort::detail::MapBuildInfo info;
+        cv::microdistort::detail::computeUndistortMaps(inner, size, Matx33d::eye(), CV_32FC1, a, b, &info, tol);
+        std::printf("\ninterpolation tolerance %g px instead of %g px (detail::computeUndistortMaps):\n", tol,
+                    cv::microdistort::detail::MAP_INTERP_TOL_PX);
+        std::printf("  %dx%d lattice: %d cells of %d..%d px, %d exact cells, %zu model evaluations\n", size.width,
+                    size.height, info.leaves, info.finestCell, info.coarsestCell, info.exactCells, info.evaluations);
+        for (int m1type : { CV_32FC1, CV_16SC2 })
+        {
+            Mat m1, m2, o1, o2;
+            allocateMaps(size, m1type, m1, m2);
+            allocateMaps(size, m1type, o1, o2);
+            for (int threads : { 1, allThreads })
+            {
+                setNumThreads(threads);
+                Timing ours, ocv;
+                sideBySide(repeats, [&] {
+                    cv::microdistort::detail::computeUndistortMaps(inner, size, Matx33d::eye(), m1type, m1, m2, nullptr, tol);
+                }, [&] { cv::initUndistortRectifyMap(K, dist, noArray(), K, size, m1type, o1, o2); }, ours, ocv);
+                std::printf("%-26s %7d %9.2f %9.2f %7.3f %9s\n",
+                            format("%dx%d %s", size.width, size.height, typeName(m1type)).c_str(), threads, ours.wall,
+                            ocv.wall, ours.wall / ocv.wall,
+                            threads == 1 ? format("%.3f", ours.cpu / ocv.cpu).c_str() : "-");
+            }
+        }
+    }
+
+    std::printf("\nundistortPoints, ns per point: public = GenericDistortion::undistortPoints as routed now,\n"
+                "batched = detail::inversePoints (1e-9 px, converged), opencv = cv::undistortPoints (default criteria)\n");
+    std::printf("%-10s %7s %9s %9s %9s %8s %8s %9s %7s\n", "points", "threads", "public", "batched", "opencv",
+                "pub/ocv", "bat/ocv", "bat cpu", "failed");
+    const Size size(2448, 2048);
+    const Ptr<microdistort::GenericDistortion> model = fittedModel(size);
+    const cv::microdistort::detail::DistortionModel inner = internalModel(*model);
+    Mat K, dist;
+    opencvCamera(size, K, dist);
+    std::vector<int> counts = { 1000, 100000, 1000000 };
+    if (quick)
+        counts = { 100000 };
+    for (int n : counts)
+    {
+        const Mat pts = randomImagePoints(size, n);
+        Mat ours, ocvOut;
+        std::vector<Point2d> batched(n);
+        std::vector<uchar> ok(n);
+        for (int threads : { 1, allThreads })
+        {
+            setNumThreads(threads);
+            Timing pub, ocv1, bat, ocv2;
+            const int reps = n >= 1000000 ? std::max(3, repeats / 3) : repeats;
+            sideBySide(reps, [&] { model->undistortPoints(pts, ours); },
+                       [&] { cv::undistortPoints(pts, ocvOut, K, dist, noArray(), K); }, pub, ocv1);
+            int failed = 0;
+            sideBySide(reps, [&] { failed = cv::microdistort::detail::inversePoints(inner, pts.ptr<Point2d>(), n,
+                                                                                   batched.data(), ok.data(), 20, 1e-9); },
+                       [&] { cv::undistortPoints(pts, ocvOut, K, dist, noArray(), K); }, bat, ocv2);
+            std::printf("%-10d %7d %9.1f %9.1f %9.1f %8.2f %8.2f %9s %7d\n", n, threads, pub.wall * 1e6 / n,
+                        bat.wall * 1e6 / n, ocv1.wall * 1e6 / n, pub.wall / ocv1.wall, bat.wall / ocv2.wall,
+                        threads == 1 ? format("%.2f", bat.cpu / ocv2.cpu).c_str() : "-", failed);
+        }
+    }
+    setNumThreads(allThreads);
+    return 0;
+}

@@ -1,0 +1,106 @@
+// This file is part of OpenCV project.
+// It is subject to the license terms in the LICENSE file found in the top-level directory
+// of this distribution and at http://opencv.org/license.html.
+
+// Plain-data interface of the SIMD kernels in map_compute.simd.hpp (internal). The kernels are
+// compiled once per instruction set, so they only see pointers, sizes and these structs.
+
+#ifndef OPENCV_MICRODISTORT_MAP_COMPUTE_HPP
+#define OPENCV_MICRODISTORT_MAP_COMPUTE_HPP
+
+#include "distortion_model.hpp"
+
+namespace cv {
+namespace microdistort {
+namespace detail {
+
+/** A DistortionModel flattened for batched evaluation: the same formula as DistortionModel::forward,
+    with the normalisation folded into constants and per-radius constants precomputed. */
+struct BatchModel
+{
+    double originX = 0, originY = 0;   //!< normalisation origin, px
+    double scale = 1, invScale = 1;    //!< px per normalised unit and its inverse
+    double codX = 0, codY = 0;         //!< COD in normalised units (relative to the origin)
+
+    int radialKernel = 0;
+    double radialShape = 0;
+    int numRadial = 0;
+    const double* radii = nullptr;          //!< rho_j
+    const double* radialWeights = nullptr;  //!< w_j
+    const double* radialSlope = nullptr;    //!< 2 phi'(rho_j), the slope removed from psi_j
+
+    int asymKernel = 0;
+    double asymShape = 0;
+    int numControl = 0;
+    const double* ctrlX = nullptr;   //!< control points (normalised), K of each
+    const double* ctrlY = nullptr;
+    const double* ctrlWX = nullptr;  //!< vector weights
+    const double* ctrlWY = nullptr;
+
+    bool useQuadratic = false;
+    double quad[2] = { 0, 0 };         //!< thin-prism tail: d += (quad[0], quad[1]) |v|^2
+};
+
+/** Owns the arrays a BatchModel points to. */
+class CV_EXPORTS BatchModelStorage
+{
+public:
+    explicit BatchModelStorage(const DistortionModel& model);
+    const BatchModel& get() const { return bm_; }
+
+private:
+    BatchModel bm_;
+    std::vector<double> radii_, radialWeights_, radialSlope_, cx_, cy_, wx_, wy_;
+};
+
+/** One output row of the interpolated map, as segments of whole lattice cells (sizes powers of two,
+    at least 8 px; the last segment ends at the end of the row, possibly one pixel past its cell).
+    Per segment, the power-basis coefficients of the cubic in t = (x - x0) / cell size of the x and
+    y displacement (8 floats: gx0..gx3, gy0..gy3). The source position is base + displacement,
+    where base is the pixel itself (affine newProjection near identity) or its exact ideal point;
+    it is written straight into the map rows in the layout of m1type. */
+struct RowInterpJob
+{
+    int width = 0;
+    int numSegments = 0;
+    const int* segStart = nullptr;   //!< numSegments + 1 entries, the last = width
+    const int* segShift = nullptr;   //!< log2 of each segment's cell size
+    const float* coef = nullptr;     //!< 8 per segment
+    bool perspective = false;
+    float y = 0;                     //!< affine base: the row index
+    /** Exact base: u(x) = (numX0 + numXStep x, numY0 + numYStep x) / (w0 + wStep x). */
+    double numX0 = 0, numXStep = 0, numY0 = 0, numYStep = 0, w0 = 1, wStep = 0;
+    int m1type = CV_32FC1;           //!< CV_32FC1 (row1 = x, row2 = y), CV_32FC2 (row1) or CV_16SC2 (row1 + row2)
+    uchar* row1 = nullptr;
+    uchar* row2 = nullptr;
+    /** The rows are written with non-temporal stores where aligned: a map larger than the caches
+        is not read back by the generator, so the stores skip the line fills. */
+    bool streamOut = false;
+};
+
+/** Cubic Lagrange weights of the nodes at -1, 0, 1, 2 for a point at t in [0, 1] (the 1-D factor
+    of the tensor-product interpolation of the map lattice and of the inverse lattice). */
+inline void cubicLagrangeWeights(double t, double w[4])
+{
+    w[0] = -t * (t - 1) * (t - 2) / 6;
+    w[1] = (t + 1) * (t - 1) * (t - 2) / 2;
+    w[2] = -(t + 1) * t * (t - 2) / 2;
+    w[3] = (t + 1) * t * (t - 1) / 6;
+}
+
+/** D at n pixels (ux, uy) -> (dx, dy); with jac != nullptr also dD/du, 4 values per point
+    (row-major J00, J01, J10, J11). Dispatched to the best SIMD variant. */
+CV_EXPORTS void evalForwardBatch(const BatchModel& model, const double* ux, const double* uy, int n,
+                                 double* dx, double* dy, double* jac);
+
+/** Writes the row of job. Dispatched. */
+void interpolateMapRow(const RowInterpJob& job);
+
+/** Writes one row of float source coordinates in the layout of m1type (CV_32FC2 interleaved,
+    CV_16SC2 + CV_16UC1 encoded exactly as cv::convertMaps does), non-temporal where aligned when
+    `stream` is set (see RowInterpJob::streamOut). Dispatched. */
+void packMapRow(int m1type, const float* xs, const float* ys, int width, uchar* row1, uchar* row2, bool stream);
+
+}}} // namespace cv::microdistort::detail
+
+#endif

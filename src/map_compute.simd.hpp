@@ -1,0 +1,603 @@
+// This file is part of OpenCV project.
+// It is subject to the license terms in the LICENSE file found in the top-level directory
+// of this distribution and at http://opencv.org/license.html.
+
+// SIMD kernels of the dense maps and the batched point inversion: batched exact evaluation of the
+// distortion model (float64 lanes), per-row cubic interpolation of the map (float32 lanes) and the
+// packing into the cv::remap layouts. Compiled once per instruction set (in-tree: baseline, SSE2,
+// AVX2 via ocv_add_dispatched_file; standalone: baseline only), so the interface is plain data.
+
+#include "map_compute.hpp"
+
+namespace cv {
+namespace microdistort {
+namespace detail {
+
+CV_CPU_OPTIMIZATION_NAMESPACE_BEGIN
+
+void evalForwardBatch(const BatchModel& model, const double* ux, const double* uy, int n,
+                      double* dx, double* dy, double* jac);
+void interpolateMapRow(const RowInterpJob& job);
+void packMapRow(int m1type, const float* xs, const float* ys, int width, uchar* row1, uchar* row2, bool stream);
+
+#ifndef CV_CPU_OPTIMIZATION_DECLARATIONS_ONLY
+
+namespace {
+
+// ---- float64 lanes: the same kernel code runs on v_float64 or, without 64-bit SIMD, on double ----
+
+#if CV_SIMD_64F
+typedef v_float64 VD;
+const int kLanes64 = v_float64::nlanes;
+inline VD vdSet(double a) { return vx_setall_f64(a); }
+inline VD vdLoad(const double* p) { return vx_load(p); }
+inline void vdStore(double* p, const VD& a) { v_store(p, a); }
+inline VD vdSqrt(const VD& a) { return v_sqrt(a); }
+inline VD vdFma(const VD& a, const VD& b, const VD& c) { return v_fma(a, b, c); }
+inline VD vdSelect(const VD& mask, const VD& a, const VD& b) { return v_select(mask, a, b); }
+
+/** Natural logarithm for x > 0 (normal): x = m 2^e with m in [1, 2); for any c,
+    log m = log c + 2 atanh(s), s = (m - c) / (m + c), and c = sqrt(2) (rounded) gives |s| < 0.172
+    with m - c exact. The series 2 s sum_k s^2k / (2k + 1) to k = 9 leaves 2e-17 relative. */
+inline VD vdLog(const VD& x)
+{
+    const double c = 1.41421356237309504880, logC = 0.3465735902799727;   // log of the rounded c
+    const v_uint64 bits = v_reinterpret_as_u64(x);
+    const VD m = v_reinterpret_as_f64((bits & vx_setall_u64(0x000FFFFFFFFFFFFFULL)) | vx_setall_u64(0x3FF0000000000000ULL));
+    // Biased exponent as a double without an int64 conversion: the bits of 2^52 + E.
+    const VD e = v_reinterpret_as_f64((bits >> 52) | vx_setall_u64(0x4330000000000000ULL)) - vdSet(4503599627370496.0 + 1023.0);
+    const VD s = (m - vdSet(c)) / (m + vdSet(c));
+    // sum_{k=0..9} z^k / (2k + 1) by Estrin's scheme: a short dependency chain.
+    const VD z = s * s, z2 = z * z, z4 = z2 * z2, z8 = z4 * z4;
+    const VD q0 = v_fma(z, vdSet(1.0 / 3), vdSet(1.0)), q1 = v_fma(z, vdSet(1.0 / 7), vdSet(1.0 / 5));
+    const VD q2 = v_fma(z, vdSet(1.0 / 11), vdSet(1.0 / 9)), q3 = v_fma(z, vdSet(1.0 / 15), vdSet(1.0 / 13));
+    const VD q4 = v_fma(z, vdSet(1.0 / 19), vdSet(1.0 / 17));
+    const VD p = v_fma(z8, q4, v_fma(z4, v_fma(z2, q3, q2), v_fma(z2, q1, q0)));
+    const double ln2Hi = 6.93147180369123816490e-01, ln2Lo = 1.90821492927058770002e-10;
+    return v_fma(e, vdSet(ln2Hi), v_fma(e, vdSet(ln2Lo), v_fma(s + s, p, vdSet(logC))));
+}
+
+/** exp per lane (only the Gaussian kernel needs it). */
+inline VD vdExp(const VD& x)
+{
+    double buf[kLanes64];
+    v_store(buf, x);
+    for (int i = 0; i < kLanes64; i++)
+        buf[i] = std::exp(buf[i]);
+    return vx_load(buf);
+}
+#else
+typedef double VD;
+const int kLanes64 = 1;
+inline VD vdSet(double a) { return a; }
+inline VD vdLoad(const double* p) { return *p; }
+inline void vdStore(double* p, const VD& a) { *p = a; }
+inline VD vdSqrt(const VD& a) { return std::sqrt(a); }
+inline VD vdFma(const VD& a, const VD& b, const VD& c) { return a * b + c; }
+inline VD vdSelect(bool mask, const VD& a, const VD& b) { return mask ? a : b; }
+inline VD vdLog(const VD& x) { return std::log(x); }
+inline VD vdExp(const VD& x) { return std::exp(x); }
+#endif
+
+/** phi(r) and q = phi'(r) / r at r^2 for one RBFKernel (as rbfPhi / rbfPhiPrimeOverR). */
+template<int KERNEL>
+inline void kernelAt(const VD& r2, double eps2, VD& phi, VD& q)
+{
+    const VD zero = vdSet(0.0);
+    switch (KERNEL)
+    {
+    case RBF_THIN_PLATE:
+    {
+        const auto pos = r2 > zero;
+        const VD L = vdLog(vdSelect(pos, r2, vdSet(1.0)));   // r^2 log r = r^2 log(r^2) / 2
+        phi = vdSelect(pos, r2 * L * vdSet(0.5), zero);
+        q = vdSelect(pos, L + vdSet(1.0), zero);
+        break;
+    }
+    case RBF_CUBIC:
+    {
+        const VD r = vdSqrt(r2);
+        phi = r2 * r;
+        q = r * vdSet(3.0);
+        break;
+    }
+    case RBF_LINEAR:
+    {
+        const VD r = vdSqrt(r2);
+        phi = r;
+        q = vdSelect(r2 > zero, vdSet(1.0) / vdSelect(r2 > zero, r, vdSet(1.0)), zero);
+        break;
+    }
+    case RBF_QUINTIC:
+    {
+        const VD r = vdSqrt(r2);
+        phi = r2 * r2 * r;
+        q = r2 * r * vdSet(5.0);
+        break;
+    }
+    case RBF_GAUSSIAN:
+    {
+        phi = vdExp(vdSet(-eps2) * r2);
+        q = phi * vdSet(-2.0 * eps2);
+        break;
+    }
+    case RBF_MULTIQUADRIC:
+    {
+        phi = vdSqrt(vdFma(vdSet(eps2), r2, vdSet(1.0)));
+        q = vdSet(eps2) / phi;
+        break;
+    }
+    default:   // RBF_INVERSE_MULTIQUADRIC
+    {
+        const VD s = vdFma(vdSet(eps2), r2, vdSet(1.0));
+        phi = vdSet(1.0) / vdSqrt(s);
+        q = vdSet(-eps2) * phi / s;
+        break;
+    }
+    }
+}
+
+/** phi(a) and phi'(a) at a >= 0 for one RBFKernel (as rbfPhi / rbfPhiPrime), for the radial
+    part, where a is at hand (no square root of a^2). */
+template<int KERNEL>
+inline void kernel1D(const VD& a, double eps2, VD& phi, VD& dphi)
+{
+    switch (KERNEL)
+    {
+    case RBF_THIN_PLATE:
+    {
+        VD q;
+        kernelAt<RBF_THIN_PLATE>(a * a, eps2, phi, q);
+        dphi = a * q;
+        break;
+    }
+    case RBF_CUBIC:
+        phi = a * a * a;
+        dphi = a * a * vdSet(3.0);
+        break;
+    case RBF_LINEAR:
+        phi = a;
+        dphi = vdSet(1.0);   // the right derivative at 0, as rbfPhiPrime
+        break;
+    case RBF_QUINTIC:
+    {
+        const VD a2 = a * a;
+        phi = a2 * a2 * a;
+        dphi = a2 * a2 * vdSet(5.0);
+        break;
+    }
+    default:   // the shaped kernels depend on a^2 only
+    {
+        VD q;
+        kernelAt<KERNEL>(a * a, eps2, phi, q);
+        dphi = a * q;
+        break;
+    }
+    }
+}
+
+/** Accumulated normalised displacement and Jacobian of a lane group. */
+struct Acc
+{
+    VD dx, dy, j00, j01, j10, j11;
+};
+
+/** Radial term n delta(rho) (and its Jacobian) about the COD, v = un - cod. */
+template<int KERNEL, bool JAC>
+inline void addRadial(const BatchModel& m, const VD& vx, const VD& vy, Acc& a)
+{
+    const double eps2 = m.radialShape * m.radialShape;
+    const VD rho2 = vdFma(vx, vx, vy * vy);
+    const VD rho = vdSqrt(rho2);
+    const VD zero = vdSet(0.0), one = vdSet(1.0);
+    VD delta = zero, ddelta = zero;
+    for (int j = 0; j < m.numRadial; j++)
+    {
+        // psi_j(rho) = phi(|rho - r_j|) - phi(rho + r_j) + 2 phi'(r_j) rho
+        const VD rj = vdSet(m.radii[j]);
+        const VD am = rho - rj, ap = rho + rj;
+        const VD sm = vdSelect(am >= zero, one, vdSet(-1.0));   // d|rho - r_j| / drho (+1 at 0, as the model)
+        VD phiM, dM, phiP, dP;
+        kernel1D<KERNEL>(am * sm, eps2, phiM, dM);
+        kernel1D<KERNEL>(ap, eps2, phiP, dP);
+        const VD w = vdSet(m.radialWeights[j]), slope = vdSet(m.radialSlope[j]);
+        delta = vdFma(w, phiM - phiP + slope * rho, delta);
+        if (JAC)
+            ddelta = vdFma(w, sm * dM - dP + slope, ddelta);
+    }
+    const auto valid = rho > vdSet(1e-12);   // as DistortionModel::forward: delta = O(rho^3) below
+    const VD invRho = one / vdSelect(valid, rho, one);
+    const VD g = vdSelect(valid, delta * invRho, zero);   // n delta = v g
+    a.dx = vdFma(vx, g, a.dx);
+    a.dy = vdFma(vy, g, a.dy);
+    if (JAC)
+    {
+        // d/du [v g(rho)] = g I + n n^T (delta' - g)
+        const VD nx = vx * invRho, ny = vy * invRho;
+        const VD h = vdSelect(valid, ddelta, zero) - g;
+        a.j00 = a.j00 + vdFma(h * nx, nx, g);
+        a.j11 = a.j11 + vdFma(h * ny, ny, g);
+        const VD hxy = h * nx * ny;
+        a.j01 = a.j01 + hxy;
+        a.j10 = a.j10 + hxy;
+    }
+}
+
+/** Lattice field sum_k w_k phi(|un - c_k|) (and its Jacobian) for G lane groups at once: the
+    groups are independent chains, which keeps the pipelines busy during the long log. */
+template<int KERNEL, bool JAC, int G>
+inline void addLattice(const BatchModel& m, const VD* ux, const VD* uy, Acc* a)
+{
+    const double eps2 = m.asymShape * m.asymShape;
+    for (int k = 0; k < m.numControl; k++)
+    {
+        const VD cx = vdSet(m.ctrlX[k]), cy = vdSet(m.ctrlY[k]);
+        const VD wx = vdSet(m.ctrlWX[k]), wy = vdSet(m.ctrlWY[k]);
+        for (int g = 0; g < G; g++)
+        {
+            const VD ex = ux[g] - cx, ey = uy[g] - cy;
+            VD phi, q;
+            kernelAt<KERNEL>(vdFma(ex, ex, ey * ey), eps2, phi, q);
+            a[g].dx = vdFma(wx, phi, a[g].dx);
+            a[g].dy = vdFma(wy, phi, a[g].dy);
+            if (JAC)
+            {
+                const VD qx = q * ex, qy = q * ey;
+                a[g].j00 = vdFma(wx, qx, a[g].j00);
+                a[g].j01 = vdFma(wx, qy, a[g].j01);
+                a[g].j10 = vdFma(wy, qx, a[g].j10);
+                a[g].j11 = vdFma(wy, qy, a[g].j11);
+            }
+        }
+    }
+}
+
+#define MD_KERNEL_SWITCH(kernel, call) \
+    switch (kernel) \
+    { \
+    case RBF_THIN_PLATE: call(RBF_THIN_PLATE); break; \
+    case RBF_CUBIC: call(RBF_CUBIC); break; \
+    case RBF_LINEAR: call(RBF_LINEAR); break; \
+    case RBF_QUINTIC: call(RBF_QUINTIC); break; \
+    case RBF_GAUSSIAN: call(RBF_GAUSSIAN); break; \
+    case RBF_MULTIQUADRIC: call(RBF_MULTIQUADRIC); break; \
+    default: call(RBF_INVERSE_MULTIQUADRIC); break; \
+    }
+
+/** D (and J) for G groups of kLanes64 points. */
+template<bool JAC, int G>
+inline void evalLanes(const BatchModel& m, const double* px, const double* py, Acc* a)
+{
+    VD ux[G], uy[G];
+    const VD zero = vdSet(0.0), one = vdSet(1.0);
+    for (int g = 0; g < G; g++)
+    {
+        ux[g] = (vdLoad(px + g * kLanes64) - vdSet(m.originX)) * vdSet(m.invScale);
+        uy[g] = (vdLoad(py + g * kLanes64) - vdSet(m.originY)) * vdSet(m.invScale);
+        a[g].dx = ux[g];
+        a[g].dy = uy[g];
+        a[g].j00 = one; a[g].j01 = zero; a[g].j10 = zero; a[g].j11 = one;
+        const VD vx = ux[g] - vdSet(m.codX), vy = uy[g] - vdSet(m.codY);
+        if (m.numRadial > 0)
+        {
+#define MD_RADIAL(K) addRadial<K, JAC>(m, vx, vy, a[g])
+            MD_KERNEL_SWITCH(m.radialKernel, MD_RADIAL)
+#undef MD_RADIAL
+        }
+        if (m.useQuadratic)
+        {
+            const VD qa = vdSet(m.quad[0]), qb = vdSet(m.quad[1]);
+            const VD r2 = vdFma(vx, vx, vy * vy);
+            a[g].dx = vdFma(qa, r2, a[g].dx);
+            a[g].dy = vdFma(qb, r2, a[g].dy);
+            if (JAC)
+            {
+                a[g].j00 = a[g].j00 + (qa * vx + qa * vx);
+                a[g].j01 = a[g].j01 + (qa * vy + qa * vy);
+                a[g].j10 = a[g].j10 + (qb * vx + qb * vx);
+                a[g].j11 = a[g].j11 + (qb * vy + qb * vy);
+            }
+        }
+    }
+    if (m.numControl > 0)
+    {
+#define MD_LATTICE(K) addLattice<K, JAC, G>(m, ux, uy, a)
+        MD_KERNEL_SWITCH(m.asymKernel, MD_LATTICE)
+#undef MD_LATTICE
+    }
+    for (int g = 0; g < G; g++)
+    {
+        a[g].dx = vdFma(a[g].dx, vdSet(m.scale), vdSet(m.originX));
+        a[g].dy = vdFma(a[g].dy, vdSet(m.scale), vdSet(m.originY));
+    }
+}
+
+/** Stores G groups of results. */
+template<bool JAC, int G>
+inline void storeLanes(const Acc* a, int i, double* dx, double* dy, double* jac)
+{
+    for (int g = 0; g < G; g++)
+    {
+        const int i0 = i + g * kLanes64;
+        vdStore(dx + i0, a[g].dx);
+        vdStore(dy + i0, a[g].dy);
+        if (JAC)
+        {
+            double j[4][kLanes64];
+            vdStore(j[0], a[g].j00); vdStore(j[1], a[g].j01); vdStore(j[2], a[g].j10); vdStore(j[3], a[g].j11);
+            for (int l = 0; l < kLanes64; l++)
+                for (int c = 0; c < 4; c++)
+                    jac[4 * (i0 + l) + c] = j[c][l];
+        }
+    }
+}
+
+template<bool JAC>
+void evalForwardImpl(const BatchModel& m, const double* ux, const double* uy, int n, double* dx, double* dy, double* jac)
+{
+    Acc a[2];
+    int i = 0;
+    for (; i + 2 * kLanes64 <= n; i += 2 * kLanes64)
+    {
+        evalLanes<JAC, 2>(m, ux + i, uy + i, a);
+        storeLanes<JAC, 2>(a, i, dx, dy, jac);
+    }
+    for (; i + kLanes64 <= n; i += kLanes64)
+    {
+        evalLanes<JAC, 1>(m, ux + i, uy + i, a);
+        storeLanes<JAC, 1>(a, i, dx, dy, jac);
+    }
+    if (i < n)
+    {
+        // The tail goes through the same lanes (padded with its last point), so a point's value
+        // does not depend on where a batch starts: single- and multi-threaded results agree.
+        double bx[kLanes64], by[kLanes64];
+        const int rest = std::min(n - i, (int)kLanes64);   // n - i < kLanes64: spelled out for -Wmaybe-uninitialized
+        for (int l = 0; l < kLanes64; l++)
+        {
+            bx[l] = ux[i + std::min(l, rest - 1)];
+            by[l] = uy[i + std::min(l, rest - 1)];
+        }
+        evalLanes<JAC, 1>(m, bx, by, a);
+        double out[6][kLanes64];
+        vdStore(out[0], a[0].dx); vdStore(out[1], a[0].dy);
+        vdStore(out[2], a[0].j00); vdStore(out[3], a[0].j01); vdStore(out[4], a[0].j10); vdStore(out[5], a[0].j11);
+        for (int l = 0; l < rest; l++)
+        {
+            dx[i + l] = out[0][l];
+            dy[i + l] = out[1][l];
+            if (JAC)
+                for (int c = 0; c < 4; c++)
+                    jac[4 * (i + l) + c] = out[2 + c][l];
+        }
+    }
+}
+
+#undef MD_KERNEL_SWITCH
+
+#if CV_SIMD
+inline bool simdAligned(const void* p)
+{
+    return ((size_t)p & (CV_SIMD_WIDTH - 1)) == 0;
+}
+
+/** Plain or non-temporal store (the caller guarantees the alignment of the latter). */
+template<typename T, typename V>
+inline void storeMaybeStream(T* p, const V& v, bool stream)
+{
+    if (stream)
+        v_store_aligned_nocache(p, v);
+    else
+        v_store(p, v);
+}
+#endif
+
+/** c0 + t (c1 + t (c2 + t c3)) in float. */
+inline float cubicAt(const float* c, float t)
+{
+    return c[0] + t * (c[1] + t * (c[2] + t * c[3]));
+}
+
+/** Stores pixel x of a row in the layout of M1TYPE (CV_16SC2 rounded as cv::convertMaps does
+    from a CV_32FC2 map, so that both encodings agree bit for bit). */
+template<int M1TYPE>
+inline void storePixel(uchar* row1, uchar* row2, int x, float fx, float fy)
+{
+    if (M1TYPE == CV_32FC1)
+    {
+        reinterpret_cast<float*>(row1)[x] = fx;
+        reinterpret_cast<float*>(row2)[x] = fy;
+    }
+    else if (M1TYPE == CV_32FC2)
+    {
+        reinterpret_cast<float*>(row1)[2 * x] = fx;
+        reinterpret_cast<float*>(row1)[2 * x + 1] = fy;
+    }
+    else
+    {
+        const int ix = saturate_cast<int>(fx * INTER_TAB_SIZE);
+        const int iy = saturate_cast<int>(fy * INTER_TAB_SIZE);
+        reinterpret_cast<short*>(row1)[2 * x] = saturate_cast<short>(ix >> INTER_BITS);
+        reinterpret_cast<short*>(row1)[2 * x + 1] = saturate_cast<short>(iy >> INTER_BITS);
+        reinterpret_cast<ushort*>(row2)[x] = (ushort)((iy & (INTER_TAB_SIZE - 1)) * INTER_TAB_SIZE + (ix & (INTER_TAB_SIZE - 1)));
+    }
+}
+
+#if CV_SIMD
+/** Stores the v_float32::nlanes pixels from x on (x a multiple of the lane count: with `stream`
+    the stores of whole registers are non-temporal and aligned when the rows are). */
+template<int M1TYPE>
+inline void storeChunk(uchar* row1, uchar* row2, int x, const v_float32& fx, const v_float32& fy, bool stream)
+{
+    if (M1TYPE == CV_32FC1)
+    {
+        storeMaybeStream(reinterpret_cast<float*>(row1) + x, fx, stream);
+        storeMaybeStream(reinterpret_cast<float*>(row2) + x, fy, stream);
+    }
+    else if (M1TYPE == CV_32FC2)
+    {
+        v_store_interleave(reinterpret_cast<float*>(row1) + 2 * x, fx, fy,
+                           stream ? hal::STORE_ALIGNED_NOCACHE : hal::STORE_UNALIGNED);
+    }
+    else
+    {
+        const v_float32 scale = vx_setall_f32((float)INTER_TAB_SIZE);
+        const v_int32 mask = vx_setall_s32(INTER_TAB_SIZE - 1);
+        const v_int32 ix = v_round(fx * scale), iy = v_round(fy * scale);
+        v_int32 lo, hi;
+        v_zip(ix >> INTER_BITS, iy >> INTER_BITS, lo, hi);   // (x0, y0, x1, y1, ...)
+        storeMaybeStream(reinterpret_cast<short*>(row1) + 2 * x, v_pack(lo, hi), stream);
+        v_pack_u_store(reinterpret_cast<ushort*>(row2) + x, ((iy & mask) << INTER_BITS) | (ix & mask));
+    }
+}
+#endif
+
+/** interpolateMapRow() for one map layout. */
+template<int M1TYPE>
+void interpolateRow(const RowInterpJob& job)
+{
+    uchar* row1 = job.row1;
+    uchar* row2 = job.row2;
+#if CV_SIMD
+    const int nl = v_float32::nlanes;
+    float laneBuf[v_float32::nlanes];
+    for (int l = 0; l < nl; l++)
+        laneBuf[l] = (float)l;
+    const v_float32 vlane = vx_load(laneBuf), vy = vx_setall_f32(job.y);
+    // Segments start at multiples of 8 px and whole registers are stored: every SIMD store is
+    // aligned when the rows are.
+    const bool stream = job.streamOut && simdAligned(row1) && (row2 == nullptr || simdAligned(row2));
+#if CV_SIMD_64F
+    const int nl64 = v_float64::nlanes;
+    double lane64Buf[v_float64::nlanes];
+    for (int l = 0; l < nl64; l++)
+        lane64Buf[l] = (double)l;
+    const v_float64 vlane64 = vx_load(lane64Buf);
+    const v_float64 nX0 = vx_setall_f64(job.numX0), nXs = vx_setall_f64(job.numXStep);
+    const v_float64 nY0 = vx_setall_f64(job.numY0), nYs = vx_setall_f64(job.numYStep);
+    const v_float64 w0 = vx_setall_f64(job.w0), ws = vx_setall_f64(job.wStep);
+    const bool simd = true;
+#else
+    const bool simd = !job.perspective;
+#endif
+#endif
+    for (int k = 0; k < job.numSegments; k++)
+    {
+        const float* c = job.coef + 8 * k;
+        const int x0 = job.segStart[k], x1 = job.segStart[k + 1];
+        // exact: cells are powers of two, so t = (x - x0) / h is exact too
+        const float invh = 1.f / (float)(1 << job.segShift[k]);
+        int x = x0;
+#if CV_SIMD
+        if (simd)
+        {
+            const v_float32 vinvh = vx_setall_f32(invh);
+            const v_float32 cx0 = vx_setall_f32(c[0]), cx1 = vx_setall_f32(c[1]), cx2 = vx_setall_f32(c[2]), cx3 = vx_setall_f32(c[3]);
+            const v_float32 cy0 = vx_setall_f32(c[4]), cy1 = vx_setall_f32(c[5]), cy2 = vx_setall_f32(c[6]), cy3 = vx_setall_f32(c[7]);
+            // t and x step exactly (multiples of 1 / h and integers).
+            const v_float32 tStep = vx_setall_f32(nl * invh), xStep = vx_setall_f32((float)nl);
+            v_float32 t = vlane * vinvh, xv = vx_setall_f32((float)x) + vlane;
+            for (; x + nl <= x1; x += nl, t = t + tStep, xv = xv + xStep)
+            {
+                const v_float32 gx = v_fma(v_fma(v_fma(cx3, t, cx2), t, cx1), t, cx0);
+                const v_float32 gy = v_fma(v_fma(v_fma(cy3, t, cy2), t, cy1), t, cy0);
+                if (!job.perspective)
+                {
+                    storeChunk<M1TYPE>(row1, row2, x, xv + gx, vy + gy, stream);
+                }
+#if CV_SIMD_64F
+                else
+                {
+                    // Exact projective step in float64, one rounding to float at the end.
+                    const v_float64 xa = vx_setall_f64((double)x) + vlane64;
+                    const v_float64 xb = xa + vx_setall_f64((double)nl64);
+                    const v_float64 one = vx_setall_f64(1.0);
+                    const v_float64 ia = one / v_fma(ws, xa, w0), ib = one / v_fma(ws, xb, w0);
+                    const v_float64 uxa = v_fma(nXs, xa, nX0) * ia, uxb = v_fma(nXs, xb, nX0) * ib;
+                    const v_float64 uya = v_fma(nYs, xa, nY0) * ia, uyb = v_fma(nYs, xb, nY0) * ib;
+                    storeChunk<M1TYPE>(row1, row2, x, v_cvt_f32(uxa + v_cvt_f64(gx), uxb + v_cvt_f64_high(gx)),
+                                       v_cvt_f32(uya + v_cvt_f64(gy), uyb + v_cvt_f64_high(gy)), stream);
+                }
+#endif
+            }
+        }
+#endif
+        for (; x < x1; x++)
+        {
+            const float t = (float)(x - x0) * invh;
+            const float gx = cubicAt(c, t), gy = cubicAt(c + 4, t);
+            if (job.perspective)
+            {
+                const double iw = 1.0 / (job.w0 + job.wStep * x);
+                storePixel<M1TYPE>(row1, row2, x, (float)((job.numX0 + job.numXStep * x) * iw + (double)gx),
+                                   (float)((job.numY0 + job.numYStep * x) * iw + (double)gy));
+            }
+            else
+            {
+                storePixel<M1TYPE>(row1, row2, x, (float)x + gx, job.y + gy);
+            }
+        }
+    }
+#if CV_SIMD
+    vx_cleanup();
+#endif
+}
+
+} // namespace
+
+void evalForwardBatch(const BatchModel& model, const double* ux, const double* uy, int n,
+                      double* dx, double* dy, double* jac)
+{
+    CV_INSTRUMENT_REGION();
+    if (jac)
+        evalForwardImpl<true>(model, ux, uy, n, dx, dy, jac);
+    else
+        evalForwardImpl<false>(model, ux, uy, n, dx, dy, nullptr);
+}
+
+void interpolateMapRow(const RowInterpJob& job)
+{
+    if (job.m1type == CV_32FC1)
+        interpolateRow<CV_32FC1>(job);
+    else if (job.m1type == CV_32FC2)
+        interpolateRow<CV_32FC2>(job);
+    else
+        interpolateRow<CV_16SC2>(job);
+}
+
+namespace {
+
+template<int M1TYPE>
+void packRow(const float* xs, const float* ys, int width, uchar* row1, uchar* row2, bool stream)
+{
+    int x = 0;
+#if CV_SIMD
+    // Chunks start at multiples of the lane count: aligned whenever the row starts are.
+    stream = stream && simdAligned(row1) && (row2 == nullptr || simdAligned(row2));
+    for (; x + v_float32::nlanes <= width; x += v_float32::nlanes)
+        storeChunk<M1TYPE>(row1, row2, x, vx_load(xs + x), vx_load(ys + x), stream);
+    vx_cleanup();
+#else
+    (void)stream;
+#endif
+    for (; x < width; x++)
+        storePixel<M1TYPE>(row1, row2, x, xs[x], ys[x]);
+}
+
+} // namespace
+
+void packMapRow(int m1type, const float* xs, const float* ys, int width, uchar* row1, uchar* row2, bool stream)
+{
+    if (m1type == CV_32FC1)
+        packRow<CV_32FC1>(xs, ys, width, row1, row2, stream);
+    else if (m1type == CV_32FC2)
+        packRow<CV_32FC2>(xs, ys, width, row1, row2, stream);
+    else
+        packRow<CV_16SC2>(xs, ys, width, row1, row2, stream);
+}
+
+#endif // CV_CPU_OPTIMIZATION_DECLARATIONS_ONLY
+
+CV_CPU_OPTIMIZATION_NAMESPACE_END
+
+}}} // namespace cv::microdistort::detail

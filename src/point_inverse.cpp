@@ -1,0 +1,233 @@
+// This file is part of OpenCV project.
+// It is subject to the license terms in the LICENSE file found in the top-level directory
+// of this distribution and at http://opencv.org/license.html.
+
+#include "precomp.hpp"
+#include "point_inverse.hpp"
+#include "map_compute.hpp"
+
+namespace cv {
+namespace microdistort {
+namespace detail {
+
+namespace {
+
+/** Points per batch: enough to amortise the per-centre broadcasts, small enough for the stack. */
+const int kBlock = 128;
+/** Plain Newton steps before a point is handed to the safeguarded scalar inverse. From the
+    lattice start (~1e-3 px) one step converges; from the first-order start (~0.1 px) two or three. */
+const int kFastSteps = 4;
+/** A Newton step this small (px) leaves a residual of ~|D''| step^2, far below 1e-9 px. */
+const double kSmallStepPx = 1e-3;
+/** Inverse lattice: 64 px cells over the model image, used when there are at least this many
+    points per node to amortise solving the nodes. */
+const int kLatticeShift = 6;
+const int kPointsPerNode = 16;
+
+/** Newton iterations for n points of one block; u holds the start values. A point whose last
+    step was below kSmallStepPx is expected to have converged: it is checked by a value-only
+    evaluation first (the Jacobian costs extra), and evaluated again with the Jacobian only if not. */
+void newtonBlock(const BatchModel& bm, const DistortionModel& model, const Point2d* d, int n, Point2d* u,
+                 uchar* ok, int maxIter, double tol)
+{
+    CV_Assert(n > 0 && n <= kBlock);
+    int act[kBlock], steps[kBlock];
+    bool wantJ[kBlock];
+    double px[kBlock], py[kBlock], ex[kBlock], ey[kBlock], jac[4 * kBlock];
+    int m = 0;
+    for (int i = 0; i < n; i++)
+    {
+        ok[i] = 0;
+        steps[i] = 0;
+        wantJ[i] = true;
+        act[m++] = i;
+    }
+    const int fastSteps = std::min(kFastSteps, maxIter);
+    while (m > 0)
+    {
+        int next = 0;
+        for (int pass = 0; pass < 2; pass++)   // value-only points, then those needing the Jacobian
+        {
+            const bool withJ = pass == 1;
+            int idx[kBlock], cnt = 0;
+            for (int k = 0; k < m; k++)
+                if (wantJ[act[k]] == withJ)
+                    idx[cnt++] = act[k];
+            if (cnt == 0)
+                continue;
+            for (int k = 0; k < cnt; k++)
+            {
+                px[k] = u[idx[k]].x;
+                py[k] = u[idx[k]].y;
+            }
+            evalForwardBatch(bm, px, py, cnt, ex, ey, withJ ? jac : nullptr);
+            for (int k = 0; k < cnt; k++)
+            {
+                const int i = idx[k];
+                const double rx = ex[k] - d[i].x, ry = ey[k] - d[i].y;
+                const double err = std::sqrt(rx * rx + ry * ry);
+                if (err <= tol && std::isfinite(px[k]) && std::isfinite(py[k]))
+                {
+                    ok[i] = 1;
+                    continue;
+                }
+                if (!std::isfinite(err) || steps[i] >= fastSteps)
+                    continue;   // left to the safeguarded inverse below
+                if (!withJ)
+                {
+                    wantJ[i] = true;   // not converged after all: step from here
+                    act[next++] = i;
+                    continue;
+                }
+                const double* J = jac + 4 * k;
+                const double det = J[0] * J[3] - J[1] * J[2];
+                if (!(std::abs(det) > 1e-12))
+                    continue;
+                const double sx = (J[3] * rx - J[1] * ry) / det, sy = (J[0] * ry - J[2] * rx) / det;
+                u[i].x -= sx;
+                u[i].y -= sy;
+                steps[i]++;
+                wantJ[i] = !(sx * sx + sy * sy <= kSmallStepPx * kSmallStepPx);
+                act[next++] = i;
+            }
+        }
+        m = next;
+    }
+    for (int i = 0; i < n; i++)
+        if (!ok[i])
+            ok[i] = model.inverse(d[i], u[i], maxIter, tol) ? 1 : 0;
+}
+
+/** First-order starts u = d - (D(d) - d) for n points. */
+void firstOrderStart(const BatchModel& bm, const Point2d* d, int n, Point2d* u)
+{
+    CV_Assert(n > 0 && n <= kBlock);
+    double px[kBlock] = { 0 }, py[kBlock] = { 0 }, ex[kBlock], ey[kBlock];
+    for (int k = 0; k < n; k++)
+    {
+        px[k] = d[k].x;
+        py[k] = d[k].y;
+    }
+    evalForwardBatch(bm, px, py, n, ex, ey, nullptr);
+    for (int k = 0; k < n; k++)
+        u[k] = Point2d(2 * px[k] - ex[k], 2 * py[k] - ey[k]);
+}
+
+/** Inverse displacement u - d on the nodes (i h, j h), i = -1..nx+1, j = -1..ny+1 of the model
+    image, interpolated by the tensor-product cubic through the 4 x 4 nearest nodes. */
+class InverseLattice
+{
+public:
+    void build(const BatchModel& bm, const DistortionModel& model, int maxIter, double tol)
+    {
+        const Size sz = model.imageSize;
+        h_ = 1 << kLatticeShift;
+        nx_ = cells(sz.width);
+        ny_ = cells(sz.height);
+        xmax_ = sz.width - 1.0;
+        ymax_ = sz.height - 1.0;
+        const int cols = nx_ + 3, total = cols * (ny_ + 3);
+        std::vector<Point2d> d(total);
+        for (int j = 0; j < ny_ + 3; j++)
+            for (int i = 0; i < cols; i++)
+                d[j * cols + i] = Point2d((i - 1.0) * h_, (j - 1.0) * h_);
+        g_.resize(total);
+        std::vector<uchar> ok(total);
+        const int blocks = (total + kBlock - 1) / kBlock;
+        parallel_for_(Range(0, blocks), [&](const Range& r) {
+            for (int b = r.start; b < r.end; b++)
+            {
+                const int i0 = b * kBlock, n = std::min(kBlock, total - i0);
+                firstOrderStart(bm, &d[i0], n, &g_[i0]);
+                newtonBlock(bm, model, &d[i0], n, &g_[i0], &ok[i0], maxIter, tol);
+            }
+        });
+        // A node without an inverse (far outside the data the field may fold) disables its cells.
+        for (int k = 0; k < total; k++)
+            g_[k] = ok[k] ? g_[k] - d[k] : Point2d(std::numeric_limits<double>::quiet_NaN(), 0.0);
+    }
+
+    /** Nodes of the lattice of an image of size sz (cells plus the outer ring). */
+    static int numNodes(Size sz) { return (cells(sz.width) + 3) * (cells(sz.height) + 3); }
+
+    /** Start value for d; false outside the model image or next to a node without an inverse. */
+    bool start(const Point2d& d, Point2d& u) const
+    {
+        if (!(d.x >= 0 && d.y >= 0 && d.x <= xmax_ && d.y <= ymax_))
+            return false;
+        const int ci = std::min((int)(d.x / h_), nx_ - 1), cj = std::min((int)(d.y / h_), ny_ - 1);
+        const double tx = d.x / h_ - ci, ty = d.y / h_ - cj;
+        double wx[4], wy[4];
+        cubicLagrangeWeights(tx, wx);
+        cubicLagrangeWeights(ty, wy);
+        const int cols = nx_ + 3;
+        Point2d g(0, 0);
+        for (int b = 0; b < 4; b++)
+        {
+            const Point2d* row = &g_[(size_t)(cj + b) * cols + ci];
+            g += (wx[0] * row[0] + wx[1] * row[1] + wx[2] * row[2] + wx[3] * row[3]) * wy[b];
+        }
+        if (cvIsNaN(g.x))
+            return false;
+        u = d + g;
+        return true;
+    }
+
+private:
+    static int cells(int length) { return std::max(1, (length - 1 + (1 << kLatticeShift) - 1) >> kLatticeShift); }
+
+    int h_ = 1, nx_ = 0, ny_ = 0;
+    double xmax_ = 0, ymax_ = 0;
+    std::vector<Point2d> g_;
+};
+
+} // namespace
+
+int inversePoints(const DistortionModel& model, const Point2d* d, int n, Point2d* u, uchar* status,
+                  int maxIter, double tol)
+{
+    CV_INSTRUMENT_REGION();
+    CV_Assert(!model.empty());
+    CV_CheckGE(n, 0, "number of points must be non-negative");
+    CV_CheckGT(tol, 0.0, "tolerance must be positive");
+    if (n == 0)
+        return 0;
+    const BatchModelStorage storage(model);
+    const BatchModel& bm = storage.get();
+    InverseLattice lattice;
+    const bool useLattice = n >= kPointsPerNode * InverseLattice::numNodes(model.imageSize);
+    if (useLattice)
+        lattice.build(bm, model, maxIter, tol);
+
+    std::vector<uchar> okBuf(status ? 0 : (size_t)n);
+    uchar* ok = status ? status : okBuf.data();
+    const int blocks = (n + kBlock - 1) / kBlock;
+    parallel_for_(Range(0, blocks), [&](const Range& r) {
+        CV_INSTRUMENT_REGION();
+        for (int b = r.start; b < r.end; b++)
+        {
+            const int i0 = b * kBlock, m = std::min(kBlock, n - i0);
+            // Points without a lattice start get the first-order one, batched.
+            int rest[kBlock], numRest = 0;
+            for (int k = 0; k < m; k++)
+                if (!(useLattice && lattice.start(d[i0 + k], u[i0 + k])))
+                    rest[numRest++] = k;
+            if (numRest > 0)
+            {
+                Point2d dr[kBlock], ur[kBlock];
+                for (int k = 0; k < numRest; k++)
+                    dr[k] = d[i0 + rest[k]];
+                firstOrderStart(bm, dr, numRest, ur);
+                for (int k = 0; k < numRest; k++)
+                    u[i0 + rest[k]] = ur[k];
+            }
+            newtonBlock(bm, model, d + i0, m, u + i0, ok + i0, maxIter, tol);
+        }
+    }, n / 4096.0);
+    int failed = 0;
+    for (int i = 0; i < n; i++)
+        failed += ok[i] ? 0 : 1;
+    return failed;
+}
+
+}}} // namespace cv::microdistort::detail

@@ -1,0 +1,30 @@
+// This file is part of OpenCV project.
+// It is subject to the license terms in the LICENSE file found in the top-level directory
+// of this distribution and at http://opencv.org/license.html.
+
+// Batched inversion of the distortion model for undistortPoints (internal).
+
+#ifndef OPENCV_MICRODISTORT_POINT_INVERSE_HPP
+#define OPENCV_MICRODISTORT_POINT_INVERSE_HPP
+
+#include "distortion_model.hpp"
+
+namespace cv {
+namespace microdistort {
+namespace detail {
+
+/** Solves D(u[i]) = d[i] for n points: per point the contract of DistortionModel::inverse
+    (|D(u) - d| <= tol px checked by exact evaluation, or u = NaN and status 0), batched:
+    Newton steps with the analytic Jacobian on blocks of points (SIMD model evaluation), started
+    from a bicubic interpolation of the inverse on a 64 px lattice over the model image when n is
+    large enough to pay for it (else from the first-order guess d - (D(d) - d)), parallel over
+    blocks. A point that has not converged after a few plain Newton steps, or whose step is
+    singular, is finished by DistortionModel::inverse (backtracking, maxIter steps). Results do not
+    depend on the number of threads. status may be null. Returns the number of points that did not
+    converge. */
+CV_EXPORTS int inversePoints(const DistortionModel& model, const Point2d* d, int n, Point2d* u, uchar* status,
+                             int maxIter, double tol);
+
+}}} // namespace cv::microdistort::detail
+
+#endif

@@ -1,0 +1,294 @@
+// This file is part of OpenCV project.
+// It is subject to the license terms in the LICENSE file found in the top-level directory
+// of this distribution and at http://opencv.org/license.html.
+
+#include "test_precomp.hpp"
+#include "test_truths.hpp"
+#include "../src/dense_map.hpp"
+#include "../src/map_compute.hpp"
+#include "../src/persistence.hpp"
+#include "../src/point_inverse.hpp"
+
+namespace opencv_test { namespace {
+
+using cv::microdistort::GenericDistortion;
+using cv::microdistort::detail::BatchModelStorage;
+using cv::microdistort::detail::DistortionModel;
+using cv::microdistort::detail::MapBuildInfo;
+using cv::microdistort::detail::MAP_INTERP_TOL_PX;
+using cv::microdistort::detail::ModelState;
+using cv::microdistort::detail::computeUndistortMaps;
+using cv::microdistort::detail::evalForwardBatch;
+using cv::microdistort::detail::inversePoints;
+
+/** The internal model of a fitted GenericDistortion (through its persisted state). */
+DistortionModel internalModel(const GenericDistortion& g)
+{
+    FileStorage fs("model.yml", FileStorage::WRITE | FileStorage::MEMORY);
+    g.write(fs);
+    const std::string text = fs.releaseAndGetString();
+    FileStorage in(text, FileStorage::READ | FileStorage::MEMORY);
+    ModelState s;
+    cv::microdistort::detail::readState(in.root(), s);
+    return s.model;
+}
+
+/** Largest |map(q) - D(Pinv q)| over every pixel of CV_32FC1 maps, exact D by the batched
+    evaluator (checked against DistortionModel::forward in BatchEval.matches_forward), and over
+    every 7th pixel of every 7th row by DistortionModel::forward itself. */
+double maxMapError(const DistortionModel& model, const Matx33d& Pinv, const Mat& mx, const Mat& my)
+{
+    const BatchModelStorage storage(model);
+    const int W = mx.cols;
+    std::vector<double> rowErr(mx.rows, 0.0);
+    cv::parallel_for_(Range(0, mx.rows), [&](const Range& r) {
+        std::vector<double> ux(W), uy(W), dx(W), dy(W);
+        for (int y = r.start; y < r.end; y++)
+        {
+            for (int x = 0; x < W; x++)
+            {
+                const Vec3d h = Pinv * Vec3d(x, y, 1);
+                ux[x] = h[0] / h[2];
+                uy[x] = h[1] / h[2];
+            }
+            evalForwardBatch(storage.get(), ux.data(), uy.data(), W, dx.data(), dy.data(), nullptr);
+            double e = 0;
+            for (int x = 0; x < W; x++)
+            {
+                e = std::max(e, std::hypot(mx.at<float>(y, x) - dx[x], my.at<float>(y, x) - dy[x]));
+                if (x % 7 == 0 && y % 7 == 0)
+                    e = std::max(e, cv::norm(Point2d(mx.at<float>(y, x), my.at<float>(y, x)) -
+                                             model.forward(Point2d(ux[x], uy[x]))));
+            }
+            rowErr[y] = e;
+        }
+    });
+    return *std::max_element(rowErr.begin(), rowErr.end());
+}
+
+/** The documented bound of the CV_32F maps: the interpolation tolerance plus half an ulp of the
+    largest map value (the rounding to float, which exact evaluation has too). */
+double mapBound(const Mat& mx, const Mat& my, double tolPx)
+{
+    return tolPx + std::max(cvtest::norm(mx, NORM_INF), cvtest::norm(my, NORM_INF)) / (1 << 24);
+}
+
+/** Maps of every type for one (model, size, Pinv); checks the three layouts against each other. */
+void checkLayouts(const DistortionModel& model, Size size, const Matx33d& Pinv, Mat& mx, Mat& my,
+                  MapBuildInfo* info = nullptr, double tolPx = MAP_INTERP_TOL_PX)
+{
+    Mat mxy, m16, mfrac;
+    computeUndistortMaps(model, size, Pinv, CV_32FC1, mx, my, info, tolPx);
+    computeUndistortMaps(model, size, Pinv, CV_32FC2, mxy, noArray(), nullptr, tolPx);
+    computeUndistortMaps(model, size, Pinv, CV_16SC2, m16, mfrac, nullptr, tolPx);
+    Mat planar;
+    cv::merge(std::vector<Mat>{ mx, my }, planar);
+    EXPECT_EQ(0.0, cvtest::norm(planar, mxy, NORM_INF));   // same floats in both float layouts
+    Mat c16, cfrac;
+    cv::convertMaps(mxy, noArray(), c16, cfrac, CV_16SC2);
+    EXPECT_EQ(0.0, cvtest::norm(m16, c16, NORM_INF));      // fixed point exactly as cv::convertMaps
+    EXPECT_EQ(0.0, cvtest::norm(mfrac, cfrac, NORM_INF));
+}
+
+typedef testing::TestWithParam<TruthKind> Microdistort_MapAccuracyFitted;
+
+TEST_P(Microdistort_MapAccuracyFitted, truth)
+{
+    const Size size(1224, 1024);
+    RNG rng(0x3a9c1 + (int)GetParam());
+    const Ptr<DistortionTruth> truth = makeTruth(GetParam(), size);
+    const SyntheticView view = makeGridView(*truth, size, 50, 0.02, rng);
+    const Ptr<GenericDistortion> fitted = GenericDistortion::create();
+    fitted->fit(view.objectPoints2d, view.imagePoints, size);
+    const DistortionModel model = internalModel(*fitted);
+    SCOPED_TRACE(truth->name() + ": " + fitted->getFitReport());
+
+    // Identity projection: the displacement from the pixel is interpolated; the default tolerance
+    // (the CV_32F maps within 1e-4 px below 1024 px) and the loose one of issue 5 (within 1e-3 px).
+    Mat mx, my;
+    MapBuildInfo info;
+    for (double tol : { MAP_INTERP_TOL_PX, 7.5e-4 })
+    {
+        SCOPED_TRACE(cv::format("tolerance %g px", tol));
+        checkLayouts(model, size, Matx33d::eye(), mx, my, &info, tol);
+        EXPECT_TRUE(info.lattice);   // the lattice path, not the exact fallback
+        EXPECT_FALSE(info.idealBase);
+        EXPECT_LE(maxMapError(model, Matx33d::eye(), mx, my), mapBound(mx, my, tol));
+    }
+    EXPECT_LE(mapBound(mx, my, 7.5e-4), 1e-3);
+
+    // A projection with a perspective row (w changes by ~8 % over the image) after the optimal
+    // scaling: the projective step is exact per pixel, D(u) - u is interpolated.
+    Matx33d P;
+    fitted->getOptimalNewProjection(0.5).convertTo(Mat(P, false), CV_64F);
+    P = Matx33d(1, 0, 0, 0, 1, 0, 4e-5, -3e-5, 1) * P;
+    const Matx33d Pinv = P.inv();
+    checkLayouts(model, size, Pinv, mx, my, &info);
+    EXPECT_TRUE(info.lattice);
+    EXPECT_TRUE(info.idealBase);
+    EXPECT_LE(maxMapError(model, Pinv, mx, my), mapBound(mx, my, MAP_INTERP_TOL_PX));
+}
+
+INSTANTIATE_TEST_CASE_P(/**/, Microdistort_MapAccuracyFitted,
+                        testing::Values(TRUTH_BROWN_CONRADY, TRUTH_RADIAL_BUMPS, TRUTH_RADIAL_WAVES));
+
+/** Gaussian radial part + 5 x 4 multiquadric lattice + thin-prism tail with random weights: other
+    kernels than the fitted defaults, a few px of distortion over 640 x 480. */
+DistortionModel makeKernelMixModel(RNG& rng, int radialKernel, int asymKernel)
+{
+    DistortionModel m;
+    m.setImageSize(Size(640, 480));
+    m.center = Point2d(333.3, 222.2);
+    m.setRadii(5, radialKernel);
+    m.setLattice(Size(5, 4), asymKernel);
+    m.useQuadratic = true;
+    std::vector<double> p(m.numLinear());
+    for (double& v : p)
+        v = rng.uniform(-3e-3, 3e-3);
+    m.setLinear(p.data());
+    return m;
+}
+
+TEST(Microdistort_MapAccuracy, odd_sizes_and_threads)
+{
+    RNG rng(0x0dd5);
+    const DistortionModel model = makeKernelMixModel(rng, cv::microdistort::RBF_GAUSSIAN, cv::microdistort::RBF_MULTIQUADRIC);
+    const Matx33d perspective(1.02, 0.01, -5.5, -0.02, 0.99, 3.25, 6e-5, -4e-5, 1.0);
+    for (const Size& size : { Size(517, 389), Size(1001, 37), Size(33, 300) })
+        for (const Matx33d& Pinv : { Matx33d::eye(), perspective })
+        {
+            SCOPED_TRACE(cv::format("%dx%d%s", size.width, size.height, Pinv == perspective ? " perspective" : ""));
+            Mat mx, my;
+            checkLayouts(model, size, Pinv, mx, my);
+            EXPECT_LE(maxMapError(model, Pinv, mx, my), mapBound(mx, my, MAP_INTERP_TOL_PX));
+            EXPECT_LE(maxMapError(model, Pinv, mx, my), 1e-4);   // px, coordinates below 1024 px
+            checkLayouts(model, size, Pinv, mx, my, nullptr, 7.5e-4);
+            EXPECT_LE(maxMapError(model, Pinv, mx, my), mapBound(mx, my, 7.5e-4));
+
+            // One thread and the default pool give the same bits, for every layout.
+            const int nthreads = getNumThreads();
+            for (int m1type : { CV_32FC1, CV_32FC2, CV_16SC2 })
+            {
+                Mat a1, a2, b1, b2;
+                computeUndistortMaps(model, size, Pinv, m1type, a1, a2);
+                setNumThreads(1);
+                computeUndistortMaps(model, size, Pinv, m1type, b1, b2);
+                setNumThreads(nthreads);
+                EXPECT_EQ(0, std::memcmp(a1.data, b1.data, a1.total() * a1.elemSize()));
+                if (!a2.empty())
+                {
+                    EXPECT_EQ(0, std::memcmp(a2.data, b2.data, a2.total() * a2.elemSize()));
+                }
+            }
+        }
+}
+
+TEST(Microdistort_MapAccuracy, optimized_and_baseline_paths_agree)
+{
+    // In-tree the kernels are dispatched (SSE2 / AVX2); setUseOptimized(false) forces the baseline.
+    // Fused and separate multiply-adds round differently, so the two agree to the map bound.
+    RNG rng(0xba5e);
+    const DistortionModel model = makeKernelMixModel(rng, cv::microdistort::RBF_CUBIC, cv::microdistort::RBF_THIN_PLATE);
+    const Size size(643, 211);
+    const bool optimized = cv::useOptimized();
+    Mat ax, ay, bx, by;
+    computeUndistortMaps(model, size, Matx33d::eye(), CV_32FC1, ax, ay);
+    cv::setUseOptimized(false);
+    computeUndistortMaps(model, size, Matx33d::eye(), CV_32FC1, bx, by);
+    cv::setUseOptimized(optimized);
+    EXPECT_LE(cvtest::norm(ax, bx, NORM_INF), 2 * mapBound(ax, ay, MAP_INTERP_TOL_PX));
+    EXPECT_LE(cvtest::norm(ay, by, NORM_INF), 2 * mapBound(ax, ay, MAP_INTERP_TOL_PX));
+}
+
+TEST(Microdistort_BatchEval, matches_forward)
+{
+    RNG rng(0xe7a1);
+    const int kernels[] = { cv::microdistort::RBF_THIN_PLATE, cv::microdistort::RBF_CUBIC, cv::microdistort::RBF_LINEAR,
+                            cv::microdistort::RBF_QUINTIC, cv::microdistort::RBF_GAUSSIAN,
+                            cv::microdistort::RBF_MULTIQUADRIC, cv::microdistort::RBF_INVERSE_MULTIQUADRIC };
+    for (int rk : kernels)
+        for (int ak : kernels)
+        {
+            SCOPED_TRACE(cv::format("radial kernel %d, lattice kernel %d", rk, ak));
+            const DistortionModel model = makeKernelMixModel(rng, rk, ak);
+            const BatchModelStorage storage(model);
+            // An odd count (SIMD tail), points over and beyond the image, one exactly on a
+            // control point (r = 0) and one on the COD (rho = 0).
+            const int n = 37;
+            std::vector<double> ux(n), uy(n), dx(n), dy(n), jac(4 * n), vx(n), vy(n);
+            for (int i = 0; i < n; i++)
+            {
+                ux[i] = rng.uniform(-100.0, 740.0);
+                uy[i] = rng.uniform(-100.0, 580.0);
+            }
+            const Point2d c0 = model.origin + model.controlPoints[7] * model.scale;
+            ux[3] = c0.x; uy[3] = c0.y;
+            ux[4] = model.center.x; uy[4] = model.center.y;
+            evalForwardBatch(storage.get(), ux.data(), uy.data(), n, dx.data(), dy.data(), jac.data());
+            evalForwardBatch(storage.get(), ux.data(), uy.data(), n, vx.data(), vy.data(), nullptr);
+            double errD = 0, errJ = 0;
+            for (int i = 0; i < n; i++)
+            {
+                Matx22d J;
+                const Point2d d = model.forward(Point2d(ux[i], uy[i]), J);
+                errD = std::max(errD, cv::norm(Point2d(dx[i], dy[i]) - d));
+                errD = std::max(errD, cv::norm(Point2d(vx[i], vy[i]) - d));
+                for (int c = 0; c < 4; c++)
+                    errJ = std::max(errJ, std::abs(jac[4 * i + c] - J.val[c]));
+            }
+            EXPECT_LE(errD, 1e-10);   // px: double rounding of coordinates < 1000 px is ~1e-13
+            EXPECT_LE(errJ, 1e-10);   // dimensionless
+        }
+}
+
+TEST(Microdistort_InversePoints, converged_or_flagged)
+{
+    RNG rng(0x1a7e);
+    const DistortionModel model = makeKernelMixModel(rng, cv::microdistort::RBF_CUBIC, cv::microdistort::RBF_THIN_PLATE);
+    const double tol = 1e-9;   // px
+    // Enough points for the lattice start (64 px nodes over 640 x 480: 13 x 11) and few points
+    // (first-order start); some outside the image.
+    for (int n : { 5000, 25 })
+    {
+        SCOPED_TRACE(cv::format("%d points", n));
+        std::vector<Point2d> d(n), u(n);
+        for (int i = 0; i < n; i++)
+            d[i] = Point2d(rng.uniform(-40.0, 680.0), rng.uniform(-40.0, 520.0));
+        std::vector<uchar> status(n);
+        const int failed = inversePoints(model, d.data(), n, u.data(), status.data(), 20, tol);
+        EXPECT_EQ(0, failed);
+        double maxRes = 0, maxDiff = 0;
+        for (int i = 0; i < n; i++)
+        {
+            EXPECT_EQ(1, status[i]);
+            maxRes = std::max(maxRes, cv::norm(model.forward(u[i]) - d[i]));
+            Point2d ref;
+            ASSERT_TRUE(model.inverse(d[i], ref, 50, 1e-12));
+            maxDiff = std::max(maxDiff, cv::norm(ref - u[i]));
+        }
+        EXPECT_LE(maxRes, tol);
+        EXPECT_LE(maxDiff, 1e-8);   // px: |J^-1| ~ 1 times the residual bound, with margin
+
+        // The same bits with one thread.
+        std::vector<Point2d> u1(n);
+        const int nthreads = getNumThreads();
+        setNumThreads(1);
+        inversePoints(model, d.data(), n, u1.data(), nullptr, 20, tol);
+        setNumThreads(nthreads);
+        EXPECT_EQ(0, std::memcmp(u.data(), u1.data(), n * sizeof(Point2d)));
+    }
+
+    // No iterations allowed: only an exactly converged start could pass; the others are NaN, status 0.
+    std::vector<Point2d> d = { Point2d(100.25, 200.5), Point2d(std::numeric_limits<double>::quiet_NaN(), 3.0) };
+    std::vector<Point2d> u(d.size());
+    std::vector<uchar> status(d.size());
+    EXPECT_EQ(2, inversePoints(model, d.data(), (int)d.size(), u.data(), status.data(), 0, tol));
+    for (size_t i = 0; i < d.size(); i++)
+    {
+        EXPECT_EQ(0, status[i]);
+        EXPECT_TRUE(cvIsNaN(u[i].x) && cvIsNaN(u[i].y));
+    }
+    EXPECT_THROW(inversePoints(model, d.data(), 1, u.data(), status.data(), 20, 0.0), cv::Exception);
+}
+
+}} // namespace
