@@ -109,11 +109,50 @@ private:
 };
 
 /** A cell of the adaptive lattice that interpolates: the bicubic in (tx, ty) in [0, 1]^2 of both
-    displacement components, A[c][k][l] the coefficient of tx^k ty^l. */
+    displacement components, A[c][k][l] the coefficient of tx^k ty^l (float: the row polynomials
+    are evaluated in float anyway, and half the storage keeps the lattice small). */
 struct Leaf
+{
+    float A[2][4][4];
+};
+
+/** Leaves in chunks of 256: appending never moves the stored ones (a growing vector would copy
+    them, and touch fresh memory, once per doubling). */
+class LeafStore
+{
+public:
+    enum { CHUNK_SHIFT = 8, CHUNK = 1 << CHUNK_SHIFT };
+    size_t size() const { return size_; }
+    void push_back(const Leaf& leaf)
+    {
+        if ((size_ & (CHUNK - 1)) == 0)
+            chunks_.emplace_back(CHUNK);
+        chunks_.back()[size_ & (CHUNK - 1)] = leaf;
+        size_++;
+    }
+    const Leaf& operator[](size_t i) const { return chunks_[i >> CHUNK_SHIFT][i & (CHUNK - 1)]; }
+
+private:
+    std::vector<std::vector<Leaf> > chunks_;
+    size_t size_ = 0;
+};
+
+/** The bicubic of one cell in double, while the lattice is built. */
+struct CellPoly
 {
     double A[2][4][4];
     double coefSum = 0;    //!< max over components of sum |A|: bounds the float rounding of the row polynomials
+
+    double value(int c, double tx, double ty) const
+    {
+        double v = 0;
+        for (int k = 3; k >= 0; k--)
+        {
+            const double* a = A[c][k];
+            v = v * tx + (a[0] + ty * (a[1] + ty * (a[2] + ty * a[3])));
+        }
+        return v;
+    }
 };
 
 /** Power basis of the cubic through the values at t = -1, 0, 1, 2: c_k = sum_a kPow[k][a] v_a. */
@@ -131,7 +170,8 @@ const double kPow[4][4] = { { 0, 1, 0, 0 },
     exactly the regular check points; within a few cells of a thin-plate centre higher terms
     matter and the error between the samples was measured up to 1.5 times the sampled one, which
     MAP_SAMPLE_SAFETY covers. Adjacent leaves of different sizes may differ on their common edge by
-    up to twice the bound. */
+    up to twice the bound. Memory: the node blocks touched, one Leaf per leaf and 4 ints per split
+    cell; requests are evaluated in batches of at most kMaxQueue nodes. */
 class AdaptiveLattice
 {
 public:
@@ -153,11 +193,17 @@ public:
     size_t maxSegments() const { return (size_t)cellsFor(size_.width, kFinestShift); }
 
 private:
-    enum { NOT_A_CELL = -1, SPLIT = -2, EXACT = -3 };
+    /** Cell states in cells_: a leaf index (>= 0), or one of these; a split cell holds
+        SPLIT_BASE - b, its children (row-major 2 x 2) being cells_[b .. b + 3]. */
+    enum { NOT_A_CELL = -1, EXACT = -2, SPLIT_BASE = -3 };
+    enum { kMaxQueue = 4096 };
+    /** A cell to decide at the current level and its slot in cells_. */
+    struct Active
+    {
+        int ci, cj, slot;
+    };
     LevelGrid& grid(int s) { return grids_[s - (kFinestShift - 1)]; }
     const LevelGrid& grid(int s) const { return grids_[s - (kFinestShift - 1)]; }
-    int& state(int s, int ci, int cj) { return states_[s - kFinestShift][(size_t)cj * grid(s).nx + ci]; }
-    int state(int s, int ci, int cj) const { return states_[s - kFinestShift][(size_t)cj * grid(s).nx + ci]; }
     /** Queues a node for evaluateRequested() unless known or queued. */
     void request(int s, int i, int j)
     {
@@ -169,38 +215,40 @@ private:
         {
             g[0] = std::numeric_limits<double>::infinity();
             queue_.push_back(Point3i(i, j, s));
+            if (queue_.size() >= (size_t)kMaxQueue)
+                evaluateRequested();
         }
     }
-    size_t evaluateRequested();
-    double cellError(int s, int ci, int cj) const;
-    double interpolate(int s, int ci, int cj, double tx, double ty, int c) const;
+    void evaluateRequested();
+    void cellPoly(int s, int ci, int cj, CellPoly& p) const;
+    double checkError(int s, int ci, int cj, const CellPoly& p) const;
     void addSingularSamples(const BatchModel& bm, const DistortionModel& model, Size size);
-    void singularErrors(int s, const std::vector<Point>& active, std::vector<double>& err) const;
     double threshold(double coefSum) const;
-    void computeLeaf(int s, int ci, int cj, Leaf& leaf) const;
-    void emit(int s, int ci, int y, int width, int* segStart, int* segShift, float* coef, int& n,
-              int* exactSeg, int& numExact) const;
+    void emit(int s, int ci, int cj, int cell, int y, int width, int* segStart, int* segShift, float* coef,
+              int& n, int* exactSeg, int& numExact) const;
 
     const BatchModel* bm_ = nullptr;
     const Geometry* geo_ = nullptr;
     Size size_;
     int top_ = kCoarsestShift;
-    std::vector<LevelGrid> grids_;           //!< levels kFinestShift - 1 .. top_
-    std::vector<std::vector<int> > states_;  //!< levels kFinestShift .. top_: leaf index, SPLIT or NOT_A_CELL
-    std::vector<Leaf> leaves_;
+    std::vector<LevelGrid> grids_;     //!< levels kFinestShift - 1 .. top_
+    std::vector<int> cells_;           //!< the top level's cells (row-major), then the children of split cells
+    LeafStore leaves_;
     double tol_ = MAP_INTERP_TOL_PX;
     MapBuildInfo info_;
+    size_t evaluations_ = 0;
     std::vector<Point2d> singularQ_;   //!< output pixels where the kernels are not smooth (clamped to the image)
     std::vector<Vec2d> singularG_;     //!< exact G there
     std::vector<Point3i> queue_;       //!< requested nodes (i, j, level)
 };
 
 /** Evaluates every requested node not known yet; a node at the position of a known node of a
-    coarser level (both indices even) is copied. Returns the number of model evaluations. */
-size_t AdaptiveLattice::evaluateRequested()
+    coarser level (both indices even) is copied. */
+void AdaptiveLattice::evaluateRequested()
 {
     struct Task { int s, i, j; double* g; };
     std::vector<Task> tasks;
+    tasks.reserve(queue_.size());
     for (const Point3i& q : queue_)
     {
         double* g = grid(q.z).node(q.x, q.y);
@@ -224,7 +272,6 @@ size_t AdaptiveLattice::evaluateRequested()
     const int chunk = 128;
     const int numChunks = (int)((tasks.size() + chunk - 1) / chunk);
     parallel_for_(Range(0, numChunks), [&](const Range& r) {
-        CV_INSTRUMENT_REGION();
         double ux[chunk], uy[chunk], bx[chunk], by[chunk], dx[chunk], dy[chunk];
         for (int c = r.start; c < r.end; c++)
         {
@@ -246,56 +293,65 @@ size_t AdaptiveLattice::evaluateRequested()
             }
         }
     });
-    return tasks.size();
+    evaluations_ += tasks.size();
 }
 
-double AdaptiveLattice::cellError(int s, int ci, int cj) const
+/** The bicubic of cell (ci, cj) of level s from its 4 x 4 node stencil. */
+void AdaptiveLattice::cellPoly(int s, int ci, int cj, CellPoly& p) const
 {
     const LevelGrid& L = grid(s);
+    double G[4][4][2];   // G[b][a]: stencil node (ci - 1 + a, cj - 1 + b)
+    for (int b = 0; b < 4; b++)
+        for (int a = 0; a < 4; a++)
+        {
+            const double* g = L.find(ci - 1 + a, cj - 1 + b);
+            G[b][a][0] = g[0];
+            G[b][a][1] = g[1];
+        }
+    p.coefSum = 0;
+    for (int c = 0; c < 2; c++)
+    {
+        double H[4][4];   // H[b][k]: coefficient of tx^k along stencil row b
+        for (int b = 0; b < 4; b++)
+            for (int k = 0; k < 4; k++)
+                H[b][k] = kPow[k][0] * G[b][0][c] + kPow[k][1] * G[b][1][c] + kPow[k][2] * G[b][2][c] +
+                          kPow[k][3] * G[b][3][c];
+        double sum = 0;
+        for (int k = 0; k < 4; k++)
+            for (int l = 0; l < 4; l++)
+            {
+                const double v = kPow[l][0] * H[0][k] + kPow[l][1] * H[1][k] + kPow[l][2] * H[2][k] + kPow[l][3] * H[3][k];
+                p.A[c][k][l] = v;
+                sum += std::abs(v);
+            }
+        p.coefSum = std::max(p.coefSum, sum);
+    }
+}
+
+/** Largest error of the cell's bicubic at its centre and edge midpoints (nodes of level s - 1). */
+double AdaptiveLattice::checkError(int s, int ci, int cj, const CellPoly& p) const
+{
     const LevelGrid& F = grid(s - 1);
     static const int kSamples[5][2] = { { 1, 0 }, { 0, 1 }, { 1, 1 }, { 2, 1 }, { 1, 2 } };   // in half cells
     double err = 0;
     for (int k = 0; k < 5; k++)
     {
-        double wx[4], wy[4];
-        cubicLagrangeWeights(0.5 * kSamples[k][0], wx);
-        cubicLagrangeWeights(0.5 * kSamples[k][1], wy);
-        double gx = 0, gy = 0;
-        for (int b = 0; b < 4; b++)
-            for (int a = 0; a < 4; a++)
-            {
-                const double w = wx[a] * wy[b];
-                const double* g = L.find(ci - 1 + a, cj - 1 + b);
-                gx += w * g[0];
-                gy += w * g[1];
-            }
+        const double tx = 0.5 * kSamples[k][0], ty = 0.5 * kSamples[k][1];
         const double* e = F.find(2 * ci + kSamples[k][0], 2 * cj + kSamples[k][1]);
-        err = std::max(err, std::sqrt((gx - e[0]) * (gx - e[0]) + (gy - e[1]) * (gy - e[1])));
+        const double ex = p.value(0, tx, ty) - e[0], ey = p.value(1, tx, ty) - e[1];
+        err = std::max(err, std::sqrt(ex * ex + ey * ey));
     }
     return err;
 }
 
 /** Largest sampled error a leaf with coefficient sum coefSum may have: MAP_SAMPLE_SAFETY times
     what the tolerance leaves after the float rounding of the row polynomial (its coefficients
-    rounded to float and three Horner steps: under ten half ulps of the coefficient sum). The final
-    rounding of the result to float is outside the tolerance, as for exact evaluation. */
+    stored as float, the row coefficients rounded to float and three Horner steps: under eleven
+    half ulps of the coefficient sum). The final rounding of the result to float is outside the
+    tolerance, as for exact evaluation. */
 double AdaptiveLattice::threshold(double coefSum) const
 {
-    return MAP_SAMPLE_SAFETY * (tol_ - 10 * coefSum * (1.0 / (1 << 24)));
-}
-
-/** Interpolant of component c of cell (ci, cj) of level s at (tx, ty). */
-double AdaptiveLattice::interpolate(int s, int ci, int cj, double tx, double ty, int c) const
-{
-    const LevelGrid& L = grid(s);
-    double wx[4], wy[4];
-    cubicLagrangeWeights(tx, wx);
-    cubicLagrangeWeights(ty, wy);
-    double v = 0;
-    for (int b = 0; b < 4; b++)
-        for (int a = 0; a < 4; a++)
-            v += wx[a] * wy[b] * L.find(ci - 1 + a, cj - 1 + b)[c];
-    return v;
+    return MAP_SAMPLE_SAFETY * (tol_ - 11 * coefSum * (1.0 / (1 << 24)));
 }
 
 /** Exact samples at the lattice centres of kernels that are not smooth at r = 0 (thin plate,
@@ -334,57 +390,6 @@ void AdaptiveLattice::addSingularSamples(const BatchModel& bm, const DistortionM
         singularG_.push_back(Vec2d(dx[k] - bx[k], dy[k] - by[k]));
 }
 
-/** err[a] = largest error at the singular samples inside active cell a of level s (0 if none). */
-void AdaptiveLattice::singularErrors(int s, const std::vector<Point>& active, std::vector<double>& err) const
-{
-    err.assign(active.size(), 0.0);
-    if (singularQ_.empty())
-        return;
-    const LevelGrid& L = grid(s);
-    std::vector<int> slot((size_t)L.nx * L.ny, -1);
-    for (size_t a = 0; a < active.size(); a++)
-        slot[(size_t)active[a].y * L.nx + active[a].x] = (int)a;
-    const double h = 1 << s;
-    for (size_t k = 0; k < singularQ_.size(); k++)
-    {
-        const Point2d& q = singularQ_[k];
-        const int ci = std::min((int)(q.x / h), L.nx - 1), cj = std::min((int)(q.y / h), L.ny - 1);
-        const int a = slot[(size_t)cj * L.nx + ci];
-        if (a < 0)
-            continue;
-        const double ex = interpolate(s, ci, cj, q.x / h - ci, q.y / h - cj, 0) - singularG_[k][0];
-        const double ey = interpolate(s, ci, cj, q.x / h - ci, q.y / h - cj, 1) - singularG_[k][1];
-        err[a] = std::max(err[a], std::sqrt(ex * ex + ey * ey));
-    }
-}
-
-void AdaptiveLattice::computeLeaf(int s, int ci, int cj, Leaf& leaf) const
-{
-    const LevelGrid& L = grid(s);
-    leaf.coefSum = 0;
-    for (int c = 0; c < 2; c++)
-    {
-        double H[4][4];   // H[b][k]: coefficient of tx^k along stencil row b
-        for (int b = 0; b < 4; b++)
-            for (int k = 0; k < 4; k++)
-            {
-                H[b][k] = 0;
-                for (int a = 0; a < 4; a++)
-                    H[b][k] += kPow[k][a] * L.find(ci - 1 + a, cj - 1 + b)[c];
-            }
-        double sum = 0;
-        for (int k = 0; k < 4; k++)
-            for (int l = 0; l < 4; l++)
-            {
-                leaf.A[c][k][l] = 0;
-                for (int b = 0; b < 4; b++)
-                    leaf.A[c][k][l] += kPow[l][b] * H[b][k];
-                sum += std::abs(leaf.A[c][k][l]);
-            }
-        leaf.coefSum = std::max(leaf.coefSum, sum);
-    }
-}
-
 bool AdaptiveLattice::build(const BatchModel& bm, const DistortionModel& model, const Geometry& geo, Size size,
                             double tolPx)
 {
@@ -398,84 +403,133 @@ bool AdaptiveLattice::build(const BatchModel& bm, const DistortionModel& model, 
     if (top_ < kFinestShift)
         return false;
     grids_.assign(top_ - kFinestShift + 2, LevelGrid());
-    states_.assign(top_ - kFinestShift + 1, std::vector<int>());
 
     addSingularSamples(bm, model, size);
-    const double pixels = (double)size.area();
-    double evals = (double)singularQ_.size();
-    std::vector<Point> active, next;
+    const size_t pixels = (size_t)size.area();
+    evaluations_ = singularQ_.size();
     grid(top_).init(size, top_);
+    std::vector<Active> active, next;
+    cells_.assign((size_t)grid(top_).nx * grid(top_).ny, (int)NOT_A_CELL);
     for (int cj = 0; cj < grid(top_).ny; cj++)
         for (int ci = 0; ci < grid(top_).nx; ci++)
-            active.push_back(Point(ci, cj));
+            active.push_back(Active{ ci, cj, cj * grid(top_).nx + ci });
+    // Per singular sample, the index in `active` of the cell holding it (-1: none, or a leaf above).
+    std::vector<int> sampleCell(singularQ_.size());
+    for (size_t k = 0; k < singularQ_.size(); k++)
+    {
+        const double h = 1 << top_;
+        const int ci = std::min((int)(singularQ_[k].x / h), grid(top_).nx - 1);
+        const int cj = std::min((int)(singularQ_[k].y / h), grid(top_).ny - 1);
+        sampleCell[k] = cj * grid(top_).nx + ci;
+    }
+    std::vector<double> err;
     for (int s = top_; !active.empty(); s--)
     {
         if (!grid(s).ready())
             grid(s).init(size, s);
-        states_[s - kFinestShift].assign((size_t)grid(s).nx * grid(s).ny, (int)NOT_A_CELL);
-        for (const Point& c : active)
+        for (const Active& c : active)
         {
             for (int b = -1; b <= 2; b++)
                 for (int a = -1; a <= 2; a++)
-                    request(s, c.x + a, c.y + b);
+                    request(s, c.ci + a, c.cj + b);
             for (int b = 0; b <= 2; b++)
                 for (int a = 0; a <= 2; a++)
-                    if ((a & 1) || (b & 1))
-                        request(s - 1, 2 * c.x + a, 2 * c.y + b);
+                    if ((a & 1) || (b & 1))   // the centre and the edge midpoints
+                        request(s - 1, 2 * c.ci + a, 2 * c.cj + b);
         }
-        evals += (double)evaluateRequested();
-        if (evals >= pixels)
+        evaluateRequested();
+        if (evaluations_ >= pixels)
             return false;   // exact evaluation costs no more
-        std::vector<double> extra;
-        singularErrors(s, active, extra);
+        err.assign(active.size(), 0.0);   // at the singular samples, then at the check points
+        const double h = 1 << s;
+        for (size_t k = 0; k < singularQ_.size(); k++)
+        {
+            if (sampleCell[k] < 0)
+                continue;
+            const Active& c = active[sampleCell[k]];
+            CellPoly p;
+            cellPoly(s, c.ci, c.cj, p);
+            const double tx = singularQ_[k].x / h - c.ci, ty = singularQ_[k].y / h - c.cj;
+            const double ex = p.value(0, tx, ty) - singularG_[k][0], ey = p.value(1, tx, ty) - singularG_[k][1];
+            err[sampleCell[k]] = std::max(err[sampleCell[k]], std::sqrt(ex * ex + ey * ey));
+        }
         next.clear();
+        std::vector<int> childIndex(active.size(), -1);   // first index in `next` of a split cell's children
         for (size_t a = 0; a < active.size(); a++)
         {
-            const Point& c = active[a];
-            Leaf leaf;
-            computeLeaf(s, c.x, c.y, leaf);
-            const double err = std::max(cellError(s, c.x, c.y), extra[a]);
-            if (err <= threshold(leaf.coefSum))
+            const Active& c = active[a];
+            CellPoly p;
+            cellPoly(s, c.ci, c.cj, p);
+            err[a] = std::max(err[a], checkError(s, c.ci, c.cj, p));
+            if (err[a] <= threshold(p.coefSum))
             {
-                state(s, c.x, c.y) = (int)leaves_.size();
+                Leaf leaf;
+                for (int m = 0; m < 2; m++)
+                    for (int k = 0; k < 4; k++)
+                        for (int l = 0; l < 4; l++)
+                            leaf.A[m][k][l] = (float)p.A[m][k][l];
+                cells_[c.slot] = (int)leaves_.size();
                 leaves_.push_back(leaf);
-                info_.worstSampledError = std::max(info_.worstSampledError, err);
+                info_.worstSampledError = std::max(info_.worstSampledError, err[a]);
                 info_.coarsestCell = std::max(info_.coarsestCell, 1 << s);
                 info_.finestCell = 1 << s;
                 continue;
             }
             if (s == kFinestShift)
             {
-                state(s, c.x, c.y) = EXACT;   // a cell of the finest size still fails
+                cells_[c.slot] = EXACT;   // a cell of the finest size still fails
                 info_.exactCells++;
                 continue;
             }
-            state(s, c.x, c.y) = SPLIT;
+            const int base = (int)cells_.size();
+            cells_.resize(cells_.size() + 4, (int)NOT_A_CELL);
+            cells_[c.slot] = SPLIT_BASE - base;
+            childIndex[a] = (int)next.size();
             const LevelGrid& F = grid(s - 1);
             for (int b = 0; b < 2; b++)
                 for (int i = 0; i < 2; i++)
-                    if (2 * c.x + i < F.nx && 2 * c.y + b < F.ny)
-                        next.push_back(Point(2 * c.x + i, 2 * c.y + b));
+                    if (2 * c.ci + i < F.nx && 2 * c.cj + b < F.ny)
+                        next.push_back(Active{ 2 * c.ci + i, 2 * c.cj + b, base + 2 * b + i });
+        }
+        // Follow the singular samples into the children of split cells.
+        for (size_t k = 0; k < singularQ_.size(); k++)
+        {
+            const int a = sampleCell[k];
+            sampleCell[k] = -1;
+            if (a < 0 || childIndex[a] < 0)
+                continue;
+            const double hc = h / 2;
+            const int ci = std::min((int)(singularQ_[k].x / hc), grid(s - 1).nx - 1);
+            const int cj = std::min((int)(singularQ_[k].y / hc), grid(s - 1).ny - 1);
+            for (int n = childIndex[a]; n < (int)next.size() && n < childIndex[a] + 4; n++)
+                if (next[n].ci == ci && next[n].cj == cj)
+                    sampleCell[k] = n;
         }
         active.swap(next);
     }
     info_.lattice = true;
     info_.leaves = (int)leaves_.size();
-    info_.evaluations = (size_t)evals + ((size_t)info_.exactCells << (2 * kFinestShift));
-    return evals + (double)info_.exactCells * (1 << (2 * kFinestShift)) < pixels;
+    info_.evaluations = evaluations_ + ((size_t)info_.exactCells << (2 * kFinestShift));
+    return info_.evaluations < pixels;
 }
 
-/** Appends the segments of row y inside cell column ci of level s (descending into split cells). */
-void AdaptiveLattice::emit(int s, int ci, int y, int width, int* segStart, int* segShift, float* coef, int& n,
-                           int* exactSeg, int& numExact) const
+/** Appends the segments of row y inside cell `cell` (column ci, row cj of level s), descending
+    into split cells. Rows are clamped per level as the cells are (the last row of the image may lie
+    on the lower edge of the last cell row). */
+void AdaptiveLattice::emit(int s, int ci, int cj, int cell, int y, int width, int* segStart, int* segShift,
+                           float* coef, int& n, int* exactSeg, int& numExact) const
 {
-    const int cj = std::min(y >> s, grid(s).ny - 1);
-    const int st = state(s, ci, cj);
-    if (st == SPLIT)
+    const int st = cells_[cell];
+    if (st <= SPLIT_BASE)
     {
+        const int base = SPLIT_BASE - st;
+        const LevelGrid& F = grid(s - 1);
+        const int childRow = std::min(y >> (s - 1), F.ny - 1);
+        const int b = childRow - 2 * cj;   // 0 or 1
         for (int a = 0; a < 2; a++)
-            if (2 * ci + a < grid(s - 1).nx)
-                emit(s - 1, 2 * ci + a, y, width, segStart, segShift, coef, n, exactSeg, numExact);
+            if (2 * ci + a < F.nx)
+                emit(s - 1, 2 * ci + a, childRow, base + 2 * b + a, y, width, segStart, segShift, coef, n, exactSeg,
+                     numExact);
         return;
     }
     float* k = coef + 8 * n;
@@ -492,8 +546,8 @@ void AdaptiveLattice::emit(int s, int ci, int y, int width, int* segStart, int* 
         for (int c = 0; c < 2; c++)
             for (int p = 0; p < 4; p++)
             {
-                const double* A = leaf.A[c][p];
-                k[4 * c + p] = (float)(A[0] + ty * (A[1] + ty * (A[2] + ty * A[3])));
+                const float* A = leaf.A[c][p];
+                k[4 * c + p] = (float)((double)A[0] + ty * ((double)A[1] + ty * ((double)A[2] + ty * (double)A[3])));
             }
     }
     segStart[n] = ci << s;
@@ -507,8 +561,9 @@ int AdaptiveLattice::rowSegments(int y, int width, int* segStart, int* segShift,
 {
     int n = 0;
     numExact = 0;
+    const int cj = std::min(y >> top_, grid(top_).ny - 1);
     for (int ci = 0; ci < grid(top_).nx; ci++)
-        emit(top_, ci, y, width, segStart, segShift, coef, n, exactSeg, numExact);
+        emit(top_, ci, cj, cj * grid(top_).nx + ci, y, width, segStart, segShift, coef, n, exactSeg, numExact);
     return n;
 }
 
@@ -600,6 +655,14 @@ double affineShift(const Matx33d& Pinv, Size size)
 
 } // namespace
 
+double mapTolerance(Size size)
+{
+    const int maxCoord = std::max(size.width, size.height) - 1;
+    int e = 0;
+    std::frexp((double)std::max(maxCoord, 1), &e);   // maxCoord in [2^(e-1), 2^e)
+    return std::max(MAP_INTERP_TOL_PX, std::ldexp(1.0, e - 1 - 24));   // half an ulp of float there
+}
+
 void computeUndistortMaps(const DistortionModel& model, Size size, const Matx33d& Pinv, int m1type,
                           OutputArray _map1, OutputArray _map2, MapBuildInfo* info, double tolPx)
 {
@@ -607,7 +670,9 @@ void computeUndistortMaps(const DistortionModel& model, Size size, const Matx33d
     CV_Assert(!model.empty());
     CV_Assert(size.width > 0 && size.height > 0);
     CV_Assert(m1type == CV_16SC2 || m1type == CV_32FC1 || m1type == CV_32FC2);
-    CV_CheckGT(tolPx, 0.0, "interpolation tolerance must be positive");
+    CV_CheckGE(tolPx, 0.0, "interpolation tolerance must not be negative (0: automatic)");
+    if (tolPx == 0)
+        tolPx = mapTolerance(size);
 
     _map1.create(size, m1type);
     Mat map1 = _map1.getMat(), map2;

@@ -200,6 +200,26 @@ TEST(Microdistort_MapAccuracy, optimized_and_baseline_paths_agree)
     EXPECT_LE(cvtest::norm(ay, by, NORM_INF), 2 * mapBound(ax, ay, MAP_INTERP_TOL_PX));
 }
 
+TEST(Microdistort_MapAccuracy, default_tolerance_follows_float_rounding)
+{
+    using cv::microdistort::detail::mapTolerance;
+    EXPECT_EQ(MAP_INTERP_TOL_PX, mapTolerance(Size(1024, 768)));   // coordinates below 1024 px
+    EXPECT_EQ(std::ldexp(1.0, -14), mapTolerance(Size(1025, 10)));  // [1024, 2048): half ulp 6.1e-5 px
+    EXPECT_EQ(std::ldexp(1.0, -13), mapTolerance(Size(2448, 2048)));
+    EXPECT_EQ(std::ldexp(1.0, -13), mapTolerance(Size(4096, 3000)));   // largest coordinate 4095 px
+    EXPECT_EQ(std::ldexp(1.0, -12), mapTolerance(Size(3000, 4097)));
+    EXPECT_LE(mapTolerance(Size(8192, 8192)), 1e-3 - std::ldexp(1.0, -11));   // + float rounding <= 1e-3
+
+    // A wide strip with coordinates above 2048 px: the default maps keep the documented bound.
+    RNG rng(0x51de);
+    const DistortionModel model = makeKernelMixModel(rng, cv::microdistort::RBF_CUBIC, cv::microdistort::RBF_THIN_PLATE);
+    const Size size(2400, 48);
+    Mat mx, my;
+    computeUndistortMaps(model, size, Matx33d::eye(), CV_32FC1, mx, my);
+    EXPECT_LE(maxMapError(model, Matx33d::eye(), mx, my), mapBound(mx, my, mapTolerance(size)));
+    EXPECT_LE(maxMapError(model, Matx33d::eye(), mx, my), 2.5e-4);   // px
+}
+
 TEST(Microdistort_BatchEval, matches_forward)
 {
     RNG rng(0xe7a1);

@@ -211,7 +211,7 @@ int main(int argc, char** argv)
         cv::microdistort::detail::MapBuildInfo info;
         cv::microdistort::detail::computeUndistortMaps(inner, size, Matx33d::eye(), CV_32FC1, a, b, &info, tol);
         std::printf("\ninterpolation tolerance %g px instead of %g px (detail::computeUndistortMaps):\n", tol,
-                    cv::microdistort::detail::MAP_INTERP_TOL_PX);
+                    cv::microdistort::detail::mapTolerance(size));
         std::printf("  %dx%d lattice: %d cells of %d..%d px, %d exact cells, %zu model evaluations\n", size.width,
                     size.height, info.leaves, info.finestCell, info.coarsestCell, info.exactCells, info.evaluations);
         for (int m1type : { CV_32FC1, CV_16SC2 })

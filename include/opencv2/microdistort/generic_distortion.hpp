@@ -125,8 +125,10 @@ public:
 
     /** @brief Removes the distortion: distorted pixels → ideal-frame pixels.
 
-    Solves \f$D(u) = d\f$ by Newton iterations with the analytic Jacobian to Params::inverseCriteria.
-    Points where the iteration does not converge come out as NaN.
+    Solves \f$D(u) = d\f$ by Newton iterations with the analytic Jacobian to Params::inverseCriteria
+    (convergence is checked by exact evaluation: \f$|D(u) - d| \le\f$ epsilon px). Points are
+    processed in SIMD batches, in parallel for large inputs, started from an interpolated inverse
+    for many points. Points where the iteration does not converge come out as NaN.
     @param src points, N×1/1×N CV_32FC2/CV_64FC2, N×2 CV_32F/CV_64F or vector<Point2f/Point2d>.
     @param dst output of the same shape and depth as src.
     */
@@ -148,7 +150,13 @@ public:
 
     /** @brief Computes maps for cv::remap that produce the ideal (undistorted) image.
 
-    For every output pixel q the maps hold the distorted source position \f$D(P^{-1} q)\f$.
+    For every output pixel q the maps hold the distorted source position \f$D(P^{-1} q)\f$. The
+    model is evaluated exactly on an adaptive lattice (8 to 256 px cells, each checked against exact
+    evaluation while the maps are built) and interpolated bicubically in between. The CV_32F maps
+    are within max(5e-5 px, half a float ulp at the largest pixel coordinate) of the model, plus the
+    rounding of the value to float: within 1e-4 px below 1024 px, 2.5e-4 px below 4096 px and
+    1e-3 px below 8192 px. A perspective newProjection is applied exactly per pixel. Cost: a few
+    thousand model evaluations (each O(K) for K lattice centres) plus two cubics per pixel.
     @param size size of the output image.
     @param m1type type of map1: CV_32FC1, CV_32FC2 or CV_16SC2 (≤ 0 means CV_16SC2), as in
     cv::initUndistortRectifyMap.
