@@ -36,6 +36,8 @@ option(MD_BUILD_EXAMPLES "Build the samples (needs imgcodecs)" ON)
 option(MD_WARNINGS_AS_ERRORS "Turn compiler warnings in our targets into errors" OFF)
 option(MD_ENABLE_SANITIZERS "Build our targets with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(MD_USE_CCACHE "Compile through ccache when it is installed" ON)
+set(MD_PERF_SMOKE_FILTER "-*FitAutomatic*/1:*FitAutomatic*/2" CACHE STRING
+    "gtest filter of the perf smoke run (CTest opencv_sanity_microdistort)")
 
 get_property(md_multi_config GLOBAL PROPERTY GENERATOR_IS_MULTI_CONFIG)
 if(NOT md_multi_config AND NOT CMAKE_BUILD_TYPE)
@@ -156,9 +158,10 @@ if(BUILD_TESTING AND MD_BUILD_PERF_TESTS)
   add_executable(opencv_perf_microdistort ${md_perf_sources})
   target_link_libraries(opencv_perf_microdistort PRIVATE opencv_microdistort GTest::gtest)
   md_setup_target(opencv_perf_microdistort)
-  # A smoke run of every perf case, as OpenCV's own opencv_sanity_<module> entry.
+  # A smoke run of the perf cases, as OpenCV's own opencv_sanity_<module> entry; the fits of 5 000
+  # and 20 000 nodes (minutes in the sanitizer build) are left to real perf runs.
   add_test(NAME opencv_sanity_microdistort
-           COMMAND opencv_perf_microdistort --perf_min_samples=1
+           COMMAND opencv_perf_microdistort --perf_min_samples=1 "--gtest_filter=${MD_PERF_SMOKE_FILTER}"
            WORKING_DIRECTORY "${PROJECT_BINARY_DIR}")
   set_tests_properties(opencv_sanity_microdistort PROPERTIES LABELS "perf")
 endif()

@@ -22,12 +22,18 @@ PERF_TEST(Microdistort_Fit, nodes500_fixed_model)
     SANITY_CHECK_NOTHING();
 }
 
-PERF_TEST(Microdistort_Fit, nodes500_automatic_selection)
+// Automatic selection (the default create()) on 500, 5 000 and 20 000 nodes of a field with two
+// non-parametric bumps, so that the lattice candidates are tried and refined.
+typedef TestBaseWithParam<Size> Microdistort_FitAutomatic;
+
+PERF_TEST_P(Microdistort_FitAutomatic, nodes, testing::Values(Size(25, 20), Size(80, 63), Size(160, 125)))
 {
     const Size size(2448, 2048);
-    const SyntheticGrid g = makeSyntheticGrid(size);
+    const Size grid = GetParam();
+    const SyntheticGrid g = makeSyntheticGrid(size, grid.width, grid.height, true);
     Ptr<GenericDistortion> model = GenericDistortion::create();
 
+    declare.time(60);
     TEST_CYCLE() model->fit(g.target, g.image, size);
 
     SANITY_CHECK_NOTHING();

@@ -20,17 +20,18 @@
 namespace opencv_test {
 namespace perf_models {
 
-/** Nodes of a 25 x 20 planar grid (500 nodes) seen through a mild homography and a known lens
-    distortion (radial + a little tangential) with 0.05 px noise; fixed seed. */
+/** Nodes of a cols x rows planar grid (default 25 x 20 = 500 nodes) spanning 90 % of the image, seen
+    through a mild homography and a known lens distortion (radial + a little tangential; with
+    `bumps`, also two smooth non-parametric bumps of 0.6 and 0.4 px, so that the automatic selection
+    has an asymmetric field to find) with 0.05 px noise; fixed seed. */
 struct SyntheticGrid
 {
     std::vector<cv::Point2d> target;   //!< target units (grid pitch 1)
     std::vector<cv::Point2d> image;    //!< distorted image, px
 };
 
-inline SyntheticGrid makeSyntheticGrid(cv::Size imageSize)
+inline SyntheticGrid makeSyntheticGrid(cv::Size imageSize, int cols = 25, int rows = 20, bool bumps = false)
 {
-    const int cols = 25, rows = 20;
     const double W = imageSize.width, H = imageSize.height;
     const double pitch = 0.9 * std::min(W / (cols - 1), H / (rows - 1));   // px per target unit
     const cv::Point2d centre(0.5 * W, 0.5 * H);
@@ -39,6 +40,9 @@ inline SyntheticGrid makeSyntheticGrid(cv::Size imageSize)
     const double k1 = -4e-3, k2 = 1e-3, p1 = 2e-4, p2 = -1e-4;
     const double angle = 2.0 * CV_PI / 180.0;
     const double ca = std::cos(angle), sa = std::sin(angle);
+    // Bumps: centre, amplitude (px, along (1, 1) / sqrt 2 and (1, -1) / sqrt 2), width (px).
+    const cv::Point2d b1(0.3 * W, 0.35 * H), b2(0.7 * W, 0.6 * H);
+    const double width = 0.12 * std::max(W, H);
     cv::RNG rng(0x6d64);
 
     SyntheticGrid g;
@@ -52,8 +56,16 @@ inline SyntheticGrid makeSyntheticGrid(cv::Size imageSize)
             const double radial = 1.0 + k1 * r2 + k2 * r2 * r2;
             const double xd = x * radial + 2 * p1 * x * y + p2 * (r2 + 2 * x * x);
             const double yd = y * radial + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y;
+            cv::Point2d d(cod.x + R * xd, cod.y + R * yd);
+            if (bumps)
+            {
+                const cv::Point2d e1 = u - b1, e2 = u - b2;
+                const double g1 = 0.6 * std::exp(-(e1.dot(e1)) / (2 * width * width));
+                const double g2 = 0.4 * std::exp(-(e2.dot(e2)) / (2 * width * width));
+                d += cv::Point2d(g1 + g2, g1 - g2) * (1 / std::sqrt(2.0));
+            }
             g.target.push_back(cv::Point2d(c, r));
-            g.image.push_back(cv::Point2d(cod.x + R * xd + rng.gaussian(0.05), cod.y + R * yd + rng.gaussian(0.05)));
+            g.image.push_back(d + cv::Point2d(rng.gaussian(0.05), rng.gaussian(0.05)));
         }
     return g;
 }

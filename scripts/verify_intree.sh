@@ -16,7 +16,8 @@
 #   MD_INTREE_BUILD_DIR   OpenCV build directory, default $MD_CACHE_DIR/build-intree
 #   MD_CCACHE_DIR         ccache directory, default $MD_CACHE_DIR/ccache
 #   MD_JOBS               parallel build jobs, default 2
-#   MD_PERF_FILTER        gtest filter for the perf smoke run, default: all perf tests
+#   MD_PERF_FILTER        gtest filter for the perf smoke run, default: all perf tests but the
+#                         5 000 and 20 000 node fits (as the standalone CTest smoke run)
 #
 # Idempotent: a second run reuses the sources, the build directory and ccache; CMake is re-run
 # only when the module's file list or the options change (OpenCV globs sources at configure time).
@@ -293,8 +294,8 @@ fi
 
 # ---- 5. tests ------------------------------------------------------------------------------------
 perf_smoke() {
-  local args=(--perf_min_samples=1 --perf_force_samples=1)
-  if [ -n "${MD_PERF_FILTER:-}" ]; then args+=(--gtest_filter="$MD_PERF_FILTER"); fi
+  local args=(--perf_min_samples=1 --perf_force_samples=1
+              --gtest_filter="${MD_PERF_FILTER:--*FitAutomatic*/1:*FitAutomatic*/2}")
   "$build_dir/bin/opencv_perf_microdistort" "${args[@]}"
 }
 

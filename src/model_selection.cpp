@@ -120,10 +120,12 @@ public:
     double pickSmoothing(const VarProProblem& problem, const Theta& theta) const
     {
         const LinearSystem sys = problem.buildSystem(theta);
+        // GCV of every smoothing from one decomposition of the system.
+        const RidgeSpectrum spectrum = params_.cvFolds >= 2 ? RidgeSpectrum() : problem.ridgeSpectrum(sys);
         std::vector<double> score(grid_.size(), std::numeric_limits<double>::infinity());
         auto eval = [&](int i) {
             if (i >= 0 && i < (int)grid_.size() && !std::isfinite(score[i]))
-                score[i] = crossValidationError(problem, sys, grid_[i], params_.cvFolds);
+                score[i] = crossValidationError(problem, sys, grid_[i], params_.cvFolds, &spectrum);
         };
         for (int i = 0; i < (int)grid_.size(); i += 2)
             eval(i);
@@ -226,9 +228,12 @@ private:
 
 } // namespace
 
-double crossValidationError(const VarProProblem& problem, const LinearSystem& sys, double smoothing, int folds)
+double crossValidationError(const VarProProblem& problem, const LinearSystem& sys, double smoothing, int folds,
+                            const RidgeSpectrum* spectrum)
 {
-    return folds >= 2 ? problem.kfoldError(sys, smoothing, folds) : problem.gcvError(sys, smoothing);
+    if (folds >= 2)
+        return problem.kfoldError(sys, smoothing, folds);
+    return spectrum ? problem.gcvError(sys, *spectrum, smoothing) : problem.gcvError(sys, smoothing);
 }
 
 ScoredCandidate selectModel(const std::vector<ViewData>& views, const DistortionModel& base, const Theta& start,

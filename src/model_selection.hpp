@@ -32,8 +32,10 @@ struct ScoredCandidate
 ScoredCandidate selectModel(const std::vector<ViewData>& views, const DistortionModel& base, const Theta& start,
                             const GenericDistortion::Params& params, double centerPrior, std::string& log);
 
-/** Cross-validation error of a configuration at theta (GCV when folds < 2, else k-fold). */
-double crossValidationError(const VarProProblem& problem, const LinearSystem& sys, double smoothing, int folds);
+/** Cross-validation error of a configuration at theta (GCV when folds < 2, else k-fold); GCV
+    uses `spectrum` (ridgeSpectrum() of sys) when given. */
+double crossValidationError(const VarProProblem& problem, const LinearSystem& sys, double smoothing, int folds,
+                            const RidgeSpectrum* spectrum = nullptr);
 
 }}} // namespace cv::microdistort::detail
 

@@ -123,56 +123,118 @@ DistortionModel VarProProblem::structureAt(const Theta& theta) const
     return m;
 }
 
+// The design has a block structure that the normal equations exploit: the radial and tail columns
+// (S) are dense in the x and y rows, while a lattice weight for x acts only on x rows and one for y
+// only on y rows, both through the same kernel matrix A = Phi Z (N x kr). So the lattice blocks of
+// B^T B are A^T A twice (no x-y coupling), and only S couples to both: about N kr^2 flops instead
+// of 8 N kr^2 for the dense product.
 LinearSystem VarProProblem::buildSystem(const Theta& theta) const
+{
+    LinearSystem sys;
+    buildSystem(theta, sys);
+    return sys;
+}
+
+void VarProProblem::buildSystem(const Theta& theta, LinearSystem& sys) const
 {
     const DistortionModel m = structureAt(theta);
     const int M = m.numRadial(), K = m.numControl(), q = m.numQuadratic();
     const int full = m.numLinear();
     const int kr = K > 0 ? (int)Z_.cols() : 0;
-    const int P = M + 2 * kr + q;
+    const int P = M + 2 * kr + q, S = M + q, N = numNodes_;
 
-    LinearSystem sys;
-    Eigen::MatrixXd Bf(2 * numNodes_, full);
-    sys.t.resize(2 * numNodes_);
+    sys.t.resize(2 * N);
+    sys.Sx.resize(N, S);
+    sys.Sy.resize(N, S);
+    sys.Phi.resize(N, K);
+    Eigen::MatrixXd &Sx = sys.Sx, &Sy = sys.Sy, &Phi = sys.Phi;
     std::vector<double> bx(full), by(full);
-    int row = 0;
+    int i = 0;
     for (size_t v = 0; v < views_.size(); v++)
     {
         const Matx33d& H = theta.H[v];
-        for (size_t i = 0; i < targetN_[v].size(); i++, row += 2)
+        for (size_t j = 0; j < targetN_[v].size(); j++, i++)
         {
-            const Point2d u = m.origin + applyH(H, targetN_[v][i]) * m.scale;
+            const Point2d u = m.origin + applyH(H, targetN_[v][j]) * m.scale;
             if (full > 0)
                 m.basis(u, bx.data(), by.data());
-            for (int j = 0; j < full; j++)
+            for (int c = 0; c < M; c++)
             {
-                Bf(row, j) = bx[j];
-                Bf(row + 1, j) = by[j];
+                Sx(i, c) = bx[c];
+                Sy(i, c) = by[c];
             }
-            const Point2d r = views_[v].image[i] - u;
-            sys.t[row] = r.x;
-            sys.t[row + 1] = r.y;
+            for (int c = 0; c < q; c++)
+            {
+                Sx(i, M + c) = bx[M + 2 * K + c];
+                Sy(i, M + c) = by[M + 2 * K + c];
+            }
+            for (int k = 0; k < K; k++)
+                Phi(i, k) = bx[M + k];
+            const Point2d r = views_[v].image[j] - u;
+            sys.t[2 * i] = r.x;
+            sys.t[2 * i + 1] = r.y;
         }
     }
-
-    sys.B.resize(2 * numNodes_, P);
-    if (M > 0)
-        sys.B.leftCols(M) = Bf.leftCols(M);
-    if (K > 0)
-    {
-        sys.B.middleCols(M, kr) = Bf.middleCols(M, K) * Z_;
-        sys.B.middleCols(M + kr, kr) = Bf.middleCols(M + K, K) * Z_;
-    }
-    if (q)
-        sys.B.rightCols(q) = Bf.rightCols(q);
-    sys.N = Eigen::MatrixXd::Zero(P, P);
-    sys.g = Eigen::VectorXd::Zero(P);
+    sys.B.resize(2 * N, P);
+    sys.N.setZero(P, P);
+    sys.g.setZero(P);
     if (P == 0)   // a pure homography: nothing linear to solve (and no empty products for BLAS)
-        return sys;
-    sys.N.selfadjointView<Eigen::Lower>().rankUpdate(sys.B.transpose());
-    sys.N.triangularView<Eigen::StrictlyUpper>() = sys.N.transpose();
-    sys.g = sys.B.transpose() * sys.t;
-    return sys;
+        return;
+
+    // Reduced layout: [radial (M) | lattice x (kr) | lattice y (kr) | tail (q)].
+    const auto col = [M, kr](int c) { return c < M ? c : c + 2 * kr; };   // S column -> reduced index
+    Eigen::MatrixXd& A = sys.A;
+    A.resize(N, kr);
+    if (kr > 0)
+        A.noalias() = Phi * Z_;
+    const Eigen::Map<const Eigen::VectorXd, 0, Eigen::InnerStride<2> > tx(sys.t.data(), N), ty(sys.t.data() + 1, N);
+    for (int r = 0; r < N; r++)
+    {
+        for (int c = 0; c < S; c++)
+        {
+            sys.B(2 * r, col(c)) = Sx(r, c);
+            sys.B(2 * r + 1, col(c)) = Sy(r, c);
+        }
+        for (int c = 0; c < kr; c++)
+        {
+            sys.B(2 * r, M + c) = A(r, c);
+            sys.B(2 * r + 1, M + c) = 0;
+            sys.B(2 * r, M + kr + c) = 0;
+            sys.B(2 * r + 1, M + kr + c) = A(r, c);
+        }
+    }
+    if (S > 0)
+    {
+        const Eigen::MatrixXd NSS = Sx.transpose() * Sx + Sy.transpose() * Sy;
+        const Eigen::VectorXd gS = Sx.transpose() * tx + Sy.transpose() * ty;
+        for (int a = 0; a < S; a++)
+        {
+            sys.g[col(a)] = gS[a];
+            for (int b = 0; b < S; b++)
+                sys.N(col(a), col(b)) = NSS(a, b);
+        }
+    }
+    if (kr > 0)
+    {
+        Eigen::MatrixXd G = Eigen::MatrixXd::Zero(kr, kr);
+        G.selfadjointView<Eigen::Lower>().rankUpdate(A.transpose());
+        G.triangularView<Eigen::StrictlyUpper>() = G.transpose();
+        sys.N.block(M, M, kr, kr) = G;
+        sys.N.block(M + kr, M + kr, kr, kr) = G;
+        sys.g.segment(M, kr) = A.transpose() * tx;
+        sys.g.segment(M + kr, kr) = A.transpose() * ty;
+        if (S > 0)
+        {
+            const Eigen::MatrixXd NSX = Sx.transpose() * A, NSY = Sy.transpose() * A;
+            for (int a = 0; a < S; a++)
+            {
+                sys.N.row(col(a)).segment(M, kr) = NSX.row(a);
+                sys.N.row(col(a)).segment(M + kr, kr) = NSY.row(a);
+                sys.N.col(col(a)).segment(M, kr) = NSX.row(a).transpose();
+                sys.N.col(col(a)).segment(M + kr, kr) = NSY.row(a).transpose();
+            }
+        }
+    }
 }
 
 Eigen::VectorXd VarProProblem::solveWeights(const LinearSystem& sys, double smoothing, LinearSolveInfo* info) const
@@ -190,10 +252,9 @@ struct VarProProblem::Evaluation
     double cost = 0;
 };
 
-VarProProblem::Evaluation VarProProblem::evaluate(const Theta& theta) const
+void VarProProblem::evaluate(const Theta& theta, Evaluation& ev) const
 {
-    Evaluation ev;
-    ev.sys = buildSystem(theta);
+    buildSystem(theta, ev.sys);
     ev.beta = solveWeights(ev.sys, config_.smoothing);
     const LinearSystem& sys = ev.sys;
     const int P = (int)ev.beta.size();
@@ -209,7 +270,6 @@ VarProProblem::Evaluation VarProProblem::evaluate(const Theta& theta) const
         ev.r[ev.r.size() - 1] = dc.y;
     }
     ev.cost = ev.r.squaredNorm();
-    return ev;
 }
 
 // Variable projection with Kaufman's Jacobian: at fixed weights the data residual of node i moves
@@ -329,7 +389,8 @@ Theta VarProProblem::refine(const Theta& start, const TermCriteria& criteria) co
     const double eps = (criteria.type & TermCriteria::EPS) ? criteria.epsilon : 1e-10;
 
     Eigen::VectorXd x = pack(start);
-    Evaluation ev = evaluate(unpack(x));
+    Evaluation ev, evn;   // current and trial; swapped on success, so their memory is reused
+    evaluate(unpack(x), ev);
     const int n = (int)x.size();
     double mu = -1;
     for (int it = 0; it < maxIter; it++)
@@ -348,12 +409,12 @@ Theta VarProProblem::refine(const Theta& start, const TermCriteria& criteria) co
             for (int k = 0; k < n; k++)
                 Ad(k, k) += mu * std::max(A(k, k), 1e-12 * dmax);
             dx = Ad.ldlt().solve(-g);
-            Evaluation evn = evaluate(unpack(x + dx));
+            evaluate(unpack(x + dx), evn);
             if (std::isfinite(evn.cost) && evn.cost < ev.cost)
             {
                 const double rel = (ev.cost - evn.cost) / std::max(ev.cost, 1e-300);
                 x += dx;
-                ev = std::move(evn);
+                std::swap(ev, evn);
                 mu = std::max(mu / 3, 1e-15);
                 improved = true;
                 if (rel < eps)
@@ -381,6 +442,60 @@ double VarProProblem::gcvError(const LinearSystem& sys, double smoothing) const
         const Eigen::VectorXd beta = ldlt.solve(sys.g);
         rss = std::max(rss - 2 * beta.dot(sys.g) + beta.dot(sys.N * beta), 0.0);
         df = ldlt.solve(sys.N).trace();
+    }
+    const double denom = 1.0 - (df + numNonlinear()) / n;
+    if (!(denom > 0.05))
+        return std::numeric_limits<double>::infinity();
+    return std::sqrt(2 * rss / n) / denom;
+}
+
+RidgeSpectrum VarProProblem::ridgeSpectrum(const LinearSystem& sys) const
+{
+    RidgeSpectrum sp;
+    sp.tt = sys.t.squaredNorm();
+    const int P = (int)sys.N.rows();
+    if (P == 0)
+    {
+        sp.valid = true;
+        return sp;
+    }
+    const Eigen::LLT<Eigen::MatrixXd> llt(sys.N + R_);
+    if (llt.info() != Eigen::Success)
+        return sp;
+    // W = L^-1 N L^-T, by two triangular solves.
+    Eigen::MatrixXd W = llt.matrixL().solve(sys.N);
+    W = llt.matrixL().solve(W.transpose()).eval();
+    W = 0.5 * (W + W.transpose());
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(W);
+    if (es.info() != Eigen::Success)
+        return sp;
+    sp.n = es.eigenvalues().cwiseMax(0.0).cwiseMin(1.0);
+    sp.z = es.eigenvectors().transpose() * llt.matrixL().solve(sys.g);
+    sp.valid = true;
+    return sp;
+}
+
+double VarProProblem::gcvError(const LinearSystem& sys, const RidgeSpectrum& sp, double smoothing) const
+{
+    if (!sp.valid)
+        return gcvError(sys, smoothing);
+    const double n = (double)sys.t.size();
+    double rss = sp.tt, df = 0;
+    if (sp.n.size() > 0)
+    {
+        // beta^T g = sum z^2 / d, beta^T N beta = sum z^2 n / d^2, df = sum n / d, d = n + s (1 - n).
+        double bg = 0, bNb = 0;
+        for (Eigen::Index i = 0; i < sp.n.size(); i++)
+        {
+            const double d = sp.n[i] + smoothing * (1 - sp.n[i]);
+            if (!(d > 0))
+                return gcvError(sys, smoothing);   // a direction neither data nor regulariser sees
+            const double zd = sp.z[i] / d;
+            bg += sp.z[i] * zd;
+            bNb += zd * zd * sp.n[i];
+            df += sp.n[i] / d;
+        }
+        rss = std::max(rss - 2 * bg + bNb, 0.0);
     }
     const double denom = 1.0 - (df + numNonlinear()) / n;
     if (!(denom > 0.05))
@@ -467,7 +582,8 @@ Matx22d VarProProblem::centerCovariance(const Theta& theta) const
 {
     if (!estimateCenter_ || config_.numRadii == 0)
         return Matx22d();
-    const Evaluation ev = evaluate(theta);
+    Evaluation ev;
+    evaluate(theta, ev);
     const Eigen::MatrixXd J = jacobian(theta, ev);
     const Eigen::MatrixXd cov = (J.transpose() * J).completeOrthogonalDecomposition().pseudoInverse();
     const double n = (double)ev.sys.t.size();

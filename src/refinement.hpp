@@ -44,10 +44,25 @@ struct LinearSystem
     Eigen::VectorXd t;      //!< 2N targets d - u (px)
     Eigen::MatrixXd N;      //!< B^T B
     Eigen::VectorXd g;      //!< B^T t
+    /** Scratch of buildSystem() (radial/tail columns of the x and y rows, kernel matrix and its
+        reduced form), kept so that rebuilding a system reuses its memory. */
+    Eigen::MatrixXd Sx, Sy, Phi, A;
+};
+
+/** The ridge path of one LinearSystem in spectral form. With C = N + R = L L^T (R the problem's
+    regulariser) and L^-1 N L^-T = U diag(n) U^T, n in [0, 1]: N + s R = L U diag(n + s (1 - n)) U^T L^T,
+    so that the fitted residual and the trace of the hat matrix cost O(P) per smoothing s instead of
+    a factorisation and P solves. Costs about 6 P^3 once. */
+struct RidgeSpectrum
+{
+    bool valid = false;     //!< false when C is not positive definite (use the direct formulas)
+    Eigen::VectorXd n;      //!< generalised eigenvalues of (N, C)
+    Eigen::VectorXd z;      //!< U^T L^-1 g
+    double tt = 0;          //!< |t|^2
 };
 
 /** Variable-projection problem for one configuration. */
-class VarProProblem
+class CV_EXPORTS VarProProblem
 {
 public:
     /** @param views         the data
@@ -67,12 +82,19 @@ public:
 
     /** Normal equations at theta. */
     LinearSystem buildSystem(const Theta& theta) const;
+    /** The same into sys, reusing its memory. */
+    void buildSystem(const Theta& theta, LinearSystem& sys) const;
     /** Ridge-regularised weights (reduced layout) for the given normal equations and smoothing. */
     Eigen::VectorXd solveWeights(const LinearSystem& sys, double smoothing, LinearSolveInfo* info = nullptr) const;
 
     /** Generalised cross-validation error (RMS px of held-out 2-D residuals) at theta for `smoothing`:
         sqrt(2 RSS / n) / (1 - (df + n_theta) / n), df = trace of the hat matrix. */
     double gcvError(const LinearSystem& sys, double smoothing) const;
+    /** The same from the spectrum of sys (ridgeSpectrum()); falls back to the direct formula when the
+        spectrum is not valid. */
+    double gcvError(const LinearSystem& sys, const RidgeSpectrum& spectrum, double smoothing) const;
+    /** Spectral form of the ridge path of sys. */
+    RidgeSpectrum ridgeSpectrum(const LinearSystem& sys) const;
     /** k-fold cross-validation error (RMS px over held-out nodes) at theta, folds drawn by node. */
     double kfoldError(const LinearSystem& sys, double smoothing, int folds) const;
 
@@ -96,7 +118,7 @@ public:
 
 private:
     struct Evaluation;
-    Evaluation evaluate(const Theta& theta) const;   // residual augmented with the ridge and prior terms
+    void evaluate(const Theta& theta, Evaluation& ev) const;   // residual augmented with the ridge and prior terms
     Eigen::MatrixXd jacobian(const Theta& theta, const Evaluation& ev) const;
     Theta unpack(const Eigen::VectorXd& x) const;
     Eigen::VectorXd pack(const Theta& theta) const;

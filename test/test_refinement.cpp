@@ -1,0 +1,75 @@
+// This file is part of OpenCV project.
+// It is subject to the license terms in the LICENSE file found in the top-level directory
+// of this distribution and at http://opencv.org/license.html.
+
+#include "test_precomp.hpp"
+#include "test_truths.hpp"
+#include "../src/refinement.hpp"
+
+namespace opencv_test { namespace {
+
+using namespace cv::microdistort::detail;
+
+/** One noisy view of the bumps truth and the problem of a radial + lattice configuration at the
+    start the fit would use (COD at the image centre, homography from all nodes). */
+struct LatticeProblemFixture
+{
+    std::vector<ViewData> views;
+    DistortionModel base;
+    Theta start;
+
+    explicit LatticeProblemFixture(int pitchPx)
+    {
+        const Size size(1224, 1024);
+        RNG rng(0x5eed);
+        const Ptr<DistortionTruth> truth = makeTruth(TRUTH_RADIAL_BUMPS, size);
+        const SyntheticView view = makeGridView(*truth, size, pitchPx, 0.05, rng);
+        views.push_back(ViewData{ view.objectPoints2d, view.imagePoints });
+        base.setImageSize(size);
+        base.radialKernel = cv::microdistort::RBF_CUBIC;
+        base.asymKernel = cv::microdistort::RBF_THIN_PLATE;
+        start.center = Point2d(0, 0);
+        start.H.assign(1, Matx33d::eye());
+        const VarProProblem frame(views, base, ModelConfig(), start, false, 0);
+        start.H[0] = frame.normalisedHomography(cv::findHomography(view.objectPoints2d, view.imagePoints), 0);
+    }
+};
+
+TEST(Microdistort_Refinement, spectral_gcv_matches_direct)
+{
+    const LatticeProblemFixture f(50);
+    ModelConfig cfg;
+    cfg.numRadii = 4;
+    cfg.quadratic = true;
+    cfg.lattice = Size(8, 6);
+    const VarProProblem problem(f.views, f.base, cfg, f.start, true, 0);
+    const LinearSystem sys = problem.buildSystem(f.start);
+    const RidgeSpectrum spectrum = problem.ridgeSpectrum(sys);
+    ASSERT_TRUE(spectrum.valid);
+    ASSERT_EQ(sys.N.rows(), spectrum.n.size());
+    for (int e = -20; e <= -2; e++)
+    {
+        const double s = std::pow(10.0, 0.5 * e);
+        SCOPED_TRACE(cv::format("smoothing %g", s));
+        const double direct = problem.gcvError(sys, s), spectral = problem.gcvError(sys, spectrum, s);
+        ASSERT_TRUE(std::isfinite(direct));
+        EXPECT_NEAR(direct, spectral, 1e-7 * direct);
+    }
+    // The generalised eigenvalues of (N, N + R) lie in [0, 1]; the radial and tail columns are not
+    // regularised, so at least that many are 1.
+    EXPECT_GE(spectrum.n.minCoeff(), 0.0);
+    EXPECT_LE(spectrum.n.maxCoeff(), 1.0);
+    EXPECT_GE((spectrum.n.array() > 1 - 1e-9).count(), cfg.numRadii + 2);
+}
+
+TEST(Microdistort_Refinement, spectral_gcv_without_linear_part)
+{
+    const LatticeProblemFixture f(80);
+    const VarProProblem problem(f.views, f.base, ModelConfig(), f.start, false, 0);   // homography only
+    const LinearSystem sys = problem.buildSystem(f.start);
+    const RidgeSpectrum spectrum = problem.ridgeSpectrum(sys);
+    ASSERT_TRUE(spectrum.valid);
+    EXPECT_EQ(problem.gcvError(sys, 1e-6), problem.gcvError(sys, spectrum, 1e-6));
+}
+
+}} // namespace opencv_test::<anonymous>
