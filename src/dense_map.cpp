@@ -109,11 +109,12 @@ private:
 };
 
 /** A cell of the adaptive lattice that interpolates: the bicubic in (tx, ty) in [0, 1]^2 of both
-    displacement components, A[c][k][l] the coefficient of tx^k ty^l (float: the row polynomials
-    are evaluated in float anyway, and half the storage keeps the lattice small). */
+    displacement components, T[l][4 c + k] the coefficient of tx^k ty^l of component c (float: the
+    row polynomials are evaluated in float anyway, and half the storage keeps the lattice small;
+    ty-major, so that the 8 row coefficients of a row come from one vectorisable loop). */
 struct Leaf
 {
-    float A[2][4][4];
+    float T[4][8];
 };
 
 /** Leaves in chunks of 256: appending never moves the stored ones (a growing vector would copy
@@ -135,6 +136,31 @@ public:
 private:
     std::vector<std::vector<Leaf> > chunks_;
     size_t size_ = 0;
+};
+
+/** The segments of one band of output rows: rows with the same y >> kFinestShift cross the same
+    cells, so only the coefficients change from row to row. A segment is a whole cell (the last one
+    ends at the end of the row, possibly one pixel past its cell). */
+struct RowLayout
+{
+    int band = -1;                 //!< y >> kFinestShift of the rows it holds, -1 = none yet
+    int numSegments = 0;
+    std::vector<int> segStart;     //!< numSegments + 1 entries, the last = width
+    std::vector<int> segShift;     //!< log2 of each segment's cell size
+    std::vector<int> segLeaf;      //!< leaf index, or -1 for a cell evaluated exactly
+    std::vector<int> segRow;       //!< cell row of the segment at its level (for ty)
+    std::vector<int> exactSeg;     //!< indices of the exact segments
+    std::vector<float> coef;       //!< 8 per segment: gx0..gx3, gy0..gy3 at the current row
+
+    void reserve(size_t maxSegments)
+    {
+        segStart.resize(maxSegments + 1);
+        segShift.resize(maxSegments);
+        segLeaf.resize(maxSegments);
+        segRow.resize(maxSegments);
+        exactSeg.reserve(maxSegments);
+        coef.resize(8 * maxSegments);
+    }
 };
 
 /** The bicubic of one cell in double, while the lattice is built. */
@@ -178,10 +204,12 @@ public:
     /** Builds the tree; false when exact per-pixel evaluation is needed or cheaper. */
     bool build(const BatchModel& bm, const DistortionModel& model, const Geometry& geo, Size size, double tolPx);
 
-    /** Fills the segments of output row y: segStart (numSegments + 1), segShift, coef (8 each);
-        returns numSegments. The indices of the segments to evaluate exactly (cells of the finest
-        size that fail the check) go to exactSeg (numExact of them). */
-    int rowSegments(int y, int width, int* segStart, int* segShift, float* coef, int* exactSeg, int& numExact) const;
+    /** The segments of output row y (the same for every row of its band y >> kFinestShift). */
+    void layoutRow(int y, int width, RowLayout& layout) const;
+
+    /** The 8 row-polynomial coefficients of every segment of the layout at row y (zero for the
+        segments evaluated exactly). */
+    void rowCoefficients(int y, RowLayout& layout) const;
 
     /** Whether some cells are evaluated exactly. */
     bool hasExactCells() const { return info_.exactCells > 0; }
@@ -224,8 +252,7 @@ private:
     double checkError(int s, int ci, int cj, const CellPoly& p) const;
     void addSingularSamples(const BatchModel& bm, const DistortionModel& model, Size size);
     double threshold(double coefSum) const;
-    void emit(int s, int ci, int cj, int cell, int y, int width, int* segStart, int* segShift, float* coef,
-              int& n, int* exactSeg, int& numExact) const;
+    void emit(int s, int ci, int cj, int cell, int y, RowLayout& layout) const;
 
     const BatchModel* bm_ = nullptr;
     const Geometry* geo_ = nullptr;
@@ -467,7 +494,7 @@ bool AdaptiveLattice::build(const BatchModel& bm, const DistortionModel& model, 
                 for (int m = 0; m < 2; m++)
                     for (int k = 0; k < 4; k++)
                         for (int l = 0; l < 4; l++)
-                            leaf.A[m][k][l] = (float)p.A[m][k][l];
+                            leaf.T[l][4 * m + k] = (float)p.A[m][k][l];
                 cells_[c.slot] = (int)leaves_.size();
                 leaves_.push_back(leaf);
                 info_.worstSampledError = std::max(info_.worstSampledError, err[a]);
@@ -516,8 +543,7 @@ bool AdaptiveLattice::build(const BatchModel& bm, const DistortionModel& model, 
 /** Appends the segments of row y inside cell `cell` (column ci, row cj of level s), descending
     into split cells. Rows are clamped per level as the cells are (the last row of the image may lie
     on the lower edge of the last cell row). */
-void AdaptiveLattice::emit(int s, int ci, int cj, int cell, int y, int width, int* segStart, int* segShift,
-                           float* coef, int& n, int* exactSeg, int& numExact) const
+void AdaptiveLattice::emit(int s, int ci, int cj, int cell, int y, RowLayout& layout) const
 {
     const int st = cells_[cell];
     if (st <= SPLIT_BASE)
@@ -528,43 +554,47 @@ void AdaptiveLattice::emit(int s, int ci, int cj, int cell, int y, int width, in
         const int b = childRow - 2 * cj;   // 0 or 1
         for (int a = 0; a < 2; a++)
             if (2 * ci + a < F.nx)
-                emit(s - 1, 2 * ci + a, childRow, base + 2 * b + a, y, width, segStart, segShift, coef, n, exactSeg,
-                     numExact);
+                emit(s - 1, 2 * ci + a, childRow, base + 2 * b + a, y, layout);
         return;
     }
-    float* k = coef + 8 * n;
+    CV_DbgAssert(st >= 0 || st == EXACT);
+    const int n = layout.numSegments++;
     if (st == EXACT)
-    {
-        std::fill(k, k + 8, 0.f);   // interpolated as zero, then overwritten
-        exactSeg[numExact++] = n;
-    }
-    else
-    {
-        CV_DbgAssert(st >= 0);
-        const Leaf& leaf = leaves_[st];
-        const double ty = (double)(y - (cj << s)) / (1 << s);
-        for (int c = 0; c < 2; c++)
-            for (int p = 0; p < 4; p++)
-            {
-                const float* A = leaf.A[c][p];
-                k[4 * c + p] = (float)((double)A[0] + ty * ((double)A[1] + ty * ((double)A[2] + ty * (double)A[3])));
-            }
-    }
-    segStart[n] = ci << s;
-    segShift[n] = s;
-    n++;
-    segStart[n] = width;   // overwritten by the next segment, if any
+        layout.exactSeg.push_back(n);
+    layout.segLeaf[n] = st == EXACT ? -1 : st;
+    layout.segRow[n] = cj;
+    layout.segStart[n] = ci << s;
+    layout.segShift[n] = s;
 }
 
-int AdaptiveLattice::rowSegments(int y, int width, int* segStart, int* segShift, float* coef, int* exactSeg,
-                                 int& numExact) const
+void AdaptiveLattice::layoutRow(int y, int width, RowLayout& layout) const
 {
-    int n = 0;
-    numExact = 0;
+    layout.band = y >> kFinestShift;
+    layout.numSegments = 0;
+    layout.exactSeg.clear();
     const int cj = std::min(y >> top_, grid(top_).ny - 1);
     for (int ci = 0; ci < grid(top_).nx; ci++)
-        emit(top_, ci, cj, cj * grid(top_).nx + ci, y, width, segStart, segShift, coef, n, exactSeg, numExact);
-    return n;
+        emit(top_, ci, cj, cj * grid(top_).nx + ci, y, layout);
+    layout.segStart[layout.numSegments] = width;
+}
+
+void AdaptiveLattice::rowCoefficients(int y, RowLayout& layout) const
+{
+    for (int n = 0; n < layout.numSegments; n++)
+    {
+        float* k = &layout.coef[8 * (size_t)n];
+        if (layout.segLeaf[n] < 0)
+        {
+            std::fill(k, k + 8, 0.f);   // interpolated as zero, then overwritten
+            continue;
+        }
+        const Leaf& leaf = leaves_[layout.segLeaf[n]];
+        const int s = layout.segShift[n];
+        const double ty = (double)(y - (layout.segRow[n] << s)) / (1 << s);
+        for (int j = 0; j < 8; j++)
+            k[j] = (float)((double)leaf.T[0][j] +
+                           ty * ((double)leaf.T[1][j] + ty * ((double)leaf.T[2][j] + ty * (double)leaf.T[3][j])));
+    }
 }
 
 /** Exact source positions of the pixels [x0, x1) of output row y into xs, ys (from index 0; batched
@@ -604,18 +634,20 @@ struct MapRows
 };
 
 /** One output row from the lattice, written into the map rows; the cells that failed the check
-    are evaluated exactly (exactBuf, exactXY: 4 doubles and 2 floats per pixel of the row). */
+    are evaluated exactly (exactBuf, exactXY: 4 doubles and 2 floats per pixel of the row). The
+    layout is rebuilt only when the row enters a new band. */
 void latticeRow(const AdaptiveLattice& lattice, const BatchModel& bm, const Geometry& geo, int y, int width,
-                int* segStart, int* segShift, int* exactSeg, float* coef, double* exactBuf, float* exactXY,
-                const MapRows& out, bool stream)
+                RowLayout& layout, double* exactBuf, float* exactXY, const MapRows& out, bool stream)
 {
+    if (layout.band != y >> kFinestShift)
+        lattice.layoutRow(y, width, layout);
+    lattice.rowCoefficients(y, layout);
     RowInterpJob job;
     job.width = width;
-    int numExact = 0;
-    job.numSegments = lattice.rowSegments(y, width, segStart, segShift, coef, exactSeg, numExact);
-    job.segStart = segStart;
-    job.segShift = segShift;
-    job.coef = coef;
+    job.numSegments = layout.numSegments;
+    job.segStart = layout.segStart.data();
+    job.segShift = layout.segShift.data();
+    job.coef = layout.coef.data();
     job.perspective = geo.idealBase;
     job.y = (float)y;
     const Matx33d& P = geo.Pinv;
@@ -628,11 +660,11 @@ void latticeRow(const AdaptiveLattice& lattice, const BatchModel& bm, const Geom
     job.m1type = out.m1type;
     job.row1 = out.row1;
     job.row2 = out.row2;
-    job.streamOut = stream && numExact == 0;   // plain stores only, where some are rewritten
+    job.streamOut = stream && layout.exactSeg.empty();   // plain stores only, where some are rewritten
     interpolateMapRow(job);
-    for (int k = 0; k < numExact; k++)
+    for (int e : layout.exactSeg)
     {
-        const int x0 = segStart[exactSeg[k]], n = segStart[exactSeg[k] + 1] - x0;
+        const int x0 = layout.segStart[e], n = layout.segStart[e + 1] - x0;
         exactPixels(bm, P, y, x0, x0 + n, exactBuf, exactXY, exactXY + n);
         packMapRow(out.m1type, exactXY, exactXY + n, n, out.row1 + x0 * out.elem1,
                    out.row2 ? out.row2 + x0 * out.elem2 : nullptr, false);
@@ -703,29 +735,21 @@ void computeUndistortMaps(const DistortionModel& model, Size size, const Matx33d
     const size_t mapBytes = map1.total() * map1.elemSize() + (map2.empty() ? 0 : map2.total() * map2.elemSize());
     const bool stream = mapBytes >= kStreamMinBytes;
     parallel_for_(Range(0, size.height), [&](const Range& rows) {
-        CV_INSTRUMENT_REGION();
         const int W = size.width;
         // Exact pixels: whole rows without the lattice, the exact cells of a row with it.
         const int exactWidth = !useLattice || lattice.hasExactCells() ? W : 0;
         std::vector<double> exactBuf(4 * (size_t)exactWidth);
         std::vector<float> exactXY(2 * (size_t)exactWidth);
-        std::vector<int> segStart, segShift, exactSeg;
-        std::vector<float> coef;
+        RowLayout layout;
         if (useLattice)
-        {
-            segStart.resize(lattice.maxSegments() + 1);
-            segShift.resize(lattice.maxSegments());
-            exactSeg.resize(lattice.maxSegments());
-            coef.resize(8 * lattice.maxSegments());
-        }
+            layout.reserve(lattice.maxSegments());
         for (int y = rows.start; y < rows.end; y++)
         {
             const MapRows out = { m1type, map1.ptr(y), map2.empty() ? nullptr : map2.ptr(y), map1.elemSize(),
                                   map2.empty() ? 0 : map2.elemSize() };
             if (useLattice)
             {
-                latticeRow(lattice, bm, geo, y, W, segStart.data(), segShift.data(), exactSeg.data(), coef.data(),
-                           exactBuf.data(), exactXY.data(), out, stream);
+                latticeRow(lattice, bm, geo, y, W, layout, exactBuf.data(), exactXY.data(), out, stream);
             }
             else
             {

@@ -203,7 +203,6 @@ int inversePoints(const DistortionModel& model, const Point2d* d, int n, Point2d
     uchar* ok = status ? status : okBuf.data();
     const int blocks = (n + kBlock - 1) / kBlock;
     parallel_for_(Range(0, blocks), [&](const Range& r) {
-        CV_INSTRUMENT_REGION();
         for (int b = r.start; b < r.end; b++)
         {
             const int i0 = b * kBlock, m = std::min(kBlock, n - i0);
