@@ -188,17 +188,37 @@ Eigen::MatrixXd rbfDesign(const Eigen::MatrixXd& X, const Eigen::MatrixXd& C, in
     return Phi;
 }
 
-Eigen::MatrixXd sideConditionNullspace(const Eigen::MatrixXd& C, int degree)
+SideConditionBasis::SideConditionBasis(const Eigen::MatrixXd& C, int degree)
 {
     const Eigen::Index K = C.rows();
-    if (degree < 0)
-        return Eigen::MatrixXd::Identity(K, K);
-    Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(K, (Eigen::Index)polyTailSize((int)C.cols(), degree));
-    qr.setThreshold(kTailRankTol);
-    qr.compute(polyTail(C, degree));
-    const Eigen::Index rank = qr.rank();
-    const Eigen::MatrixXd Q = qr.householderQ();  // K x K; its first `rank` columns span the tail
-    return Q.rightCols(K - rank);
+    identity_ = degree < 0;
+    if (identity_)
+    {
+        Z_ = Eigen::MatrixXd::Identity(K, K);
+        return;
+    }
+    qr_ = Eigen::ColPivHouseholderQR<Eigen::MatrixXd>(K, (Eigen::Index)polyTailSize((int)C.cols(), degree));
+    qr_.setThreshold(kTailRankTol);
+    qr_.compute(polyTail(C, degree));
+    const Eigen::MatrixXd Q = qr_.householderQ();  // K x K; its first `rank` columns span the tail
+    Z_ = Q.rightCols(K - qr_.rank());
+}
+
+void SideConditionBasis::rightMultiply(const Eigen::Ref<const Eigen::MatrixXd>& X, Eigen::MatrixXd& XZ) const
+{
+    CV_CheckEQ((int)X.cols(), (int)Z_.rows(), "SideConditionBasis: X must have one column per centre");
+    if (identity_)
+    {
+        XZ = X;
+        return;
+    }
+    const Eigen::MatrixXd XQ = X * qr_.householderQ();   // applies the reflections, no dense Q
+    XZ = XQ.rightCols(Z_.cols());
+}
+
+Eigen::MatrixXd sideConditionNullspace(const Eigen::MatrixXd& C, int degree)
+{
+    return SideConditionBasis(C, degree).Z();
 }
 
 void RBFRegression::fit(const Eigen::MatrixXd& X, const Eigen::MatrixXd& Y, const Eigen::MatrixXd& C, const Options& opt)

@@ -14,6 +14,7 @@
 #include "opencv2/core/cvdef.h"
 #include "regularized_solve.hpp"
 #include <Eigen/Core>
+#include <Eigen/QR>
 
 namespace cv {
 namespace microdistort {
@@ -60,6 +61,25 @@ CV_EXPORTS Eigen::MatrixXd rbfDesign(const Eigen::MatrixXd& X, const Eigen::Matr
     centres are not unisolvent for the tail (rank r < q, e.g. collinear centres with a linear tail
     in 2-D) Z has K - r columns. */
 CV_EXPORTS Eigen::MatrixXd sideConditionNullspace(const Eigen::MatrixXd& C, int degree);
+
+/** The same basis kept in factored form: Z = Q.rightCols(K - r) of the QR above, so that X Z is
+    computed by applying the r Householder reflections of Q to X (O(rows K r)) instead of a dense
+    product (O(rows K^2)). */
+class CV_EXPORTS SideConditionBasis
+{
+public:
+    SideConditionBasis() {}
+    SideConditionBasis(const Eigen::MatrixXd& C, int degree);
+    /** Z itself (K x (K - r)); identity for degree < 0. */
+    const Eigen::MatrixXd& Z() const { return Z_; }
+    /** XZ = X Z for X with K columns. */
+    void rightMultiply(const Eigen::Ref<const Eigen::MatrixXd>& X, Eigen::MatrixXd& XZ) const;
+
+private:
+    Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr_;
+    bool identity_ = true;
+    Eigen::MatrixXd Z_;
+};
 
 /** General-purpose RBF regression f: R^dim -> R^m (dim 1 or 2),
     f(x) = sum_j w_j phi(|x - c_j|) + p(x),  sum_j w_j q(c_j) = 0 for every tail monomial q.

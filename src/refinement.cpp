@@ -84,21 +84,21 @@ VarProProblem::VarProProblem(const std::vector<ViewData>& views, const Distortio
     for (int k = 0; k < K; k++)
         C.row(k) << base_.controlPoints[k].x, base_.controlPoints[k].y;
     if (K > 0)
-        Z_ = sideConditionNullspace(C, 1);
+        basis_ = SideConditionBasis(C, 1);
 
     // Regulariser R = L^T L (reduced layout), on the lattice only: the kernel's native energy
     // w^T Phi w on the side-condition null space (for the thin plate, the bending energy, so the
     // smoothing gives a smoothing spline), scaled to the mean energy of the lattice's data columns,
     // so `smoothing` means the same for every kernel, lattice and image size. The radial spline has
     // few knots and its number is chosen by cross-validation: a ridge there only biases it.
-    const int M = config.numRadii, kr = K > 0 ? (int)Z_.cols() : 0;
+    const int M = config.numRadii, kr = K > 0 ? (int)basis_.Z().cols() : 0;
     const int P = M + 2 * kr + base_.numQuadratic();
     R_ = Eigen::MatrixXd::Zero(P, P);
     Lr_ = Eigen::MatrixXd::Zero(P, P);
     if (kr > 0)
     {
         const LinearSystem sys = buildSystem(start);
-        Eigen::MatrixXd E = Z_.transpose() * rbfDesign(C, C, base_.asymKernel, base_.asymShape) * Z_;
+        Eigen::MatrixXd E = basis_.Z().transpose() * rbfDesign(C, C, base_.asymKernel, base_.asymShape) * basis_.Z();
         E = 0.5 * (E + E.transpose());
         if (E.trace() < 0)   // conditionally negative definite kernels (linear, multiquadric)
             E = -E;
@@ -140,14 +140,14 @@ void VarProProblem::buildSystem(const Theta& theta, LinearSystem& sys) const
     const DistortionModel m = structureAt(theta);
     const int M = m.numRadial(), K = m.numControl(), q = m.numQuadratic();
     const int full = m.numLinear();
-    const int kr = K > 0 ? (int)Z_.cols() : 0;
+    const int kr = K > 0 ? (int)basis_.Z().cols() : 0;
     const int P = M + 2 * kr + q, S = M + q, N = numNodes_;
 
     sys.t.resize(2 * N);
     sys.Sx.resize(N, S);
     sys.Sy.resize(N, S);
     sys.Phi.resize(N, K);
-    Eigen::MatrixXd &Sx = sys.Sx, &Sy = sys.Sy, &Phi = sys.Phi;
+    auto &Sx = sys.Sx, &Sy = sys.Sy, &Phi = sys.Phi;
     std::vector<double> bx(full), by(full);
     int i = 0;
     for (size_t v = 0; v < views_.size(); v++)
@@ -186,22 +186,23 @@ void VarProProblem::buildSystem(const Theta& theta, LinearSystem& sys) const
     Eigen::MatrixXd& A = sys.A;
     A.resize(N, kr);
     if (kr > 0)
-        A.noalias() = Phi * Z_;
+        basis_.rightMultiply(Phi, A);
     const Eigen::Map<const Eigen::VectorXd, 0, Eigen::InnerStride<2> > tx(sys.t.data(), N), ty(sys.t.data() + 1, N);
-    for (int r = 0; r < N; r++)
+    // B column by column (column-major: x rows are the even entries of a column, y rows the odd).
+    typedef Eigen::Map<Eigen::VectorXd, 0, Eigen::InnerStride<2> > RowsOf;
+    const auto xRows = [&](int c) { return RowsOf(sys.B.col(c).data(), N); };
+    const auto yRows = [&](int c) { return RowsOf(sys.B.col(c).data() + 1, N); };
+    for (int c = 0; c < S; c++)
     {
-        for (int c = 0; c < S; c++)
-        {
-            sys.B(2 * r, col(c)) = Sx(r, c);
-            sys.B(2 * r + 1, col(c)) = Sy(r, c);
-        }
-        for (int c = 0; c < kr; c++)
-        {
-            sys.B(2 * r, M + c) = A(r, c);
-            sys.B(2 * r + 1, M + c) = 0;
-            sys.B(2 * r, M + kr + c) = 0;
-            sys.B(2 * r + 1, M + kr + c) = A(r, c);
-        }
+        xRows(col(c)) = Sx.col(c);
+        yRows(col(c)) = Sy.col(c);
+    }
+    for (int c = 0; c < kr; c++)
+    {
+        xRows(M + c) = A.col(c);
+        yRows(M + c).setZero();
+        xRows(M + kr + c).setZero();
+        yRows(M + kr + c) = A.col(c);
     }
     if (S > 0)
     {
@@ -285,7 +286,7 @@ Eigen::MatrixXd VarProProblem::jacobian(const Theta& theta, const Evaluation& ev
     DistortionModel m = structureAt(theta);
     if (P > 0)
     {
-        const Eigen::MatrixXd T = reducedToFull(m.numRadial(), m.numControl(), Z_, m.numQuadratic());
+        const Eigen::MatrixXd T = reducedToFull(m.numRadial(), m.numControl(), basis_.Z(), m.numQuadratic());
         const Eigen::VectorXd full = T * ev.beta;
         m.setLinear(full.data());
     }
@@ -558,7 +559,7 @@ DistortionModel VarProProblem::makeModel(const Theta& theta, const LinearSystem&
         return m;
     }
     const Eigen::VectorXd beta = solveWeights(sys, smoothing, info);
-    const Eigen::MatrixXd T = reducedToFull(m.numRadial(), m.numControl(), Z_, m.numQuadratic());
+    const Eigen::MatrixXd T = reducedToFull(m.numRadial(), m.numControl(), basis_.Z(), m.numQuadratic());
     const Eigen::VectorXd full = T * beta;
     m.setLinear(full.data());
 

@@ -10,6 +10,7 @@
 #define OPENCV_MICRODISTORT_REFINEMENT_HPP
 
 #include "model_state.hpp"
+#include "rbf.hpp"
 #include "regularized_solve.hpp"
 #include <Eigen/Core>
 
@@ -46,7 +47,8 @@ struct LinearSystem
     Eigen::VectorXd g;      //!< B^T t
     /** Scratch of buildSystem() (radial/tail columns of the x and y rows, kernel matrix and its
         reduced form), kept so that rebuilding a system reuses its memory. */
-    Eigen::MatrixXd Sx, Sy, Phi, A;
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> Sx, Sy, Phi;   // filled node by node
+    Eigen::MatrixXd A;
 };
 
 /** The ridge path of one LinearSystem in spectral form. With C = N + R = L L^T (R the problem's
@@ -133,7 +135,7 @@ private:
     int numNodes_ = 0;
     std::vector<Matx33d> targetNorm_;     // per view: target -> normalised target
     std::vector<std::vector<Point2d> > targetN_;
-    Eigen::MatrixXd Z_;                   // side-condition null space of the lattice
+    SideConditionBasis basis_;            // side-condition null space Z of the lattice
     Eigen::MatrixXd R_;                   // regulariser (reduced layout), zero on the quadratic tail
     Eigen::MatrixXd Lr_;                  // R_ = Lr_^T Lr_
 };

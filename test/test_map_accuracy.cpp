@@ -129,8 +129,11 @@ TEST_P(Microdistort_MapAccuracyFitted, truth)
     EXPECT_LE(maxMapError(model, Pinv, mx, my), mapBound(mx, my, MAP_INTERP_TOL_PX));
 }
 
+// Every truth of the accuracy suite.
 INSTANTIATE_TEST_CASE_P(/**/, Microdistort_MapAccuracyFitted,
-                        testing::Values(TRUTH_BROWN_CONRADY, TRUTH_RADIAL_BUMPS, TRUTH_RADIAL_WAVES));
+                        testing::Values(TRUTH_NONE, TRUTH_RADIAL, TRUTH_DIVISION, TRUTH_BROWN_CONRADY,
+                                        TRUTH_RATIONAL_PRISM, TRUTH_STRONG_BARREL, TRUTH_RADIAL_BUMPS,
+                                        TRUTH_RADIAL_WAVES));
 
 /** Gaussian radial part + 5 x 4 multiquadric lattice + thin-prism tail with random weights: other
     kernels than the fitted defaults, a few px of distortion over 640 x 480. */
