@@ -141,6 +141,41 @@ const char* typeName(int t)
 
 } // namespace
 
+/** One table row per map type and thread count: `ours(m1type, map1, map2)` against
+    cv::initUndistortRectifyMap with calib3d's 5-coefficient model, side by side; with `memory`,
+    also the peak extra memory of one call of ours. */
+template<class Ours>
+void mapRows(Size size, const std::vector<int>& types, int repeats, int allThreads, bool memory, Ours ours)
+{
+    Mat K, dist;
+    opencvCamera(size, K, dist);
+    for (int m1type : types)
+    {
+        Mat m1, m2, o1, o2;
+        allocateMaps(size, m1type, m1, m2);
+        allocateMaps(size, m1type, o1, o2);
+        for (int threads : { 1, allThreads })
+        {
+            setNumThreads(threads);
+            Timing tOurs, tOcv;
+            sideBySide(repeats, [&] { ours(m1type, m1, m2); },
+                       [&] { cv::initUndistortRectifyMap(K, dist, noArray(), K, size, m1type, o1, o2); }, tOurs, tOcv);
+            std::string mem;
+            if (memory)
+            {
+                const long long base = g_current.load();
+                g_peak = base;
+                ours(m1type, m1, m2);
+                mem = format("%7.0f KB", (double)(g_peak.load() - base) / 1024.0);
+            }
+            std::printf("%-26s %7d %9.2f %9.2f %7.3f %9s %s\n",
+                        format("%dx%d %s", size.width, size.height, typeName(m1type)).c_str(), threads, tOurs.wall,
+                        tOcv.wall, tOurs.wall / tOcv.wall,
+                        threads == 1 ? format("%.3f", tOurs.cpu / tOcv.cpu).c_str() : "-", mem.c_str());
+        }
+    }
+}
+
 int main(int argc, char** argv)
 {
     int repeats = 15;
@@ -167,8 +202,6 @@ int main(int argc, char** argv)
     {
         const Ptr<microdistort::GenericDistortion> model = fittedModel(size);
         const cv::microdistort::detail::DistortionModel inner = internalModel(*model);
-        Mat K, dist;
-        opencvCamera(size, K, dist);
         {
             Mat a, b;
             cv::microdistort::detail::MapBuildInfo info;
@@ -177,27 +210,8 @@ int main(int argc, char** argv)
                         "worst sampled error %.2e px\n", size.width, size.height, info.leaves, info.finestCell,
                         info.coarsestCell, info.exactCells, info.evaluations, info.worstSampledError);
         }
-        for (int m1type : { CV_32FC1, CV_32FC2, CV_16SC2 })
-        {
-            Mat m1, m2, o1, o2;
-            allocateMaps(size, m1type, m1, m2);
-            allocateMaps(size, m1type, o1, o2);
-            for (int threads : { 1, allThreads })
-            {
-                setNumThreads(threads);
-                Timing ours, ocv;
-                sideBySide(repeats, [&] { model->initUndistortRectifyMap(size, m1type, m1, m2); },
-                           [&] { cv::initUndistortRectifyMap(K, dist, noArray(), K, size, m1type, o1, o2); }, ours, ocv);
-                const long long base = g_current.load();
-                g_peak = base;
-                model->initUndistortRectifyMap(size, m1type, m1, m2);
-                const double extraKB = (double)(g_peak.load() - base) / 1024.0;
-                std::printf("%-26s %7d %9.2f %9.2f %7.3f %9s %7.0f KB\n",
-                            format("%dx%d %s", size.width, size.height, typeName(m1type)).c_str(), threads, ours.wall,
-                            ocv.wall, ours.wall / ocv.wall,
-                            threads == 1 ? format("%.3f", ours.cpu / ocv.cpu).c_str() : "-", extraKB);
-            }
-        }
+        mapRows(size, { CV_32FC1, CV_32FC2, CV_16SC2 }, repeats, allThreads, true,
+                [&](int m1type, Mat& m1, Mat& m2) { model->initUndistortRectifyMap(size, m1type, m1, m2); });
     }
 
     // The looser tolerance of issue 5 (maps within 1e-3 px of the model).
@@ -205,8 +219,6 @@ int main(int argc, char** argv)
         const Size size(2448, 2048);
         const double tol = 7.5e-4;
         const cv::microdistort::detail::DistortionModel inner = internalModel(*fittedModel(size));
-        Mat K, dist;
-        opencvCamera(size, K, dist);
         Mat a, b;
         cv::microdistort::detail::MapBuildInfo info;
         cv::microdistort::detail::computeUndistortMaps(inner, size, Matx33d::eye(), CV_32FC1, a, b, &info, tol);
@@ -214,24 +226,9 @@ int main(int argc, char** argv)
                     cv::microdistort::detail::mapTolerance(size));
         std::printf("  %dx%d lattice: %d cells of %d..%d px, %d exact cells, %zu model evaluations\n", size.width,
                     size.height, info.leaves, info.finestCell, info.coarsestCell, info.exactCells, info.evaluations);
-        for (int m1type : { CV_32FC1, CV_16SC2 })
-        {
-            Mat m1, m2, o1, o2;
-            allocateMaps(size, m1type, m1, m2);
-            allocateMaps(size, m1type, o1, o2);
-            for (int threads : { 1, allThreads })
-            {
-                setNumThreads(threads);
-                Timing ours, ocv;
-                sideBySide(repeats, [&] {
-                    cv::microdistort::detail::computeUndistortMaps(inner, size, Matx33d::eye(), m1type, m1, m2, nullptr, tol);
-                }, [&] { cv::initUndistortRectifyMap(K, dist, noArray(), K, size, m1type, o1, o2); }, ours, ocv);
-                std::printf("%-26s %7d %9.2f %9.2f %7.3f %9s\n",
-                            format("%dx%d %s", size.width, size.height, typeName(m1type)).c_str(), threads, ours.wall,
-                            ocv.wall, ours.wall / ocv.wall,
-                            threads == 1 ? format("%.3f", ours.cpu / ocv.cpu).c_str() : "-");
-            }
-        }
+        mapRows(size, { CV_32FC1, CV_16SC2 }, repeats, allThreads, false, [&](int m1type, Mat& m1, Mat& m2) {
+            cv::microdistort::detail::computeUndistortMaps(inner, size, Matx33d::eye(), m1type, m1, m2, nullptr, tol);
+        });
     }
 
     std::printf("\nundistortPoints, ns per point: public = GenericDistortion::undistortPoints as routed now,\n"
