@@ -3,6 +3,7 @@
 // of this distribution and at http://opencv.org/license.html.
 
 #include "test_precomp.hpp"
+#include "test_models.hpp"
 #include "test_truths.hpp"
 #include "../src/dense_map.hpp"
 #include "../src/map_compute.hpp"
@@ -135,21 +136,11 @@ INSTANTIATE_TEST_CASE_P(/**/, Microdistort_MapAccuracyFitted,
                                         TRUTH_RATIONAL_PRISM, TRUTH_STRONG_BARREL, TRUTH_RADIAL_BUMPS,
                                         TRUTH_RADIAL_WAVES));
 
-/** Gaussian radial part + 5 x 4 multiquadric lattice + thin-prism tail with random weights: other
-    kernels than the fitted defaults, a few px of distortion over 640 x 480. */
+/** 5 radii of radialKernel + a 5 x 4 lattice of asymKernel + the thin-prism tail with random weights
+    (kernels other than the fitted defaults too): a few px of distortion over 640 x 480. */
 DistortionModel makeKernelMixModel(RNG& rng, int radialKernel, int asymKernel)
 {
-    DistortionModel m;
-    m.setImageSize(Size(640, 480));
-    m.center = Point2d(333.3, 222.2);
-    m.setRadii(5, radialKernel);
-    m.setLattice(Size(5, 4), asymKernel);
-    m.useQuadratic = true;
-    std::vector<double> p(m.numLinear());
-    for (double& v : p)
-        v = rng.uniform(-3e-3, 3e-3);
-    m.setLinear(p.data());
-    return m;
+    return makeRandomModel(rng, Size(640, 480), Point2d(333.3, 222.2), 5, radialKernel, Size(5, 4), asymKernel, 3e-3);
 }
 
 TEST(Microdistort_MapAccuracy, odd_sizes_and_threads)

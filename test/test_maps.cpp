@@ -3,6 +3,7 @@
 // of this distribution and at http://opencv.org/license.html.
 
 #include "test_precomp.hpp"
+#include "test_models.hpp"
 #include "test_truths.hpp"
 #include "../src/dense_map.hpp"
 
@@ -17,17 +18,8 @@ const Size kModelSize(640, 480);
 /** Radial + lattice + quadratic field with random weights: a few px of distortion over kModelSize. */
 DistortionModel makeMapTestModel(RNG& rng)
 {
-    DistortionModel m;
-    m.setImageSize(kModelSize);
-    m.center = Point2d(300.5, 251.25);   // off the image centre
-    m.setRadii(4, cv::microdistort::RBF_CUBIC);
-    m.setLattice(Size(4, 3), cv::microdistort::RBF_THIN_PLATE);
-    m.useQuadratic = true;
-    std::vector<double> p(m.numLinear());
-    for (double& v : p)
-        v = rng.uniform(-2e-3, 2e-3);
-    m.setLinear(p.data());
-    return m;
+    return makeRandomModel(rng, kModelSize, Point2d(300.5, 251.25), 4, cv::microdistort::RBF_CUBIC, Size(4, 3),
+                           cv::microdistort::RBF_THIN_PLATE, 2e-3);   // COD off the image centre
 }
 
 /** Output -> ideal mapping with a perspective row (w varies by ~10 % over 515 px). */

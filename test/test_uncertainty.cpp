@@ -3,6 +3,7 @@
 // of this distribution and at http://opencv.org/license.html.
 
 #include "test_precomp.hpp"
+#include "test_models.hpp"
 #include "test_truths.hpp"
 #include "../src/dense_map.hpp"
 
@@ -17,18 +18,8 @@ const Size kImageSize(320, 240);
 /** 3 radii, 3 x 3 lattice, quadratic tail; random weights of a few px unless `zeroWeights`. */
 DistortionModel makeUncertaintyTestModel(RNG& rng, bool zeroWeights)
 {
-    DistortionModel m;
-    m.setImageSize(kImageSize);
-    m.center = Point2d(171.5, 109.0);
-    m.setRadii(3, cv::microdistort::RBF_CUBIC);
-    m.setLattice(Size(3, 3), cv::microdistort::RBF_THIN_PLATE);
-    m.useQuadratic = true;
-    std::vector<double> p(m.numLinear(), 0.);
-    if (!zeroWeights)
-        for (double& v : p)
-            v = rng.uniform(-3e-3, 3e-3);
-    m.setLinear(p.data());
-    return m;
+    return makeRandomModel(rng, kImageSize, Point2d(171.5, 109.0), 3, cv::microdistort::RBF_CUBIC, Size(3, 3),
+                           cv::microdistort::RBF_THIN_PLATE, zeroWeights ? 0.0 : 3e-3);
 }
 
 Matx33d perspectivePinv()
