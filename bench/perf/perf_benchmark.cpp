@@ -8,19 +8,19 @@
 // reports the median of the repeats and the ratio ours / OpenCV, single-threaded
 // (cv::setNumThreads(1)) and with all threads; single-threaded also the ratio of the calling
 // thread's CPU time, which the load of other processes on a shared machine does not inflate. Peak
-// extra memory of map generation is measured by
-// counting every operator new / delete during the call (the output maps are allocated beforehand;
+// extra memory of map generation is measured by counting every operator new / delete during the
+// call (the output maps are allocated beforehand;
 // the library allocates its working memory with std::vector; OpenCV's own malloc-based buffers,
-// if any, are not seen).
+// if any, are not seen). Last, the time of fit() with the automatic selection for 500, 5 040 and
+// 20 000 nodes, single-threaded (no OpenCV counterpart).
 //
-// Usage: microdistort_bench_perf [--repeats=N] [--quick]
+// Usage: microdistort_bench_perf [--repeats=N] [--quick]   (--quick: 2448x2048, 1e5 points, 500 nodes)
 
 #include "perf_models.hpp"
-// Internal headers (as the accuracy tests include them): the batched inverse is timed directly as
-// well, and the map statistics are printed.
+// Internal headers (as the accuracy tests include them): the map statistics are printed and the
+// looser map tolerance is timed directly.
 #include "src/dense_map.hpp"
 #include "src/persistence.hpp"
-#include "src/point_inverse.hpp"
 
 #include "opencv2/core/utility.hpp"
 
@@ -231,13 +231,11 @@ int main(int argc, char** argv)
         });
     }
 
-    std::printf("\nundistortPoints, ns per point: public = GenericDistortion::undistortPoints as routed now,\n"
-                "batched = detail::inversePoints (1e-9 px, converged), opencv = cv::undistortPoints (default criteria)\n");
-    std::printf("%-10s %7s %9s %9s %9s %8s %8s %9s %7s\n", "points", "threads", "public", "batched", "opencv",
-                "pub/ocv", "bat/ocv", "bat cpu", "failed");
+    std::printf("\nundistortPoints, ns per point: ours = GenericDistortion::undistortPointsWithStatus (converged to\n"
+                "1e-9 px, checked by exact evaluation), opencv = cv::undistortPoints (default criteria: 5 iterations)\n");
+    std::printf("%-10s %7s %9s %9s %7s %9s %7s\n", "points", "threads", "ours", "opencv", "ratio", "cpu ratio", "failed");
     const Size size(2448, 2048);
     const Ptr<microdistort::GenericDistortion> model = fittedModel(size);
-    const cv::microdistort::detail::DistortionModel inner = internalModel(*model);
     Mat K, dist;
     opencvCamera(size, K, dist);
     std::vector<int> counts = { 1000, 100000, 1000000 };
@@ -246,24 +244,37 @@ int main(int argc, char** argv)
     for (int n : counts)
     {
         const Mat pts = randomImagePoints(size, n);
-        Mat ours, ocvOut;
-        std::vector<Point2d> batched(n);
-        std::vector<uchar> ok(n);
+        Mat ours, status, ocvOut;
         for (int threads : { 1, allThreads })
         {
             setNumThreads(threads);
-            Timing pub, ocv1, bat, ocv2;
+            Timing tOurs, tOcv;
             const int reps = n >= 1000000 ? std::max(3, repeats / 3) : repeats;
-            sideBySide(reps, [&] { model->undistortPoints(pts, ours); },
-                       [&] { cv::undistortPoints(pts, ocvOut, K, dist, noArray(), K); }, pub, ocv1);
             int failed = 0;
-            sideBySide(reps, [&] { failed = cv::microdistort::detail::inversePoints(inner, pts.ptr<Point2d>(), n,
-                                                                                   batched.data(), ok.data(), 20, 1e-9); },
-                       [&] { cv::undistortPoints(pts, ocvOut, K, dist, noArray(), K); }, bat, ocv2);
-            std::printf("%-10d %7d %9.1f %9.1f %9.1f %8.2f %8.2f %9s %7d\n", n, threads, pub.wall * 1e6 / n,
-                        bat.wall * 1e6 / n, ocv1.wall * 1e6 / n, pub.wall / ocv1.wall, bat.wall / ocv2.wall,
-                        threads == 1 ? format("%.2f", bat.cpu / ocv2.cpu).c_str() : "-", failed);
+            sideBySide(reps, [&] { failed = model->undistortPointsWithStatus(pts, ours, status); },
+                       [&] { cv::undistortPoints(pts, ocvOut, K, dist, noArray(), K); }, tOurs, tOcv);
+            std::printf("%-10d %7d %9.1f %9.1f %7.2f %9s %7d\n", n, threads, tOurs.wall * 1e6 / n,
+                        tOcv.wall * 1e6 / n, tOurs.wall / tOcv.wall,
+                        threads == 1 ? format("%.2f", tOurs.cpu / tOcv.cpu).c_str() : "-", failed);
         }
+    }
+
+    // Fits with the automatic selection (no OpenCV counterpart: absolute times, one thread).
+    std::printf("\nfit, automatic selection, one thread (grid of radial + tangential + two 0.4-0.6 px bumps, "
+                "0.05 px noise)\n%-10s %9s %9s  %s\n", "nodes", "wall s", "cpu s", "chosen");
+    setNumThreads(1);
+    std::vector<Size> grids = { Size(25, 20), Size(80, 63), Size(160, 125) };
+    if (quick)
+        grids = { Size(25, 20) };
+    for (const Size& grid : grids)
+    {
+        const SyntheticGrid g = makeSyntheticGrid(size, grid.width, grid.height, true);
+        Ptr<microdistort::GenericDistortion> fitted = microdistort::GenericDistortion::create();
+        const double t0 = nowMs(), c0 = threadCpuMs();
+        fitted->fit(g.target, g.image, size);
+        const double wall = (nowMs() - t0) * 1e-3, cpu = (threadCpuMs() - c0) * 1e-3;
+        std::printf("%-10d %9.2f %9.2f  radii %d, lattice %dx%d\n", grid.area(), wall, cpu,
+                    fitted->getNumControlRadii(), fitted->getControlLattice().width, fitted->getControlLattice().height);
     }
     setNumThreads(allThreads);
     return 0;
