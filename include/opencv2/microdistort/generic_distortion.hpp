@@ -126,8 +126,8 @@ public:
     kernel matrix), each Levenberg-Marquardt step of the refinement O(N P^2 / 4 + P^3), and the
     generalised cross-validation of the whole smoothing grid one O(P^3) decomposition. The automatic
     selection tries about 20 candidates (K up to 16 x 13), so the fit grows about linearly with N:
-    single-threaded on a 2.4 GHz-class core, ~1.5 s for 500 nodes and ~6 s for 5 000 when a lattice
-    is selected.
+    single-threaded, when a lattice is selected, about 1 s for 500 nodes, 6 s for 5 000 and 35 s for
+    20 000 on the 2-core machines this module is developed on.
     */
     CV_WRAP virtual double fit(InputArrayOfArrays objectPoints, InputArrayOfArrays imagePoints, Size imageSize) = 0;
 
