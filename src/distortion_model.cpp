@@ -139,6 +139,12 @@ Point2d DistortionModel::forward(Point2d u, Matx22d& J) const
         d += Point2d(a, b) * v.dot(v);
         J += Matx22d(2 * a * v.x, 2 * a * v.y, 2 * b * v.x, 2 * b * v.y);
     }
+    if (useQuartic)
+    {
+        const double a = quartic[0], b = quartic[1], r2 = v.dot(v);
+        d += Point2d(a, b) * (r2 * r2);
+        J += Matx22d(4 * a * r2 * v.x, 4 * a * r2 * v.y, 4 * b * r2 * v.x, 4 * b * r2 * v.y);
+    }
     return origin + d * scale;
 }
 
@@ -217,6 +223,14 @@ void DistortionModel::basis(Point2d u, double* bx, double* by) const
         bx[idx] = 0;
         by[idx++] = r2;
     }
+    if (useQuartic)
+    {
+        const double r4 = v.dot(v) * v.dot(v) * scale;
+        bx[idx] = r4;
+        by[idx++] = 0;
+        bx[idx] = 0;
+        by[idx++] = r4;
+    }
 }
 
 void DistortionModel::getLinear(double* p) const
@@ -233,6 +247,8 @@ void DistortionModel::getLinear(double* p) const
     idx += 2 * K;
     for (int i = 0; i < numQuadratic(); i++)
         p[idx++] = quadratic[i];
+    for (int i = 0; i < numQuartic(); i++)
+        p[idx++] = quartic[i];
 }
 
 void DistortionModel::setLinear(const double* p)
@@ -249,6 +265,9 @@ void DistortionModel::setLinear(const double* p)
     quadratic = Vec2d();
     for (int i = 0; i < numQuadratic(); i++)
         quadratic[i] = p[idx++];
+    quartic = Vec2d();
+    for (int i = 0; i < numQuartic(); i++)
+        quartic[i] = p[idx++];
 }
 
 }}} // namespace cv::microdistort::detail

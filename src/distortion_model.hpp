@@ -20,9 +20,12 @@ namespace detail {
     in normalised units xn = (x - origin) / scale so that the systems are well scaled.
 
     Linear parameters ("full" layout, what basis() returns derivatives for):
-      [ radial weights (M) | lattice weights x (K) | lattice weights y (K) | quadratic tail (0 or 2) ].
+      [ radial weights (M) | lattice weights x (K) | lattice weights y (K) | quadratic tail (0 or 2) |
+        quartic tail (0 or 2) ].
     The lattice weights satisfy the side conditions sum w = 0, sum w c = 0 (no affine part: gauge).
-    The quadratic tail is the thin-prism pair about the COD, P1 = (x^2 + y^2, 0), P2 = (0, x^2 + y^2).
+    The quadratic tail is the thin-prism pair about the COD, P1 = (x^2 + y^2, 0), P2 = (0, x^2 + y^2);
+    the quartic tail is its next order, Q1 = ((x^2 + y^2)^2, 0), Q2 = (0, (x^2 + y^2)^2); the four are
+    OpenCV's thin-prism terms s1..s4 (about the COD).
     Decentring needs no terms of its own: its fields T1 = (2xy, x^2 + 3y^2), T2 = (3x^2 + y^2, 2xy)
     are 2 G2 + P2 and 2 G1 + P1, where G1 = (x^2, xy), G2 = (xy, y^2) are the first-order effect of
     the homography's perspective row (gauge). A COD shift Delta of a pure rho^3 field adds exactly
@@ -48,6 +51,8 @@ struct CV_EXPORTS DistortionModel
 
     bool useQuadratic = false;            //!< thin-prism tail present
     Vec2d quadratic;                      //!< coefficients of P1, P2 (normalised units)
+    bool useQuartic = false;              //!< quartic thin-prism tail present
+    Vec2d quartic;                        //!< coefficients of Q1, Q2 (normalised units)
 
     Mat covariance;   //!< covariance of the full linear parameters (px^2 scaled to normalised units), may be empty
 
@@ -55,7 +60,10 @@ struct CV_EXPORTS DistortionModel
     int numRadial() const { return (int)radii.size(); }
     int numControl() const { return (int)controlPoints.size(); }
     int numQuadratic() const { return useQuadratic ? 2 : 0; }
-    int numLinear() const { return numRadial() + 2 * numControl() + numQuadratic(); }
+    int numQuartic() const { return useQuartic ? 2 : 0; }
+    /** Number of tail coefficients (quadratic and quartic), the last ones of the linear layout. */
+    int numTail() const { return numQuadratic() + numQuartic(); }
+    int numLinear() const { return numRadial() + 2 * numControl() + numTail(); }
 
     /** Sets imageSize, origin, scale (and the COD to the image centre). */
     void setImageSize(Size sz);

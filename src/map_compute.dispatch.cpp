@@ -62,8 +62,12 @@ BatchModelStorage::BatchModelStorage(const DistortionModel& model)
     bm_.ctrlWY = wy_.data();
 
     bm_.useQuadratic = model.useQuadratic;
+    bm_.useQuartic = model.useQuartic;
     for (int i = 0; i < 2; i++)
+    {
         bm_.quad[i] = model.useQuadratic ? model.quadratic[i] : 0.0;
+        bm_.quart[i] = model.useQuartic ? model.quartic[i] : 0.0;
+    }
 }
 
 #if !defined(__OPENCV_BUILD) && defined(MD_DISPATCH_AVX2)

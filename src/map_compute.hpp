@@ -39,6 +39,8 @@ struct BatchModel
 
     bool useQuadratic = false;
     double quad[2] = { 0, 0 };         //!< thin-prism tail: d += (quad[0], quad[1]) |v|^2
+    bool useQuartic = false;
+    double quart[2] = { 0, 0 };        //!< its next order: d += (quart[0], quart[1]) |v|^4
 };
 
 /** Owns the arrays a BatchModel points to. */

@@ -298,6 +298,22 @@ inline void evalLanes(const BatchModel& m, const double* px, const double* py, A
                 a[g].j11 = a[g].j11 + (qb * vy + qb * vy);
             }
         }
+        if (m.useQuartic)
+        {
+            // (a, b) r^4 and its Jacobian 4 r^2 (a, b) v^T.
+            const VD qa = vdSet(m.quart[0]), qb = vdSet(m.quart[1]);
+            const VD r2 = vdFma(vx, vx, vy * vy), r4 = r2 * r2;
+            a[g].dx = vdFma(qa, r4, a[g].dx);
+            a[g].dy = vdFma(qb, r4, a[g].dy);
+            if (JAC)
+            {
+                const VD f = vdSet(4.0) * r2;
+                a[g].j00 = vdFma(qa * f, vx, a[g].j00);
+                a[g].j01 = vdFma(qa * f, vy, a[g].j01);
+                a[g].j10 = vdFma(qb * f, vx, a[g].j10);
+                a[g].j11 = vdFma(qb * f, vy, a[g].j11);
+            }
+        }
     }
     if (m.numControl > 0)
     {

@@ -34,7 +34,11 @@ std::vector<int> radiiCandidates(const GenericDistortion::Params& p)
         return std::vector<int>(1, p.numControlRadii);
     if (p.numControlRadii < 0)
         return std::vector<int>(1, 0);
-    return std::vector<int>{ 0, 1, 2, 3, 4, 5, 6, 8 };
+    // No single radius: with one control radius delta is exactly c rho^3 over the nodes (Seidel's
+    // third order), a parametric shape whose misfit (e.g. a division lens's rho^5 part) sits in the
+    // corners, where the few nodes cannot make cross-validation see it. Two radii include that
+    // shape and cost one parameter.
+    return std::vector<int>{ 0, 2, 3, 4, 5, 6, 8 };
 }
 
 std::vector<Size> latticeCandidates(const GenericDistortion::Params& p, Size imageSize)
@@ -55,14 +59,15 @@ std::vector<Size> latticeCandidates(const GenericDistortion::Params& p, Size ima
 
 int complexity(const ModelConfig& c)
 {
-    return c.numRadii + (c.quadratic ? 2 : 0) + 2 * c.lattice.area();
+    return c.numRadii + (c.quadratic ? 2 : 0) + (c.quartic ? 2 : 0) + 2 * c.lattice.area();
 }
 
 std::string describe(const ModelConfig& c)
 {
     char buf[128];
-    std::snprintf(buf, sizeof(buf), "radii %d, quadratic %s, lattice %dx%d, smoothing %.1e", c.numRadii,
-                  c.quadratic ? "on" : "off", c.lattice.width, c.lattice.height, c.smoothing);
+    std::snprintf(buf, sizeof(buf), "radii %d, quadratic %s, quartic %s, lattice %dx%d, smoothing %.1e",
+                  c.numRadii, c.quadratic ? "on" : "off", c.quartic ? "on" : "off", c.lattice.width,
+                  c.lattice.height, c.smoothing);
     return buf;
 }
 
@@ -73,13 +78,16 @@ public:
              const GenericDistortion::Params& params, double centerPrior, std::string& log)
         : views_(views), base_(base), params_(params), centerPrior_(centerPrior), log_(log),
           grid_(smoothingGrid(params)), start_(start), warm_(start)
-    {}
+    {
+        for (const ViewData& v : views_)
+            residuals_ += 2 * (int)v.target.size();
+    }
 
     ScoredCandidate evaluate(ModelConfig cfg)
     {
         ScoredCandidate out;
         out.config = cfg;
-        const int nLinear = cfg.numRadii + (cfg.quadratic ? 2 : 0) + 2 * std::max(cfg.lattice.area() - 3, 0);
+        const int nLinear = complexity(cfg) - 2 * std::min(cfg.lattice.area(), 3);
         int nodes = 0;
         for (const ViewData& v : views_)
             nodes += (int)v.target.size();
@@ -136,11 +144,20 @@ public:
         return grid_[best];
     }
 
-    // Takes `cand` when it beats `best` clearly, or ties with it and is simpler.
+    // Takes `cand` when it beats `best` clearly, or ties with it and is simpler. Between lattice-free
+    // candidates every parameter is unsmoothed and counts fully: a richer one must also gain what
+    // BIC asks beyond GCV's (about AIC's) charge, (ln(n) / 2 - 1) / n in log RMS per parameter over
+    // n residuals. GCV alone takes a spurious radius often enough among many candidates, and one
+    // that fits noise at the outermost radii costs several times the noise floor there. (With a
+    // lattice the nominal count says little: fewer radii leave more of the field to the lattice.)
     void consider(ScoredCandidate& best, const ScoredCandidate& cand)
     {
-        const bool richer = complexity(cand.config) > complexity(best.config);
-        const double bar = richer ? best.cvError * (1 - kSimplerWins) : best.cvError * (1 + kSimplerWins);
+        const int extra = complexity(cand.config) - complexity(best.config);
+        double margin = kSimplerWins;
+        if (cand.config.lattice.area() == 0 && best.config.lattice.area() == 0 && std::isfinite(best.cvError))
+            margin = std::max(margin, std::abs(extra) * (0.5 * std::log((double)residuals_) - 1) /
+                                          residuals_);
+        const double bar = best.cvError * std::exp(extra > 0 ? -margin : margin);
         if (cand.cvError < bar)
         {
             best = cand;
@@ -169,9 +186,18 @@ public:
         }
         if (best.config.quadratic && lattice0.area() == 0)
         {
+            // The tail's next order (OpenCV's s2, s4) is a lattice's job otherwise, which costs
+            // far more parameters for a field this smooth. It refines the COD: the COD of the fit
+            // without it has absorbed part of the quartic prism field.
             ModelConfig c = best.config;
-            c.quadratic = false;
+            c.quartic = true;
             consider(best, evaluate(c));
+            if (!best.config.quartic)
+            {
+                c.quartic = false;
+                c.quadratic = false;
+                consider(best, evaluate(c));
+            }
         }
         if (lattices.size() == 1)
             return best;
@@ -224,6 +250,7 @@ private:
     std::vector<double> grid_;
     Theta start_;  // the paper's initialisation
     Theta warm_;   // parameters of the incumbent: the start of the next candidate's refinement
+    int residuals_ = 0;   // 2 x nodes
 };
 
 } // namespace

@@ -142,12 +142,14 @@ void writeModel(FileStorage& fs, const DistortionModel& m)
     fs << "asymKernel" << m.asymKernel << "asymShape" << m.asymShape << "lattice" << m.lattice;
     fs << "controlPoints" << m.controlPoints << "controlWeights" << m.controlWeights;
     fs << "useQuadratic" << (int)m.useQuadratic << "quadratic" << m.quadratic;
+    fs << "useQuartic" << (int)m.useQuartic << "quartic" << m.quartic;
     fs << "covariance" << m.covariance;
     fs << "}";
 }
 
-/** Reads what writeModel wrote and checks its consistency. */
-DistortionModel readModel(const FileNode& fn)
+/** Reads what writeModel wrote and checks its consistency; `version` is the file's format version
+    (version 1 had no quartic tail). */
+DistortionModel readModel(const FileNode& fn, int version)
 {
     const FileNode n = required(fn, "model");
     DistortionModel m;
@@ -166,6 +168,11 @@ DistortionModel readModel(const FileNode& fn)
     m.controlWeights = readValue<std::vector<Vec2d> >(n, "controlWeights");
     m.useQuadratic = readBool(n, "useQuadratic");
     m.quadratic = readValue<Vec2d>(n, "quadratic");
+    if (version >= 2)
+    {
+        m.useQuartic = readBool(n, "useQuartic");
+        m.quartic = readValue<Vec2d>(n, "quartic");
+    }
     m.covariance = readValue<Mat>(n, "covariance");
 
     parseCheck(m.imageSize.width > 0 && m.imageSize.height > 0, "the image size is not positive");
@@ -235,7 +242,7 @@ void readState(const FileNode& fn, ModelState& out)
 {
     ModelState s;
     s.params = out.params;
-    s.model = readModel(fn);
+    s.model = readModel(fn, fn["version"].empty() ? (int)MODEL_FORMAT_VERSION : (int)fn["version"]);
 
     const FileNode hn = required(fn, "homographies");
     parseCheck(isSequence(hn), "homographies is not a sequence");

@@ -13,8 +13,9 @@ namespace cv {
 namespace microdistort {
 namespace detail {
 
-/** Version of our own schema, written as `version`. Increase on any layout change; read() migrates older ones. */
-enum { MODEL_FORMAT_VERSION = 1 };
+/** Version of our own schema, written as `version`. Increase on any layout change; read() migrates
+    older ones. 2: the quartic thin-prism tail (`useQuartic`, `quartic`); a version 1 model has none. */
+enum { MODEL_FORMAT_VERSION = 2 };
 
 /** Write params + model + fit statistics into the open map of the caller (after its writeFormat /
     name / version keys): writeParams writes the map `params`; writeState writes the maps `model`
@@ -25,7 +26,8 @@ CV_EXPORTS void writeState(FileStorage& fs, const ModelState& s);
 /** Read what writeParams / writeState wrote from the caller's node `fn` (the one holding `version`);
     every key is required: a missing one throws StsParseError naming it, and inconsistent content
     throws StsParseError too. readState leaves `s` untouched when it throws and does not touch
-    s.params (readParams fills it). */
+    s.params (readParams fills it). readState reads the layout of the `version` in `fn` (the current
+    one when `fn` holds none). */
 CV_EXPORTS void readParams(const FileNode& fn, GenericDistortion::Params& p);
 CV_EXPORTS void readState(const FileNode& fn, ModelState& s);
 

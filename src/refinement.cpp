@@ -37,7 +37,7 @@ inline Point2d applyH(const Matx33d& H, Point2d p)
     return Point2d((H(0, 0) * p.x + H(0, 1) * p.y + H(0, 2)) / w, (H(1, 0) * p.x + H(1, 1) * p.y + H(1, 2)) / w);
 }
 
-// Reduced linear layout -> full layout (DistortionModel): lattice weights are Z * alpha.
+// Reduced linear layout -> full layout (DistortionModel): lattice weights are Z * alpha; q tail terms.
 Eigen::MatrixXd reducedToFull(int M, int K, const Eigen::MatrixXd& Z, int q)
 {
     const int kr = K > 0 ? (int)Z.cols() : 0;
@@ -66,6 +66,8 @@ VarProProblem::VarProProblem(const std::vector<ViewData>& views, const Distortio
     base_.setLattice(config.lattice, base.asymKernel);
     base_.useQuadratic = config.quadratic;
     base_.quadratic = Vec2d();
+    base_.useQuartic = config.quartic;
+    base_.quartic = Vec2d();
     base_.covariance.release();
 
     for (const ViewData& v : views_)
@@ -92,7 +94,7 @@ VarProProblem::VarProProblem(const std::vector<ViewData>& views, const Distortio
     // so `smoothing` means the same for every kernel, lattice and image size. The radial spline has
     // few knots and its number is chosen by cross-validation: a ridge there only biases it.
     const int M = config.numRadii, kr = K > 0 ? (int)basis_.Z().cols() : 0;
-    const int P = M + 2 * kr + base_.numQuadratic();
+    const int P = M + 2 * kr + base_.numTail();
     R_ = Eigen::MatrixXd::Zero(P, P);
     Lr_ = Eigen::MatrixXd::Zero(P, P);
     if (kr > 0)
@@ -138,7 +140,7 @@ LinearSystem VarProProblem::buildSystem(const Theta& theta) const
 void VarProProblem::buildSystem(const Theta& theta, LinearSystem& sys) const
 {
     const DistortionModel m = structureAt(theta);
-    const int M = m.numRadial(), K = m.numControl(), q = m.numQuadratic();
+    const int M = m.numRadial(), K = m.numControl(), q = m.numTail();
     const int full = m.numLinear();
     const int kr = K > 0 ? (int)basis_.Z().cols() : 0;
     const int P = M + 2 * kr + q, S = M + q, N = numNodes_;
@@ -286,11 +288,11 @@ Eigen::MatrixXd VarProProblem::jacobian(const Theta& theta, const Evaluation& ev
     DistortionModel m = structureAt(theta);
     if (P > 0)
     {
-        const Eigen::MatrixXd T = reducedToFull(m.numRadial(), m.numControl(), basis_.Z(), m.numQuadratic());
+        const Eigen::MatrixXd T = reducedToFull(m.numRadial(), m.numControl(), basis_.Z(), m.numTail());
         const Eigen::VectorXd full = T * ev.beta;
         m.setLinear(full.data());
     }
-    // The COD enters only through the radial and quadratic terms: central differences of D in c.
+    // The COD enters only through the radial and tail terms: central differences of D in c.
     const double hc = 1e-3;   // px
     DistortionModel mc[4] = { m, m, m, m };
     mc[0].center.x += hc; mc[1].center.x -= hc; mc[2].center.y += hc; mc[3].center.y -= hc;
@@ -559,7 +561,7 @@ DistortionModel VarProProblem::makeModel(const Theta& theta, const LinearSystem&
         return m;
     }
     const Eigen::VectorXd beta = solveWeights(sys, smoothing, info);
-    const Eigen::MatrixXd T = reducedToFull(m.numRadial(), m.numControl(), basis_.Z(), m.numQuadratic());
+    const Eigen::MatrixXd T = reducedToFull(m.numRadial(), m.numControl(), basis_.Z(), m.numTail());
     const Eigen::VectorXd full = T * beta;
     m.setLinear(full.data());
 

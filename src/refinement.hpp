@@ -24,6 +24,7 @@ struct ModelConfig
     int numRadii = 0;        //!< control radii of delta (0 = none)
     Size lattice;            //!< control lattice (Size() = none)
     bool quadratic = false;  //!< thin-prism tail
+    bool quartic = false;    //!< its quartic order (OpenCV's s2, s4)
     double smoothing = 0;    //!< ridge weight relative to the diagonal of the normal matrix
     /** Refine the COD with this candidate. A lattice field can mimic most of a COD shift, so with a
         lattice the COD stays where the lattice-free fit put it (the split is a convention). */
@@ -136,7 +137,7 @@ private:
     std::vector<Matx33d> targetNorm_;     // per view: target -> normalised target
     std::vector<std::vector<Point2d> > targetN_;
     SideConditionBasis basis_;            // side-condition null space Z of the lattice
-    Eigen::MatrixXd R_;                   // regulariser (reduced layout), zero on the quadratic tail
+    Eigen::MatrixXd R_;                   // regulariser (reduced layout), zero on the tails
     Eigen::MatrixXd Lr_;                  // R_ = Lr_^T Lr_
 };
 

@@ -224,7 +224,9 @@ TEST(Microdistort_BatchEval, matches_forward)
         for (int ak : kernels)
         {
             SCOPED_TRACE(cv::format("radial kernel %d, lattice kernel %d", rk, ak));
-            const DistortionModel model = makeKernelMixModel(rng, rk, ak);
+            DistortionModel model = makeKernelMixModel(rng, rk, ak);
+            model.useQuartic = (rk + ak) % 2 == 0;   // the quartic tail in half of the pairs
+            model.quartic = Vec2d(rng.uniform(-3e-3, 3e-3), rng.uniform(-3e-3, 3e-3));
             const BatchModelStorage storage(model);
             // An odd count (SIMD tail), points over and beyond the image, one exactly on a
             // control point (r = 0) and one on the COD (rho = 0).

@@ -51,6 +51,7 @@ ModelState makeState(RNG& rng, int numViews = 2)
     m.setLattice(Size(3, 2), cv::microdistort::RBF_INVERSE_MULTIQUADRIC);
     m.asymShape = rng.uniform(0.5, 2.);
     m.useQuadratic = true;
+    m.useQuartic = true;
     std::vector<double> p(m.numLinear());
     for (double& v : p)
         v = rng.gaussian(1e-3);
@@ -159,6 +160,8 @@ TEST(Microdistort_Persistence, state_round_trip_is_exact)
             EXPECT_EQ(m0.controlWeights, m.controlWeights);
             EXPECT_EQ(m0.useQuadratic, m.useQuadratic);
             EXPECT_EQ(m0.quadratic, m.quadratic);
+            EXPECT_EQ(m0.useQuartic, m.useQuartic);
+            EXPECT_EQ(m0.quartic, m.quartic);
             expectSameMat(m0.covariance, m.covariance);
             ASSERT_EQ(s0.homographies.size(), s.homographies.size());
             for (size_t i = 0; i < s.homographies.size(); i++)
@@ -203,6 +206,36 @@ TEST(Microdistort_Persistence, report_survives_any_bytes)
         }
 }
 
+TEST(Microdistort_Persistence, version1_has_no_quartic_tail)
+{
+    RNG rng(0x51a7);
+    ModelState s0 = makeState(rng);
+    DistortionModel& m0 = s0.model;
+    m0.useQuartic = false;
+    m0.quartic = Vec2d();
+    // The quartic pair is last in the layout.
+    m0.covariance = m0.covariance(Rect(0, 0, m0.numLinear(), m0.numLinear())).clone();
+    FileStorage fs(".yml", FileStorage::WRITE | FileStorage::MEMORY);
+    fs << "state" << "{" << "version" << 1;
+    writeParams(fs, makeParams());
+    writeState(fs, s0);
+    fs << "}";
+    const std::string v2 = fs.releaseAndGetString();
+    const std::string v1 = std::regex_replace(v2, std::regex("\n *(useQuartic|quartic):[^\n]*"), "");
+    ASSERT_EQ(std::string::npos, v1.find("quartic"));
+
+    ModelState s;
+    GenericDistortion::Params p;
+    ASSERT_NO_THROW(readFromString(v1, p, s));
+    EXPECT_FALSE(s.model.useQuartic);
+    EXPECT_EQ(m0.numLinear(), s.model.numLinear());
+    EXPECT_EQ(m0.quadratic, s.model.quadratic);
+    expectSameMat(m0.covariance, s.model.covariance);
+    // The same text as version 2 lacks required keys.
+    const std::string broken = std::regex_replace(v1, std::regex("version: 1\n"), "version: 2\n");
+    CV_TEST_EXPECT_EXCEPTION_MESSAGE(readFromString(broken, p, s), "'useQuartic'");
+}
+
 TEST(Microdistort_Persistence, missing_key_throws_and_names_it)
 {
     RNG rng(0x9e53);
@@ -212,7 +245,8 @@ TEST(Microdistort_Persistence, missing_key_throws_and_names_it)
         "useAsymmetric", "estimateCenter", "fixedCenter", "numCentralNodes", "cvFolds", "criteria",
         "inverseCriteria", "type", "maxCount", "epsilon", "model", "imageSize", "origin", "scale", "center",
         "radialShape", "radii", "radialWeights", "asymKernel", "asymShape", "lattice", "controlPoints",
-        "controlWeights", "useQuadratic", "quadratic", "covariance", "homographies", "residuals",
+        "controlWeights", "useQuadratic", "quadratic", "useQuartic", "quartic", "covariance", "homographies",
+        "residuals",
         "fit", "rms", "cvError", "centerFallback", "centerStdDev", "report"};
     // Every occurrence of every key we write, renamed one at a time.
     const std::regex keyLine("\n( *)([A-Za-z]+):");
@@ -241,9 +275,9 @@ TEST(Microdistort_Persistence, missing_key_throws_and_names_it)
         EXPECT_EQ(42, s.rms);   // a failed read leaves the state alone
         tested++;
     }
-    // params: 10 keys + 2 criteria maps of 3 + the map itself; state: model map + 16, two
+    // params: 10 keys + 2 criteria maps of 3 + the map itself; state: model map + 18, two
     // sequences, fit map + 6.
-    EXPECT_EQ(19 + 26, tested);
+    EXPECT_EQ(19 + 28, tested);
 }
 
 TEST(Microdistort_Persistence, inconsistent_content_throws)
@@ -365,8 +399,10 @@ TEST(Microdistort_GenericDistortion, persistence_rejects_future_version_and_miss
 {
     const Ptr<GenericDistortion> model = fitSynthetic();
     const std::string yml = saveToString(*model, ".yml");
-    ASSERT_NE(std::string::npos, yml.find("version: 1\n"));
-    const std::string future = std::regex_replace(yml, std::regex("version: 1\n"), "version: 2\n");
+    const int version = cv::microdistort::detail::MODEL_FORMAT_VERSION;
+    const std::string current = cv::format("version: %d\n", version);
+    ASSERT_NE(std::string::npos, yml.find(current));
+    const std::string future = std::regex_replace(yml, std::regex(current), cv::format("version: %d\n", version + 1));
     EXPECT_THROW(Algorithm::loadFromString<GenericDistortion>(future), cv::Exception);
     const std::string noRadii = std::regex_replace(yml, std::regex("\n( *)radii:"), "\n$1renamed:");
     CV_TEST_EXPECT_EXCEPTION_MESSAGE(Algorithm::loadFromString<GenericDistortion>(noRadii), "'radii'");
