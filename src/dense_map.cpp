@@ -124,13 +124,14 @@ class LeafStore
 public:
     enum { CHUNK_SHIFT = 8, CHUNK = 1 << CHUNK_SHIFT };
     size_t size() const { return size_; }
-    void push_back(const Leaf& leaf)
+    /** Appends one leaf, to be filled through operator[] (not thread-safe; filling is). */
+    void grow()
     {
         if ((size_ & (CHUNK - 1)) == 0)
             chunks_.emplace_back(CHUNK);
-        chunks_.back()[size_ & (CHUNK - 1)] = leaf;
         size_++;
     }
+    Leaf& operator[](size_t i) { return chunks_[i >> CHUNK_SHIFT][i & (CHUNK - 1)]; }
     const Leaf& operator[](size_t i) const { return chunks_[i >> CHUNK_SHIFT][i & (CHUNK - 1)]; }
 
 private:
@@ -450,6 +451,7 @@ bool AdaptiveLattice::build(const BatchModel& bm, const DistortionModel& model, 
         sampleCell[k] = cj * grid(top_).nx + ci;
     }
     std::vector<double> err;
+    std::vector<int> leafIndex;   // per active cell: its leaf, or -1 when it is split or exact
     for (int s = top_; !active.empty(); s--)
     {
         if (!grid(s).ready())
@@ -480,23 +482,47 @@ bool AdaptiveLattice::build(const BatchModel& bm, const DistortionModel& model, 
             const double ex = p.value(0, tx, ty) - singularG_[k][0], ey = p.value(1, tx, ty) - singularG_[k][1];
             err[sampleCell[k]] = std::max(err[sampleCell[k]], std::sqrt(ex * ex + ey * ey));
         }
+        // The checks of the cells are independent: in parallel (the tree is updated after, serially).
+        leafIndex.assign(active.size(), -1);
+        parallel_for_(Range(0, (int)active.size()), [&](const Range& r) {
+            for (int a = r.start; a < r.end; a++)
+            {
+                const Active& c = active[a];
+                CellPoly p;
+                cellPoly(s, c.ci, c.cj, p);
+                err[a] = std::max(err[a], checkError(s, c.ci, c.cj, p));
+                leafIndex[a] = err[a] <= threshold(p.coefSum) ? 0 : -1;
+            }
+        }, active.size() / 512.0);
+        const size_t firstLeaf = leaves_.size();
+        for (size_t a = 0; a < active.size(); a++)
+            if (leafIndex[a] == 0)
+            {
+                leafIndex[a] = (int)leaves_.size();
+                leaves_.grow();
+            }
+        parallel_for_(Range(0, (int)active.size()), [&](const Range& r) {
+            for (int a = r.start; a < r.end; a++)
+            {
+                if (leafIndex[a] < 0)
+                    continue;
+                CellPoly p;
+                cellPoly(s, active[a].ci, active[a].cj, p);
+                Leaf& leaf = leaves_[(size_t)leafIndex[a]];
+                for (int m = 0; m < 2; m++)
+                    for (int k = 0; k < 4; k++)
+                        for (int l = 0; l < 4; l++)
+                            leaf.T[l][4 * m + k] = (float)p.A[m][k][l];
+            }
+        }, (leaves_.size() - firstLeaf) / 512.0);
         next.clear();
         std::vector<int> childIndex(active.size(), -1);   // first index in `next` of a split cell's children
         for (size_t a = 0; a < active.size(); a++)
         {
             const Active& c = active[a];
-            CellPoly p;
-            cellPoly(s, c.ci, c.cj, p);
-            err[a] = std::max(err[a], checkError(s, c.ci, c.cj, p));
-            if (err[a] <= threshold(p.coefSum))
+            if (leafIndex[a] >= 0)
             {
-                Leaf leaf;
-                for (int m = 0; m < 2; m++)
-                    for (int k = 0; k < 4; k++)
-                        for (int l = 0; l < 4; l++)
-                            leaf.T[l][4 * m + k] = (float)p.A[m][k][l];
-                cells_[c.slot] = (int)leaves_.size();
-                leaves_.push_back(leaf);
+                cells_[c.slot] = leafIndex[a];
                 info_.worstSampledError = std::max(info_.worstSampledError, err[a]);
                 info_.coarsestCell = std::max(info_.coarsestCell, 1 << s);
                 info_.finestCell = 1 << s;
