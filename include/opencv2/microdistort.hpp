@@ -14,8 +14,10 @@ target without assuming a parametric form @cite li2018generic. The model is the 
 
 - a radially symmetric part: a 1-D radial basis function (RBF) of the distance to an estimated
   centre of distortion (COD, found by the method of Hartley and Kang @cite hartley2007parameter),
-- an asymmetric part: a 2-D vector RBF field over a lattice of control points, plus the four
-  quadratic directions that describe decentring and thin-prism distortion exactly.
+- an asymmetric part: a 2-D vector RBF field over a lattice of control points, plus the
+  thin-prism pair \f$(\rho^2, 0), (0, \rho^2)\f$ and, when selected, its quartic order
+  \f$(\rho^4, 0), (0, \rho^4)\f$ (OpenCV's s1..s4); decentring is a COD shift plus the
+  homography's perspective, so it needs no terms of its own.
 
 The COD and the target-to-image homographies are refined jointly with all RBF weights solved
 linearly inside (variable projection), and the number of control radii, the control lattice and

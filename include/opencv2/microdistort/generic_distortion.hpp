@@ -40,7 +40,8 @@ The forward model maps an ideal image point \f$u\f$ to the distorted (observed) 
 where \f$c\f$ is the centre of distortion, \f$\delta\f$ a 1-D RBF over control radii (odd in
 \f$\rho\f$, with \f$\delta'(0) = 0\f$ so that scale stays in the homography), and \f$A\f$ a 2-D vector
 RBF over a lattice of control points with side conditions that exclude affine terms, plus a
-quadratic tail restricted to the decentring and thin-prism directions. The target plane maps to
+tail: the thin-prism pair \f$\rho^2 (p_1, p_2)\f$ and, when the selection takes it, its quartic
+order \f$\rho^4 (q_1, q_2)\f$ (\f$\rho\f$ about the COD). The target plane maps to
 the ideal image by a homography \f$u = H(a)\f$ per view. The ideal frame coincides with the image
 around the COD, so an ideal pixel is a pixel of the corrected image.
 
@@ -80,7 +81,7 @@ public:
         CV_PROP_RW Size controlLattice;
         //! Ridge smoothing of the RBF weights (relative to the data term); negative = automatic (default).
         CV_PROP_RW double smoothing;
-        //! Use the asymmetric part (lattice field and quadratic decentring/thin-prism tail). Default true.
+        //! Use the asymmetric part (lattice field and thin-prism tail). Default true.
         CV_PROP_RW bool useAsymmetric;
         //! Estimate the centre of distortion (default true); when false, #fixedCenter is used.
         CV_PROP_RW bool estimateCenter;
