@@ -469,35 +469,56 @@ RidgeSpectrum VarProProblem::ridgeSpectrum(const LinearSystem& sys) const
     Eigen::MatrixXd W = llt.matrixL().solve(sys.N);
     W = llt.matrixL().solve(W.transpose()).eval();
     W = 0.5 * (W + W.transpose());
-    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(W);
-    if (es.info() != Eigen::Success)
-        return sp;
-    sp.n = es.eigenvalues().cwiseMax(0.0).cwiseMin(1.0);
-    sp.z = es.eigenvectors().transpose() * llt.matrixL().solve(sys.g);
+    const Eigen::Tridiagonalization<Eigen::MatrixXd> tri(W);
+    sp.diag = tri.diagonal();
+    sp.sub = tri.subDiagonal();
+    sp.y = tri.matrixQ().adjoint() * llt.matrixL().solve(sys.g);
     sp.valid = true;
     return sp;
 }
 
 double VarProProblem::gcvError(const LinearSystem& sys, const RidgeSpectrum& sp, double smoothing) const
 {
-    if (!sp.valid)
+    // The trace below divides by 1 - s: the tridiagonal form serves the smoothing grid (s <= 0.1).
+    if (!sp.valid || smoothing > 0.5)
         return gcvError(sys, smoothing);
     const double n = (double)sys.t.size();
     double rss = sp.tt, df = 0;
-    if (sp.n.size() > 0)
+    const int P = (int)sp.diag.size();
+    if (P > 0)
     {
-        // beta^T g = sum z^2 / d, beta^T N beta = sum z^2 n / d^2, df = sum n / d, d = n + s (1 - n).
-        double bg = 0, bNb = 0;
-        for (Eigen::Index i = 0; i < sp.n.size(); i++)
-        {
-            const double d = sp.n[i] + smoothing * (1 - sp.n[i]);
-            if (!(d > 0))
+        // D = (1 - s) T + s I = L_D diag(f) L_D^T (forward pivots f), also backward pivots h:
+        // (D^-1)_ii = 1 / (f_i + h_i - a_i). Then beta^T g = y^T x, beta^T N beta = x^T T x with
+        // D x = y, and df = tr(D^-1 T) = (P - s tr(D^-1)) / (1 - s).
+        const double s = smoothing, c = 1 - smoothing;
+        std::vector<double> a(P), b(std::max(P - 1, 0)), f(P), h(P), x(P);
+        for (int i = 0; i < P; i++)
+            a[i] = c * sp.diag[i] + s;
+        for (int i = 0; i + 1 < P; i++)
+            b[i] = c * sp.sub[i];
+        f[0] = a[0];
+        for (int i = 1; i < P; i++)
+            f[i] = a[i] - b[i - 1] * b[i - 1] / f[i - 1];
+        h[P - 1] = a[P - 1];
+        for (int i = P - 2; i >= 0; i--)
+            h[i] = a[i] - b[i] * b[i] / h[i + 1];
+        for (int i = 0; i < P; i++)
+            if (!(f[i] > 0) || !(h[i] > 0))
                 return gcvError(sys, smoothing);   // a direction neither data nor regulariser sees
-            const double zd = sp.z[i] / d;
-            bg += sp.z[i] * zd;
-            bNb += zd * zd * sp.n[i];
-            df += sp.n[i] / d;
+        x[0] = sp.y[0];
+        for (int i = 1; i < P; i++)
+            x[i] = sp.y[i] - b[i - 1] / f[i - 1] * x[i - 1];
+        x[P - 1] /= f[P - 1];
+        for (int i = P - 2; i >= 0; i--)
+            x[i] = (x[i] - b[i] * x[i + 1]) / f[i];
+        double bg = 0, bNb = 0, trInv = 0;
+        for (int i = 0; i < P; i++)
+        {
+            bg += sp.y[i] * x[i];
+            bNb += sp.diag[i] * x[i] * x[i] + (i + 1 < P ? 2 * sp.sub[i] * x[i] * x[i + 1] : 0.0);
+            trInv += 1 / (f[i] + h[i] - a[i]);
         }
+        df = (P - s * trInv) / c;
         rss = std::max(rss - 2 * bg + bNb, 0.0);
     }
     const double denom = 1.0 - (df + numNonlinear()) / n;

@@ -52,15 +52,17 @@ struct LinearSystem
     Eigen::MatrixXd A;
 };
 
-/** The ridge path of one LinearSystem in spectral form. With C = N + R = L L^T (R the problem's
-    regulariser) and L^-1 N L^-T = U diag(n) U^T, n in [0, 1]: N + s R = L U diag(n + s (1 - n)) U^T L^T,
-    so that the fitted residual and the trace of the hat matrix cost O(P) per smoothing s instead of
-    a factorisation and P solves. Costs about 6 P^3 once. */
+/** The ridge path of one LinearSystem in tridiagonal form. With C = N + R = L L^T (R the problem's
+    regulariser) and L^-1 N L^-T = Q T Q^T (Householder tridiagonalisation, T tridiagonal with its
+    eigenvalues in [0, 1]): N + s R = L Q ((1 - s) T + s I) Q^T L^T, so that the fitted residual and
+    the trace of the hat matrix take tridiagonal solves, O(P) per smoothing s, instead of a
+    factorisation and P solves. Costs about 4 P^3 once. */
 struct RidgeSpectrum
 {
     bool valid = false;     //!< false when C is not positive definite (use the direct formulas)
-    Eigen::VectorXd n;      //!< generalised eigenvalues of (N, C)
-    Eigen::VectorXd z;      //!< U^T L^-1 g
+    Eigen::VectorXd diag;   //!< diagonal of T
+    Eigen::VectorXd sub;    //!< subdiagonal of T
+    Eigen::VectorXd y;      //!< Q^T L^-1 g
     double tt = 0;          //!< |t|^2
 };
 

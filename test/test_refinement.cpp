@@ -6,6 +6,8 @@
 #include "test_truths.hpp"
 #include "../src/refinement.hpp"
 
+#include <Eigen/Eigenvalues>
+
 namespace opencv_test { namespace {
 
 using namespace cv::microdistort::detail;
@@ -46,7 +48,7 @@ TEST(Microdistort_Refinement, spectral_gcv_matches_direct)
     const LinearSystem sys = problem.buildSystem(f.start);
     const RidgeSpectrum spectrum = problem.ridgeSpectrum(sys);
     ASSERT_TRUE(spectrum.valid);
-    ASSERT_EQ(sys.N.rows(), spectrum.n.size());
+    ASSERT_EQ(sys.N.rows(), spectrum.diag.size());
     for (int e = -20; e <= -2; e++)
     {
         const double s = std::pow(10.0, 0.5 * e);
@@ -55,11 +57,15 @@ TEST(Microdistort_Refinement, spectral_gcv_matches_direct)
         ASSERT_TRUE(std::isfinite(direct));
         EXPECT_NEAR(direct, spectral, 1e-7 * direct);
     }
-    // The generalised eigenvalues of (N, N + R) lie in [0, 1]; the radial and tail columns are not
-    // regularised, so at least that many are 1.
-    EXPECT_GE(spectrum.n.minCoeff(), 0.0);
-    EXPECT_LE(spectrum.n.maxCoeff(), 1.0);
-    EXPECT_GE((spectrum.n.array() > 1 - 1e-9).count(), cfg.numRadii + 2);
+    // T is similar to L^-1 N L^-T, whose eigenvalues (those of the pencil (N, N + R)) lie in [0, 1];
+    // the radial and tail columns are not regularised, so at least that many are 1.
+    Eigen::MatrixXd T = Eigen::MatrixXd::Zero(spectrum.diag.size(), spectrum.diag.size());
+    T.diagonal() = spectrum.diag;
+    T.diagonal(1) = T.diagonal(-1) = spectrum.sub;
+    const Eigen::VectorXd ev = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(T).eigenvalues();
+    EXPECT_GE(ev.minCoeff(), -1e-9);   // rounding of the transform and of the tridiagonalisation
+    EXPECT_LE(ev.maxCoeff(), 1 + 1e-9);
+    EXPECT_GE((ev.array() > 1 - 1e-9).count(), cfg.numRadii + 2);
 }
 
 TEST(Microdistort_Refinement, spectral_gcv_without_linear_part)
