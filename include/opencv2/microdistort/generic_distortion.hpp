@@ -127,7 +127,7 @@ public:
     kernel matrix), each Levenberg-Marquardt step of the refinement O(N P^2 / 4 + P^3), and the
     generalised cross-validation of the whole smoothing grid one O(P^3) decomposition. The automatic
     selection tries about 20 candidates (K up to 16 x 13), so the fit grows about linearly with N:
-    single-threaded, when a lattice is selected, about 1 s for 500 nodes, 6 s for 5 000 and 35 s for
+    single-threaded, when a lattice is selected, about 1 s for 500 nodes, 6 s for 5 000 and 50 s for
     20 000 on the 2-core machines this module is developed on.
     */
     CV_WRAP virtual double fit(InputArrayOfArrays objectPoints, InputArrayOfArrays imagePoints, Size imageSize) = 0;
