@@ -310,6 +310,31 @@ void runTable(const Config& c)
     std::printf("table: %.0f s\n", seconds(t0));
 }
 
+//! A plot series with its label and the colour of palette entry `colorIndex`.
+PlotSeries makeSeries(const std::string& label, int colorIndex, bool dashed = false)
+{
+    PlotSeries ps;
+    ps.label = label;
+    ps.color = mdbench::plotColor(colorIndex);
+    ps.dashed = dashed;
+    return ps;
+}
+
+//! The dashed horizontal line of the best anchor's RMS inside the hull, from x0 to x1.
+PlotSeries bestAnchorLine(const ModelScore& best, double x0, double x1)
+{
+    PlotSeries ps = makeSeries("best anchor: " + best.model, 7, true);
+    ps.x = { x0, x1 };
+    ps.y = { best.error.rmsInside, best.error.rmsInside };
+    return ps;
+}
+
+//! The CSV tail of a score: rms_inside,rms_all,fit_seconds,summary.
+std::string csvMetrics(const ModelScore& s)
+{
+    return cv::format("%.6g,%.6g,%.2f,", s.error.rmsInside, s.error.rmsAll, s.fitSeconds) + csvQuote(s.summary);
+}
+
 //! "lattice WxH" or "no lattice".
 std::string latticeName(cv::Size lattice)
 {
@@ -320,15 +345,8 @@ std::string latticeName(cv::Size lattice)
 void sweepRadii(const Config& c, std::ofstream& csv, TruthKind kind, const Scenario& ref,
                 const cv::Ptr<GenericDistortion>& autoModel)
 {
-    const int best = bestScore(ref.scores, ANCHOR_FAMILY_ANY);
-    PlotSeries radialOnly, withAsym, anchor;
-    radialOnly.label = "radial only (useAsymmetric = false)";
-    radialOnly.color = mdbench::plotColor(0);
-    withAsym.label = "radial + asymmetric (lattice by CV)";
-    withAsym.color = mdbench::plotColor(1);
-    anchor.label = "best anchor: " + ref.scores[best].model;
-    anchor.color = mdbench::plotColor(7);
-    anchor.dashed = true;
+    PlotSeries radialOnly = makeSeries("radial only (useAsymmetric = false)", 0);
+    PlotSeries withAsym = makeSeries("radial + asymmetric (lattice by CV)", 1);
     for (int m = 1; m <= 10; m++)
     {
         for (int asym = 0; asym < 2; asym++)
@@ -341,17 +359,14 @@ void sweepRadii(const Config& c, std::ofstream& csv, TruthKind kind, const Scena
             series.x.push_back(m);
             series.y.push_back(s.error.rmsInside);
             csv << ref.label << "," << (asym ? "asymmetric_auto_lattice" : "radial_only") << "," << m << ","
-                << cv::format("%.6g,%.6g,%.2f,", s.error.rmsInside, s.error.rmsAll, s.fitSeconds) << csvQuote(s.summary) << "\n";
+                << csvMetrics(s) << "\n";
         }
         std::printf("    radii %2d: radial only %.4f, with asymmetric %.4f px\n", m, radialOnly.y.back(), withAsym.y.back());
         std::fflush(stdout);
     }
-    anchor.x = { 1.0, 10.0 };
-    anchor.y = { ref.scores[best].error.rmsInside, ref.scores[best].error.rmsInside };
+    const PlotSeries anchor = bestAnchorLine(ref.scores[bestScore(ref.scores, ANCHOR_FAMILY_ANY)], 1.0, 10.0);
     const cv::Size lat = autoModel->getControlLattice();
-    csv << ref.label << ",automatic," << autoModel->getNumControlRadii() << ","
-        << cv::format("%.6g,%.6g,%.2f,", ref.scores[0].error.rmsInside, ref.scores[0].error.rmsAll, ref.scores[0].fitSeconds)
-        << csvQuote(ref.scores[0].summary) << "\n";
+    csv << ref.label << ",automatic," << autoModel->getNumControlRadii() << "," << csvMetrics(ref.scores[0]) << "\n";
     PlotSpec spec;
     spec.title = cv::format("%s: error vs control radii (sigma %g px, pitch %g px)", ref.label.c_str(), c.sigma, c.pitch);
     spec.xLabel = "number of control radii";
@@ -366,24 +381,16 @@ void sweepRadii(const Config& c, std::ofstream& csv, TruthKind kind, const Scena
 void sweepLattice(const Config& c, std::ofstream& csv, TruthKind kind, const Scenario& ref,
                   const cv::Ptr<GenericDistortion>& autoModel)
 {
-    const int best = bestScore(ref.scores, ANCHOR_FAMILY_ANY);
     const double aspect = (double)c.size.width / c.size.height;
-    PlotSeries fixed, none, anchor;
-    fixed.label = "fixed lattice (radii, smoothing by CV)";
-    fixed.color = mdbench::plotColor(1);
-    none.label = "no asymmetric part (useAsymmetric = false)";
-    none.color = mdbench::plotColor(0);
-    anchor.label = "best anchor: " + ref.scores[best].model;
-    anchor.color = mdbench::plotColor(7);
-    anchor.dashed = true;
+    PlotSeries fixed = makeSeries("fixed lattice (radii, smoothing by CV)", 1);
+    PlotSeries none = makeSeries("no asymmetric part (useAsymmetric = false)", 0);
     {
         GenericDistortion::Params p;
         p.useAsymmetric = false;
         const ModelScore s = runSynthetic(c, kind, c.sigma, 0, p, false).scores[0];
         none.x.push_back(0);
         none.y.push_back(s.error.rmsInside);
-        csv << ref.label << ",none,0,0," << cv::format("%.6g,%.6g,%.2f,", s.error.rmsInside, s.error.rmsAll, s.fitSeconds)
-            << csvQuote(s.summary) << "\n";
+        csv << ref.label << ",none,0,0," << csvMetrics(s) << "\n";
     }
     for (int rows : { 2, 3, 4, 5, 6, 8, 10, 12 })
     {
@@ -394,16 +401,13 @@ void sweepLattice(const Config& c, std::ofstream& csv, TruthKind kind, const Sce
         fixed.x.push_back(p.controlLattice.area());
         fixed.y.push_back(s.error.rmsInside);
         csv << ref.label << ",fixed," << p.controlLattice.width << "," << p.controlLattice.height << ","
-            << cv::format("%.6g,%.6g,%.2f,", s.error.rmsInside, s.error.rmsAll, s.fitSeconds) << csvQuote(s.summary) << "\n";
+            << csvMetrics(s) << "\n";
         std::printf("    lattice %2dx%-2d: %.4f px\n", p.controlLattice.width, p.controlLattice.height, s.error.rmsInside);
         std::fflush(stdout);
     }
     const cv::Size lat = autoModel->getControlLattice();
-    csv << ref.label << ",automatic," << lat.width << "," << lat.height << ","
-        << cv::format("%.6g,%.6g,%.2f,", ref.scores[0].error.rmsInside, ref.scores[0].error.rmsAll, ref.scores[0].fitSeconds)
-        << csvQuote(ref.scores[0].summary) << "\n";
-    anchor.x = { 0.0, fixed.x.back() };
-    anchor.y = { ref.scores[best].error.rmsInside, ref.scores[best].error.rmsInside };
+    csv << ref.label << ",automatic," << lat.width << "," << lat.height << "," << csvMetrics(ref.scores[0]) << "\n";
+    const PlotSeries anchor = bestAnchorLine(ref.scores[bestScore(ref.scores, ANCHOR_FAMILY_ANY)], 0.0, fixed.x.back());
     PlotSpec spec;
     spec.title = cv::format("%s: error vs control lattice (sigma %g px, pitch %g px)", ref.label.c_str(), c.sigma, c.pitch);
     spec.xLabel = "number of control points (lattice columns x rows)";
@@ -427,18 +431,11 @@ void sweepSigma(const Config& c, std::ofstream& csv, TruthKind kind)
         int k = 0;
         for (const ModelScore& m : s.scores)
         {
-            csv << s.label << "," << sigma << "," << m.model << ","
-                << cv::format("%.6g,%.6g,%.2f,", m.error.rmsInside, m.error.rmsAll, m.fitSeconds) << csvQuote(m.summary) << "\n";
+            csv << s.label << "," << sigma << "," << m.model << "," << csvMetrics(m) << "\n";
             if (m.family == ANCHOR_FAMILY_OPENCV_DEFAULT_UNDISTORT)
                 continue;
             if (series.size() <= (size_t)k)
-            {
-                PlotSeries ps;
-                ps.label = m.model == "ours" ? "ours (automatic)" : m.model;
-                ps.color = mdbench::plotColor(k);
-                ps.dashed = m.family != 0;
-                series.push_back(ps);
-            }
+                series.push_back(makeSeries(m.model == "ours" ? "ours (automatic)" : m.model, k, m.family != 0));
             // sigma = 0 sits at the left end of a linear axis; a zero error cannot be drawn on log y.
             series[k].x.push_back(sigma);
             series[k].y.push_back(std::max(m.error.rmsInside, 1e-6));
