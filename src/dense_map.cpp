@@ -39,17 +39,12 @@ struct Geometry
     Point2d base(double x, double y, const Point2d& u) const { return idealBase ? u : Point2d(x, y); }
 };
 
-int cellsFor(int length, int shift)
-{
-    return std::max(1, (length - 1 + (1 << shift) - 1) >> shift);
-}
-
 /** Whether every node of a lattice of step 2^shift has an ideal point on the same side of the
     horizon of P (w has one sign on the node box; w is affine in q, so its corners decide). */
 bool latticeAvoidsHorizon(const Matx33d& Pinv, Size size, int shift)
 {
     const double h = 1 << shift;
-    const double x0 = -h, y0 = -h, x1 = (cellsFor(size.width, shift) + 1) * h, y1 = (cellsFor(size.height, shift) + 1) * h;
+    const double x0 = -h, y0 = -h, x1 = (latticeCells(size.width, shift) + 1) * h, y1 = (latticeCells(size.height, shift) + 1) * h;
     int pos = 0, neg = 0;
     for (int k = 0; k < 4; k++)
     {
@@ -69,14 +64,13 @@ bool latticeAvoidsHorizon(const Matx33d& Pinv, Size size, int shift)
 struct LevelGrid
 {
     enum { BLOCK_SHIFT = 4, BLOCK = 1 << BLOCK_SHIFT };
-    int shift = 0, nx = 0, ny = 0;
+    int nx = 0, ny = 0;
 
     bool ready() const { return !blocks_.empty(); }
     void init(Size size, int s)
     {
-        shift = s;
-        nx = cellsFor(size.width, s);
-        ny = cellsFor(size.height, s);
+        nx = latticeCells(size.width, s);
+        ny = latticeCells(size.height, s);
         blockCols_ = (nx + 3 + BLOCK - 1) >> BLOCK_SHIFT;
         blocks_.assign((size_t)blockCols_ * ((ny + 3 + BLOCK - 1) >> BLOCK_SHIFT), std::vector<double>());
     }
@@ -219,7 +213,7 @@ public:
     MapBuildInfo info() const { return info_; }
 
     /** Upper bound of the segments of a row. */
-    size_t maxSegments() const { return (size_t)cellsFor(size_.width, kFinestShift); }
+    size_t maxSegments() const { return (size_t)latticeCells(size_.width, kFinestShift); }
 
 private:
     /** Cell states in cells_: a leaf index (>= 0), or one of these; a split cell holds

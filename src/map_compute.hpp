@@ -80,14 +80,11 @@ struct RowInterpJob
     bool streamOut = false;
 };
 
-/** Cubic Lagrange weights of the nodes at -1, 0, 1, 2 for a point at t in [0, 1] (the 1-D factor
-    of the tensor-product interpolation of the map lattice and of the inverse lattice). */
-inline void cubicLagrangeWeights(double t, double w[4])
+/** Cells of 2^shift px covering pixel coordinates 0 .. length - 1 (at least one): the node grids of
+    the map lattice and of the inverse lattice. */
+inline int latticeCells(int length, int shift)
 {
-    w[0] = -t * (t - 1) * (t - 2) / 6;
-    w[1] = (t + 1) * (t - 1) * (t - 2) / 2;
-    w[2] = -(t + 1) * t * (t - 2) / 2;
-    w[3] = (t + 1) * t * (t - 1) / 6;
+    return std::max(1, (length - 1 + (1 << shift) - 1) >> shift);
 }
 
 /** D at n pixels (ux, uy) -> (dx, dy); with jac != nullptr also dD/du, 4 values per point

@@ -113,6 +113,16 @@ void firstOrderStart(const BatchModel& bm, const Point2d* d, int n, Point2d* u)
         u[k] = Point2d(2 * px[k] - ex[k], 2 * py[k] - ey[k]);
 }
 
+/** Cubic Lagrange weights of the nodes at -1, 0, 1, 2 for a point at t in [0, 1] (the 1-D factor
+    of the tensor-product interpolation of the inverse lattice). */
+void cubicLagrangeWeights(double t, double w[4])
+{
+    w[0] = -t * (t - 1) * (t - 2) / 6;
+    w[1] = (t + 1) * (t - 1) * (t - 2) / 2;
+    w[2] = -(t + 1) * t * (t - 2) / 2;
+    w[3] = (t + 1) * t * (t - 1) / 6;
+}
+
 /** Inverse displacement u - d on the nodes (i h, j h), i = -1..nx+1, j = -1..ny+1 of the model
     image, interpolated by the tensor-product cubic through the 4 x 4 nearest nodes. */
 class InverseLattice
@@ -122,8 +132,8 @@ public:
     {
         const Size sz = model.imageSize;
         h_ = 1 << kLatticeShift;
-        nx_ = cells(sz.width);
-        ny_ = cells(sz.height);
+        nx_ = latticeCells(sz.width, kLatticeShift);
+        ny_ = latticeCells(sz.height, kLatticeShift);
         xmax_ = sz.width - 1.0;
         ymax_ = sz.height - 1.0;
         const int cols = nx_ + 3, total = cols * (ny_ + 3);
@@ -148,7 +158,10 @@ public:
     }
 
     /** Nodes of the lattice of an image of size sz (cells plus the outer ring). */
-    static int numNodes(Size sz) { return (cells(sz.width) + 3) * (cells(sz.height) + 3); }
+    static int numNodes(Size sz)
+    {
+        return (latticeCells(sz.width, kLatticeShift) + 3) * (latticeCells(sz.height, kLatticeShift) + 3);
+    }
 
     /** Start value for d; false outside the model image or next to a node without an inverse. */
     bool start(const Point2d& d, Point2d& u) const
@@ -174,8 +187,6 @@ public:
     }
 
 private:
-    static int cells(int length) { return std::max(1, (length - 1 + (1 << kLatticeShift) - 1) >> kLatticeShift); }
-
     int h_ = 1, nx_ = 0, ny_ = 0;
     double xmax_ = 0, ymax_ = 0;
     std::vector<Point2d> g_;
