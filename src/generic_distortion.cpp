@@ -113,11 +113,8 @@ public:
         const Mat srcm = src.getMat();
         const Mat u = pointsAsDouble(srcm, "src");
         Mat d(u.size(), CV_64FC2);
-        const DistortionModel& model = state_.model;
-        parallel_for_(Range(0, u.rows), [&](const Range& r) {
-            for (int i = r.start; i < r.end; i++)
-                d.at<Point2d>(i) = model.forward(u.at<Point2d>(i));
-        }, u.rows / 4096.0);
+        CV_Assert(u.isContinuous() && d.isContinuous());
+        forwardPoints(state_.model, u.ptr<Point2d>(), u.rows, d.ptr<Point2d>());
         writePointsLike(d, srcm, dst);
     }
 

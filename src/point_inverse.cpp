@@ -98,19 +98,27 @@ void newtonBlock(const BatchModel& bm, const DistortionModel& model, const Point
             ok[i] = model.inverse(d[i], u[i], maxIter, tol) ? 1 : 0;
 }
 
-/** First-order starts u = d - (D(d) - d) for n points. */
-void firstOrderStart(const BatchModel& bm, const Point2d* d, int n, Point2d* u)
+/** D(u) for n <= kBlock points (batched SIMD evaluation). */
+void forwardBlock(const BatchModel& bm, const Point2d* u, int n, Point2d* d)
 {
     CV_Assert(n > 0 && n <= kBlock);
     double px[kBlock] = { 0 }, py[kBlock] = { 0 }, ex[kBlock], ey[kBlock];
     for (int k = 0; k < n; k++)
     {
-        px[k] = d[k].x;
-        py[k] = d[k].y;
+        px[k] = u[k].x;
+        py[k] = u[k].y;
     }
     evalForwardBatch(bm, px, py, n, ex, ey, nullptr);
     for (int k = 0; k < n; k++)
-        u[k] = Point2d(2 * px[k] - ex[k], 2 * py[k] - ey[k]);
+        d[k] = Point2d(ex[k], ey[k]);
+}
+
+/** First-order starts u = d - (D(d) - d) for n <= kBlock points. */
+void firstOrderStart(const BatchModel& bm, const Point2d* d, int n, Point2d* u)
+{
+    forwardBlock(bm, d, n, u);
+    for (int k = 0; k < n; k++)
+        u[k] = 2 * d[k] - u[k];
 }
 
 /** Cubic Lagrange weights of the nodes at -1, 0, 1, 2 for a point at t in [0, 1] (the 1-D factor
@@ -193,6 +201,21 @@ private:
 };
 
 } // namespace
+
+void forwardPoints(const DistortionModel& model, const Point2d* u, int n, Point2d* d)
+{
+    CV_INSTRUMENT_REGION();
+    CV_Assert(!model.empty());
+    CV_CheckGE(n, 0, "number of points must be non-negative");
+    if (n == 0)
+        return;
+    const BatchModelStorage storage(model);
+    const int blocks = (n + kBlock - 1) / kBlock;
+    parallel_for_(Range(0, blocks), [&](const Range& r) {
+        for (int b = r.start; b < r.end; b++)
+            forwardBlock(storage.get(), u + b * kBlock, std::min(kBlock, n - b * kBlock), d + b * kBlock);
+    }, n / 4096.0);
+}
 
 int inversePoints(const DistortionModel& model, const Point2d* d, int n, Point2d* u, uchar* status,
                   int maxIter, double tol)

@@ -2,7 +2,8 @@
 // It is subject to the license terms in the LICENSE file found in the top-level directory
 // of this distribution and at http://opencv.org/license.html.
 
-// Batched inversion of the distortion model for undistortPoints (internal).
+// Batched evaluation and inversion of the distortion model for distortPoints and undistortPoints
+// (internal).
 
 #ifndef OPENCV_MICRODISTORT_POINT_INVERSE_HPP
 #define OPENCV_MICRODISTORT_POINT_INVERSE_HPP
@@ -12,6 +13,10 @@
 namespace cv {
 namespace microdistort {
 namespace detail {
+
+/** d[i] = D(u[i]) for n points with the batched SIMD evaluation (the evaluator the inversion
+    checks its convergence with), parallel over blocks. */
+CV_EXPORTS void forwardPoints(const DistortionModel& model, const Point2d* u, int n, Point2d* d);
 
 /** Solves D(u[i]) = d[i] for n points: per point the contract of DistortionModel::inverse
     (|D(u) - d| <= tol px checked by exact evaluation, or u = NaN and status 0), batched:

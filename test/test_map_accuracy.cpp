@@ -20,6 +20,7 @@ using cv::microdistort::detail::MAP_INTERP_TOL_PX;
 using cv::microdistort::detail::ModelState;
 using cv::microdistort::detail::computeUndistortMaps;
 using cv::microdistort::detail::evalForwardBatch;
+using cv::microdistort::detail::forwardPoints;
 using cv::microdistort::detail::inversePoints;
 
 /** The internal model of a fitted GenericDistortion (through its persisted state). */
@@ -255,6 +256,23 @@ TEST(Microdistort_BatchEval, matches_forward)
             EXPECT_LE(errD, 1e-10);   // px: double rounding of coordinates < 1000 px is ~1e-13
             EXPECT_LE(errJ, 1e-10);   // dimensionless
         }
+}
+
+TEST(Microdistort_ForwardPoints, matches_forward)
+{
+    RNG rng(0xf0d1);
+    const DistortionModel model = makeKernelMixModel(rng, cv::microdistort::RBF_CUBIC, cv::microdistort::RBF_THIN_PLATE);
+    // Several blocks and a partial last one.
+    const int n = 1000;
+    std::vector<Point2d> u(n), d(n);
+    for (int i = 0; i < n; i++)
+        u[i] = Point2d(rng.uniform(-40.0, 680.0), rng.uniform(-40.0, 520.0));
+    forwardPoints(model, u.data(), n, d.data());
+    double err = 0;
+    for (int i = 0; i < n; i++)
+        err = std::max(err, cv::norm(d[i] - model.forward(u[i])));
+    EXPECT_LE(err, 1e-10);   // px, as the batched evaluation itself
+    EXPECT_THROW(forwardPoints(model, u.data(), -1, d.data()), cv::Exception);
 }
 
 TEST(Microdistort_InversePoints, converged_or_flagged)
