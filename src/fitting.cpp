@@ -109,24 +109,17 @@ ModelState fitGenericDistortion(const std::vector<ViewData>& views, Size imageSi
         : VarProProblem(views, base, codConfig, theta, params.estimateCenter, prior).centerCovariance(theta);
     state.centerStdDev = Point2d(std::sqrt(cc(0, 0)), std::sqrt(cc(1, 1)));
 
-    int row = 0;
+    const int n = problem.numNodes();
+    const Eigen::VectorXd resid = sys.residual(problem.solveWeights(sys, best.config.smoothing));
+    int node = 0;
     state.residuals.clear();
     state.homographies.clear();
     for (size_t v = 0; v < views.size(); v++)
     {
         state.homographies.push_back(problem.pixelHomography(theta, (int)v));
         Mat res((int)views[v].target.size(), 1, CV_64FC2);
-        const Eigen::VectorXd beta = sys.N.rows() ? problem.solveWeights(sys, best.config.smoothing) : Eigen::VectorXd();
-        for (int i = 0; i < res.rows; i++, row += 2)
-        {
-            double rx = sys.t[row], ry = sys.t[row + 1];
-            if (beta.size())
-            {
-                rx -= sys.B.row(row).dot(beta);
-                ry -= sys.B.row(row + 1).dot(beta);
-            }
-            res.at<Vec2d>(i) = Vec2d(rx, ry);
-        }
+        for (int i = 0; i < res.rows; i++, node++)
+            res.at<Vec2d>(i) = Vec2d(resid[node], resid[n + node]);
         state.residuals.push_back(res);
     }
     state.rms = std::sqrt(rss / problem.numNodes());

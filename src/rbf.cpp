@@ -204,16 +204,11 @@ SideConditionBasis::SideConditionBasis(const Eigen::MatrixXd& C, int degree)
     Z_ = Q.rightCols(K - qr_.rank());
 }
 
-void SideConditionBasis::rightMultiply(const Eigen::Ref<const Eigen::MatrixXd>& X, Eigen::MatrixXd& XZ) const
+void SideConditionBasis::applyQ(Eigen::Ref<Eigen::MatrixXd> X) const
 {
     CV_CheckEQ((int)X.cols(), (int)Z_.rows(), "SideConditionBasis: X must have one column per centre");
-    if (identity_)
-    {
-        XZ = X;
-        return;
-    }
-    const Eigen::MatrixXd XQ = X * qr_.householderQ();   // applies the reflections, no dense Q
-    XZ = XQ.rightCols(Z_.cols());
+    if (!identity_)
+        X.applyOnTheRight(qr_.householderQ());   // applies the reflections, no dense Q
 }
 
 Eigen::MatrixXd sideConditionNullspace(const Eigen::MatrixXd& C, int degree)

@@ -72,8 +72,9 @@ public:
     SideConditionBasis(const Eigen::MatrixXd& C, int degree);
     /** Z itself (K x (K - r)); identity for degree < 0. */
     const Eigen::MatrixXd& Z() const { return Z_; }
-    /** XZ = X Z for X with K columns. */
-    void rightMultiply(const Eigen::Ref<const Eigen::MatrixXd>& X, Eigen::MatrixXd& XZ) const;
+    /** X <- X Q in place for X with K columns (Q the orthogonal factor whose last columns are Z), so
+        that X Z is X.rightCols(Z().cols()) afterwards. */
+    void applyQ(Eigen::Ref<Eigen::MatrixXd> X) const;
 
 private:
     Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr_;

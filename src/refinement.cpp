@@ -5,6 +5,7 @@
 #include "precomp.hpp"
 #include "refinement.hpp"
 #include "rbf.hpp"
+#include "map_compute.hpp"
 
 #include <Eigen/Dense>
 
@@ -15,6 +16,9 @@ namespace detail {
 namespace {
 
 const double kStepTolerancePx = 1e-6;
+// Smallest pivot (relative to the largest) of the equilibrated N + R for which its tridiagonal
+// ridge path is trusted: the threshold of the weight solves (regularized_solve.cpp).
+const double kMinSpectrumPivot = 1e-12;
 
 Matx33d targetNormalisation(const std::vector<Point2d>& a)
 {
@@ -129,7 +133,8 @@ DistortionModel VarProProblem::structureAt(const Theta& theta) const
 // (S) are dense in the x and y rows, while a lattice weight for x acts only on x rows and one for y
 // only on y rows, both through the same kernel matrix A = Phi Z (N x kr). So the lattice blocks of
 // B^T B are A^T A twice (no x-y coupling), and only S couples to both: about N kr^2 flops instead
-// of 8 N kr^2 for the dense product.
+// of 8 N kr^2 for the dense product. B itself is never formed (2N x P would be most of the memory
+// traffic of a fit); Phi is formed and reduced a block of nodes at a time.
 LinearSystem VarProProblem::buildSystem(const Theta& theta) const
 {
     LinearSystem sys;
@@ -139,19 +144,23 @@ LinearSystem VarProProblem::buildSystem(const Theta& theta) const
 
 void VarProProblem::buildSystem(const Theta& theta, LinearSystem& sys) const
 {
+    const int kNodeBlock = 256;   // rows of Phi per reduction: a few hundred KB
     const DistortionModel m = structureAt(theta);
     const int M = m.numRadial(), K = m.numControl(), q = m.numTail();
     const int full = m.numLinear();
     const int kr = K > 0 ? (int)basis_.Z().cols() : 0;
     const int P = M + 2 * kr + q, S = M + q, N = numNodes_;
+    sys.M = M;
+    sys.kr = kr;
+    sys.q = q;
 
     sys.t.resize(2 * N);
     sys.Sx.resize(N, S);
     sys.Sy.resize(N, S);
-    sys.Phi.resize(N, K);
-    auto &Sx = sys.Sx, &Sy = sys.Sy, &Phi = sys.Phi;
+    sys.A.resize(N, kr);
+    auto &Sx = sys.Sx, &Sy = sys.Sy;
     std::vector<double> bx(full), by(full);
-    int i = 0;
+    int i = 0, blockStart = 0;
     for (size_t v = 0; v < views_.size(); v++)
     {
         const Matx33d& H = theta.H[v];
@@ -170,14 +179,24 @@ void VarProProblem::buildSystem(const Theta& theta, LinearSystem& sys) const
                 Sx(i, M + c) = bx[M + 2 * K + c];
                 Sy(i, M + c) = by[M + 2 * K + c];
             }
-            for (int k = 0; k < K; k++)
-                Phi(i, k) = bx[M + k];
+            if (K > 0)
+            {
+                if (i == blockStart)
+                    sys.Phi.resize(std::min(kNodeBlock, N - blockStart), K);
+                for (int k = 0; k < K; k++)
+                    sys.Phi(i - blockStart, k) = bx[M + k];
+                if (i + 1 - blockStart == sys.Phi.rows())
+                {
+                    basis_.applyQ(sys.Phi);
+                    sys.A.middleRows(blockStart, sys.Phi.rows()) = sys.Phi.rightCols(kr);
+                    blockStart = i + 1;
+                }
+            }
             const Point2d r = views_[v].image[j] - u;
-            sys.t[2 * i] = r.x;
-            sys.t[2 * i + 1] = r.y;
+            sys.t[i] = r.x;
+            sys.t[N + i] = r.y;
         }
     }
-    sys.B.resize(2 * N, P);
     sys.N.setZero(P, P);
     sys.g.setZero(P);
     if (P == 0)   // a pure homography: nothing linear to solve (and no empty products for BLAS)
@@ -185,27 +204,8 @@ void VarProProblem::buildSystem(const Theta& theta, LinearSystem& sys) const
 
     // Reduced layout: [radial (M) | lattice x (kr) | lattice y (kr) | tail (q)].
     const auto col = [M, kr](int c) { return c < M ? c : c + 2 * kr; };   // S column -> reduced index
-    Eigen::MatrixXd& A = sys.A;
-    A.resize(N, kr);
-    if (kr > 0)
-        basis_.rightMultiply(Phi, A);
-    const Eigen::Map<const Eigen::VectorXd, 0, Eigen::InnerStride<2> > tx(sys.t.data(), N), ty(sys.t.data() + 1, N);
-    // B column by column (column-major: x rows are the even entries of a column, y rows the odd).
-    typedef Eigen::Map<Eigen::VectorXd, 0, Eigen::InnerStride<2> > RowsOf;
-    const auto xRows = [&](int c) { return RowsOf(sys.B.col(c).data(), N); };
-    const auto yRows = [&](int c) { return RowsOf(sys.B.col(c).data() + 1, N); };
-    for (int c = 0; c < S; c++)
-    {
-        xRows(col(c)) = Sx.col(c);
-        yRows(col(c)) = Sy.col(c);
-    }
-    for (int c = 0; c < kr; c++)
-    {
-        xRows(M + c) = A.col(c);
-        yRows(M + c).setZero();
-        xRows(M + kr + c).setZero();
-        yRows(M + kr + c) = A.col(c);
-    }
+    const Eigen::Ref<const Eigen::VectorXd> tx = sys.t.head(N), ty = sys.t.tail(N);
+    const Eigen::MatrixXd& A = sys.A;
     if (S > 0)
     {
         const Eigen::MatrixXd NSS = Sx.transpose() * Sx + Sy.transpose() * Sy;
@@ -240,6 +240,74 @@ void VarProProblem::buildSystem(const Theta& theta, LinearSystem& sys) const
     }
 }
 
+Eigen::VectorXd LinearSystem::residual(const Eigen::VectorXd& beta) const
+{
+    Eigen::VectorXd r = t;
+    if (beta.size() > 0)
+        subtractDesignTimes(beta, r);
+    return r;
+}
+
+Eigen::MatrixXd LinearSystem::designTransposeTimes(const Eigen::Ref<const Eigen::MatrixXd>& X) const
+{
+    const int n = numNodes(), S = M + q;
+    CV_CheckEQ((int)X.rows(), 2 * n, "LinearSystem: X must have one row per data row");
+    Eigen::MatrixXd out(M + 2 * kr + q, X.cols());
+    const auto top = X.topRows(n), bottom = X.bottomRows(n);
+    if (S > 0)
+    {
+        const Eigen::MatrixXd XS = Sx.transpose() * top + Sy.transpose() * bottom;
+        out.topRows(M) = XS.topRows(M);
+        out.bottomRows(q) = XS.bottomRows(q);
+    }
+    if (kr > 0)
+    {
+        out.middleRows(M, kr).noalias() = A.transpose() * top;
+        out.middleRows(M + kr, kr).noalias() = A.transpose() * bottom;
+    }
+    return out;
+}
+
+void LinearSystem::subtractDesignTimes(const Eigen::MatrixXd& Y, Eigen::Ref<Eigen::MatrixXd> X) const
+{
+    const int n = numNodes(), S = M + q;
+    CV_CheckEQ((int)Y.rows(), M + 2 * kr + q, "LinearSystem: Y must have one row per linear parameter");
+    CV_CheckEQ((int)X.rows(), 2 * n, "LinearSystem: X must have one row per data row");
+    auto top = X.topRows(n), bottom = X.bottomRows(n);
+    if (S > 0)
+    {
+        Eigen::MatrixXd YS(S, Y.cols());
+        YS.topRows(M) = Y.topRows(M);
+        YS.bottomRows(q) = Y.bottomRows(q);
+        top.noalias() -= Sx * YS;
+        bottom.noalias() -= Sy * YS;
+    }
+    if (kr > 0)
+    {
+        top.noalias() -= A * Y.middleRows(M, kr);
+        bottom.noalias() -= A * Y.middleRows(M + kr, kr);
+    }
+}
+
+void LinearSystem::designRow(int r, double* out) const
+{
+    const int n = numNodes();
+    CV_CheckGE(r, 0, "LinearSystem: row out of range");
+    CV_CheckLT(r, 2 * n, "LinearSystem: row out of range");
+    const bool y = r >= n;
+    const int i = y ? r - n : r;
+    const auto& Sc = y ? Sy : Sx;
+    for (int c = 0; c < M; c++)
+        out[c] = Sc(i, c);
+    for (int c = 0; c < kr; c++)
+    {
+        out[M + c] = y ? 0.0 : A(i, c);
+        out[M + kr + c] = y ? A(i, c) : 0.0;
+    }
+    for (int c = 0; c < q; c++)
+        out[M + 2 * kr + c] = Sc(i, M + c);
+}
+
 Eigen::VectorXd VarProProblem::solveWeights(const LinearSystem& sys, double smoothing, LinearSolveInfo* info) const
 {
     if (sys.N.rows() == 0)
@@ -263,7 +331,7 @@ void VarProProblem::evaluate(const Theta& theta, Evaluation& ev) const
     const int P = (int)ev.beta.size();
     const bool prior = estimateCenter_ && centerPrior_ > 0;
     ev.r.resize(sys.t.size() + P + (prior ? 2 : 0));
-    ev.r.head(sys.t.size()) = P > 0 ? Eigen::VectorXd(sys.t - sys.B * ev.beta) : sys.t;
+    ev.r.head(sys.t.size()) = sys.residual(ev.beta);
     if (P > 0)
         ev.r.segment(sys.t.size(), P) = -std::sqrt(config_.smoothing) * (Lr_ * ev.beta);
     if (prior)
@@ -283,7 +351,7 @@ Eigen::MatrixXd VarProProblem::jacobian(const Theta& theta, const Evaluation& ev
     const int n2 = (int)ev.sys.t.size(), P = (int)ev.beta.size();
     const int nx = numNonlinear();
     const bool prior = estimateCenter_ && centerPrior_ > 0;
-    Eigen::MatrixXd Jd = Eigen::MatrixXd::Zero(n2 + P, nx);
+    Eigen::MatrixXd J = Eigen::MatrixXd::Zero(ev.r.size(), nx);
 
     DistortionModel m = structureAt(theta);
     if (P > 0)
@@ -292,60 +360,76 @@ Eigen::MatrixXd VarProProblem::jacobian(const Theta& theta, const Evaluation& ev
         const Eigen::VectorXd full = T * ev.beta;
         m.setLinear(full.data());
     }
-    // The COD enters only through the radial and tail terms: central differences of D in c.
-    const double hc = 1e-3;   // px
-    DistortionModel mc[4] = { m, m, m, m };
-    mc[0].center.x += hc; mc[1].center.x -= hc; mc[2].center.y += hc; mc[3].center.y -= hc;
-    const bool centerFree = estimateCenter_ && config_.numRadii > 0;
-
+    // D and its Jacobian at every node in one batched (SIMD) evaluation.
+    std::vector<double> ux(numNodes_), uy(numNodes_), dxv(numNodes_), dyv(numNodes_), jd(4 * (size_t)numNodes_);
     int row = 0;
+    for (size_t v = 0; v < views_.size(); v++)
+        for (size_t i = 0; i < targetN_[v].size(); i++, row++)
+        {
+            const Point2d u = m.origin + applyH(theta.H[v], targetN_[v][i]) * m.scale;
+            ux[row] = u.x;
+            uy[row] = u.y;
+        }
+    evalForwardBatch(BatchModelStorage(m).get(), ux.data(), uy.data(), numNodes_, dxv.data(), dyv.data(), jd.data());
+    // The COD enters only through the radial and tail terms: central differences of D in c.
+    const bool centerFree = estimateCenter_ && config_.numRadii > 0;
+    std::vector<double> dc[4][2];
+    if (centerFree)
+    {
+        const double hc = 1e-3;   // px
+        for (int k = 0; k < 4; k++)
+        {
+            DistortionModel mc = m;
+            (k < 2 ? mc.center.x : mc.center.y) += k % 2 ? -hc : hc;
+            dc[k][0].resize(numNodes_);
+            dc[k][1].resize(numNodes_);
+            evalForwardBatch(BatchModelStorage(mc).get(), ux.data(), uy.data(), numNodes_, dc[k][0].data(),
+                             dc[k][1].data(), nullptr);
+        }
+    }
+    const double fd = m.scale / 2e-3;   // 1 / (2 hc) in normalised units
+
+    row = 0;
     const int c0 = estimateCenter_ ? 2 : 0;
     for (size_t v = 0; v < views_.size(); v++)
     {
         const Matx33d& H = theta.H[v];
         const int col = c0 + 8 * (int)v;
-        for (size_t i = 0; i < targetN_[v].size(); i++, row += 2)
+        for (size_t i = 0; i < targetN_[v].size(); i++, row++)
         {
             const Point2d a = targetN_[v][i];
             const double w = H(2, 0) * a.x + H(2, 1) * a.y + 1.0;
-            const Point2d un((H(0, 0) * a.x + H(0, 1) * a.y + H(0, 2)) / w, (H(1, 0) * a.x + H(1, 1) * a.y + H(1, 2)) / w);
-            const Point2d u = m.origin + un * m.scale;
-            Matx22d JD;
-            m.forward(u, JD);
+            const Point2d un((ux[row] - m.origin.x) / m.scale, (uy[row] - m.origin.y) / m.scale);
+            const double* JD = &jd[4 * (size_t)row];
             // du (px) / dh for h0..h7
             const double s = m.scale / w;
             const double dux[8] = { s * a.x, s * a.y, s, 0, 0, 0, -s * un.x * a.x, -s * un.x * a.y };
             const double duy[8] = { 0, 0, 0, s * a.x, s * a.y, s, -s * un.y * a.x, -s * un.y * a.y };
             for (int k = 0; k < 8; k++)
             {
-                Jd(row, col + k) = -(JD(0, 0) * dux[k] + JD(0, 1) * duy[k]);
-                Jd(row + 1, col + k) = -(JD(1, 0) * dux[k] + JD(1, 1) * duy[k]);
+                J(row, col + k) = -(JD[0] * dux[k] + JD[1] * duy[k]);
+                J(numNodes_ + row, col + k) = -(JD[2] * dux[k] + JD[3] * duy[k]);
             }
             if (centerFree)
             {
-                const Point2d gx = (mc[0].forward(u) - mc[1].forward(u)) * (m.scale / (2 * hc));
-                const Point2d gy = (mc[2].forward(u) - mc[3].forward(u)) * (m.scale / (2 * hc));
-                Jd(row, 0) = -gx.x; Jd(row + 1, 0) = -gx.y;
-                Jd(row, 1) = -gy.x; Jd(row + 1, 1) = -gy.y;
+                J(row, 0) = -(dc[0][0][row] - dc[1][0][row]) * fd;
+                J(numNodes_ + row, 0) = -(dc[0][1][row] - dc[1][1][row]) * fd;
+                J(row, 1) = -(dc[2][0][row] - dc[3][0][row]) * fd;
+                J(numNodes_ + row, 1) = -(dc[2][1][row] - dc[3][1][row]) * fd;
             }
         }
     }
 
     if (P > 0)
     {
-        // (I - Baug A^-1 Baug^T) on the [data | ridge] rows; the ridge rows of Jd are zero.
+        // (I - Baug A^-1 Baug^T) on the [data | ridge] rows; the ridge rows of J are zero.
         const Eigen::MatrixXd A = ev.sys.N + config_.smoothing * R_;
-        const Eigen::MatrixXd BtJ = ev.sys.B.transpose() * Jd.topRows(n2);
-        const Eigen::MatrixXd X = A.ldlt().solve(BtJ);
-        Jd.topRows(n2) -= ev.sys.B * X;
-        Jd.bottomRows(P) = -std::sqrt(config_.smoothing) * (Lr_ * X);
+        const Eigen::MatrixXd X = A.ldlt().solve(ev.sys.designTransposeTimes(J.topRows(n2)));
+        ev.sys.subtractDesignTimes(X, J.topRows(n2));
+        J.middleRows(n2, P) = -std::sqrt(config_.smoothing) * (Lr_ * X);
     }
-
-    Eigen::MatrixXd J(ev.r.size(), nx);
-    J.topRows(n2 + P) = Jd;
     if (prior)
     {
-        J.bottomRows(2).setZero();
         J(J.rows() - 2, 0) = J(J.rows() - 1, 1) = centerPrior_ * base_.scale;
     }
     return J;
@@ -462,17 +546,26 @@ RidgeSpectrum VarProProblem::ridgeSpectrum(const LinearSystem& sys) const
         sp.valid = true;
         return sp;
     }
-    const Eigen::LLT<Eigen::MatrixXd> llt(sys.N + R_);
+    // On the Jacobi-equilibrated system (a congruence, which leaves the ridge path unchanged): the
+    // radial columns differ in scale by orders of magnitude. The transform is only as accurate as
+    // L is well conditioned, so a nearly singular N + R (directions neither data nor regulariser
+    // pin down) is left to the direct formulas, which solve it by pivoted factorisations.
+    const Eigen::VectorXd d = (sys.N + R_).diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
+    const Eigen::MatrixXd Ns = d.asDiagonal() * sys.N * d.asDiagonal();
+    const Eigen::LLT<Eigen::MatrixXd> llt(Ns + d.asDiagonal() * R_ * d.asDiagonal());
     if (llt.info() != Eigen::Success)
         return sp;
+    const Eigen::VectorXd pivots = llt.matrixLLT().diagonal().cwiseAbs2();
+    if (!(pivots.minCoeff() >= kMinSpectrumPivot * pivots.maxCoeff()))
+        return sp;
     // W = L^-1 N L^-T, by two triangular solves.
-    Eigen::MatrixXd W = llt.matrixL().solve(sys.N);
+    Eigen::MatrixXd W = llt.matrixL().solve(Ns);
     W = llt.matrixL().solve(W.transpose()).eval();
     W = 0.5 * (W + W.transpose());
     const Eigen::Tridiagonalization<Eigen::MatrixXd> tri(W);
     sp.diag = tri.diagonal();
     sp.sub = tri.subDiagonal();
-    sp.y = tri.matrixQ().adjoint() * llt.matrixL().solve(sys.g);
+    sp.y = tri.matrixQ().adjoint() * llt.matrixL().solve(d.asDiagonal() * sys.g);
     sp.valid = true;
     return sp;
 }
@@ -544,14 +637,15 @@ double VarProProblem::kfoldError(const LinearSystem& sys, double smoothing, int 
         std::vector<int> rows;
         for (int i = f; i < numNodes_; i += folds)
         {
-            rows.push_back(2 * order[i]);
-            rows.push_back(2 * order[i] + 1);
+            rows.push_back(order[i]);
+            rows.push_back(numNodes_ + order[i]);
         }
-        Eigen::MatrixXd Bf(rows.size(), P);
+        Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> Bf(rows.size(), P);
         Eigen::VectorXd tf(rows.size());
         for (size_t r = 0; r < rows.size(); r++)
         {
-            Bf.row(r) = sys.B.row(rows[r]);
+            if (P > 0)
+                sys.designRow(rows[r], Bf.row(r).data());
             tf[r] = sys.t[rows[r]];
         }
         if (P == 0)
@@ -586,7 +680,7 @@ DistortionModel VarProProblem::makeModel(const Theta& theta, const LinearSystem&
     const Eigen::VectorXd full = T * beta;
     m.setLinear(full.data());
 
-    const double r2 = (sys.t - sys.B * beta).squaredNorm();
+    const double r2 = sys.residual(beta).squaredNorm();
     if (rss)
         *rss = r2;
     // Sandwich covariance of the ridge estimate: A^-1 N A^-1 sigma^2.

@@ -39,17 +39,33 @@ struct Theta
     std::vector<Matx33d> H;       //!< normalised target -> normalised ideal image, H(2,2) = 1
 };
 
-/** Normal equations of the linear part at a fixed Theta. */
-struct LinearSystem
+/** Normal equations of the linear part at a fixed Theta. Rows of the data are the x residuals of
+    every node, then the y residuals. The 2N x P design B is not stored: it is the block matrix
+        [ Sx_radial  A  0  Sx_tail ]
+        [ Sy_radial  0  A  Sy_tail ]
+    in the reduced parameter layout [radial (M) | lattice x (kr) | lattice y (kr) | tail (q)], with A
+    the kernel matrix of the lattice on the side-condition null space (a lattice weight for x acts
+    only on x rows, one for y only on y rows), and the products with it are taken block by block. */
+struct CV_EXPORTS LinearSystem
 {
-    Eigen::MatrixXd B;      //!< 2N x P design (rows x, y per node), reduced parameter layout
-    Eigen::VectorXd t;      //!< 2N targets d - u (px)
+    Eigen::VectorXd t;      //!< 2N targets d - u (px): x of every node, then y
     Eigen::MatrixXd N;      //!< B^T B
     Eigen::VectorXd g;      //!< B^T t
-    /** Scratch of buildSystem() (radial/tail columns of the x and y rows, kernel matrix and its
-        reduced form), kept so that rebuilding a system reuses its memory. */
-    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> Sx, Sy, Phi;   // filled node by node
-    Eigen::MatrixXd A;
+    /** Radial and tail columns [radial (M) | tail (q)] of the x and y rows (N x (M + q)). */
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> Sx, Sy;
+    Eigen::MatrixXd A;      //!< N x kr lattice columns
+    Eigen::MatrixXd Phi;    //!< scratch of buildSystem(): kernel values of one block of nodes
+    int M = 0, kr = 0, q = 0;   //!< radial, reduced lattice (per coordinate) and tail columns
+
+    int numNodes() const { return (int)t.size() / 2; }
+    /** t - B beta: the data residuals at the weights beta. */
+    Eigen::VectorXd residual(const Eigen::VectorXd& beta) const;
+    /** B^T X for X with 2N rows (rows as in t). */
+    Eigen::MatrixXd designTransposeTimes(const Eigen::Ref<const Eigen::MatrixXd>& X) const;
+    /** X -= B Y for Y with P rows. */
+    void subtractDesignTimes(const Eigen::MatrixXd& Y, Eigen::Ref<Eigen::MatrixXd> X) const;
+    /** Row r of B (rows as in t) into out (P entries). */
+    void designRow(int r, double* out) const;
 };
 
 /** The ridge path of one LinearSystem in tridiagonal form. With C = N + R = L L^T (R the problem's

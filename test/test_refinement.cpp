@@ -78,4 +78,45 @@ TEST(Microdistort_Refinement, spectral_gcv_without_linear_part)
     EXPECT_EQ(problem.gcvError(sys, 1e-6), problem.gcvError(sys, spectrum, 1e-6));
 }
 
+TEST(Microdistort_Refinement, structured_design_products_match_dense_design)
+{
+    const LatticeProblemFixture f(60);
+    ModelConfig cfg;
+    cfg.numRadii = 3;
+    cfg.quadratic = true;
+    cfg.quartic = true;
+    cfg.lattice = Size(6, 5);
+    const VarProProblem problem(f.views, f.base, cfg, f.start, true, 0);
+    const LinearSystem sys = problem.buildSystem(f.start);
+    const int rows = (int)sys.t.size(), P = (int)sys.N.rows();
+    ASSERT_EQ(rows, 2 * problem.numNodes());
+    ASSERT_EQ(P, 3 + 2 * (6 * 5 - 3) + 4);
+    // More nodes than one block of buildSystem's kernel reduction, so block edges are covered.
+    ASSERT_GT(problem.numNodes(), 256);
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> B(rows, P);
+    for (int r = 0; r < rows; r++)
+        sys.designRow(r, B.row(r).data());
+    const Eigen::MatrixXd Bd = B;
+    const double scale = Bd.cwiseAbs().maxCoeff();
+    ASSERT_GT(scale, 0);
+    EXPECT_LE((Bd.transpose() * Bd - sys.N).cwiseAbs().maxCoeff(), 1e-9 * scale * scale * rows);
+    EXPECT_LE((Bd.transpose() * sys.t - sys.g).cwiseAbs().maxCoeff(), 1e-9 * scale * sys.t.cwiseAbs().sum());
+    // A lattice x weight never reaches a y row and vice versa.
+    EXPECT_EQ(Bd.block(0, 3 + 27, rows / 2, 27).cwiseAbs().maxCoeff(), 0.0);
+    EXPECT_EQ(Bd.block(rows / 2, 3, rows / 2, 27).cwiseAbs().maxCoeff(), 0.0);
+
+    cv::RNG rng(0x5d5d);
+    Eigen::MatrixXd X(rows, 3), Y(P, 3);
+    for (int i = 0; i < X.size(); i++)
+        X.data()[i] = rng.uniform(-1.0, 1.0);
+    for (int i = 0; i < Y.size(); i++)
+        Y.data()[i] = rng.uniform(-1.0, 1.0);
+    EXPECT_LE((sys.designTransposeTimes(X) - Bd.transpose() * X).cwiseAbs().maxCoeff(), 1e-10 * scale * rows);
+    Eigen::MatrixXd Z = X;
+    sys.subtractDesignTimes(Y, Z);
+    EXPECT_LE((Z - (X - Bd * Y)).cwiseAbs().maxCoeff(), 1e-10 * scale * P);
+    const Eigen::VectorXd beta = Y.col(0);
+    EXPECT_LE((sys.residual(beta) - (sys.t - Bd * beta)).cwiseAbs().maxCoeff(), 1e-10 * scale * P);
+}
+
 }} // namespace opencv_test::<anonymous>
