@@ -83,65 +83,101 @@ public:
             residuals_ += 2 * (int)v.target.size();
     }
 
+    /** cfg refined from the incumbent's parameters, with its smoothing. */
     ScoredCandidate evaluate(ModelConfig cfg)
     {
         ScoredCandidate out;
         out.config = cfg;
-        const int nLinear = complexity(cfg) - 2 * std::min(cfg.lattice.area(), 3);
-        int nodes = 0;
-        for (const ViewData& v : views_)
-            nodes += (int)v.target.size();
-        // The regulariser keeps a rich lattice well-posed, but never more unknowns than residuals.
-        if (2 * nodes < nLinear + 8 * (int)views_.size() + 2)
-        {
-            log_ += describe(cfg) + ": skipped (too few nodes)\n";
+        if (tooFewNodes(cfg))
             return out;
-        }
-        const bool hasRidge = cfg.lattice.area() > 0;
         // The smoothing is picked at the incumbent's parameters first (a lightly smoothed rich model
         // would let (COD, H) absorb noise and bias the pick), then the parameters are refined at it
         // and the pick is repeated until it settles. Every candidate is refined to convergence;
         // starting from the incumbent only saves iterations.
         VarProProblem problem(views_, base_, cfg, warm_, params_.estimateCenter, centerPrior_);
         out.theta = warm_;
-        cfg.smoothing = hasRidge ? pickSmoothing(problem, out.theta) : grid_.front();
+        LinearSystem sys;
+        problem.buildSystem(out.theta, sys);
+        Pick pick = pickSmoothing(problem, sys, cfg);
         for (int round = 0; round < 3; round++)
         {
-            problem.setSmoothing(cfg.smoothing);
+            problem.setSmoothing(pick.smoothing);
             out.theta = problem.refine(out.theta, params_.criteria);
-            const double s = hasRidge ? pickSmoothing(problem, out.theta) : cfg.smoothing;
-            if (s == cfg.smoothing)
+            problem.buildSystem(out.theta, sys);
+            const double previous = pick.smoothing;
+            pick = pickSmoothing(problem, sys, cfg);
+            if (pick.smoothing == previous)
                 break;
-            cfg.smoothing = s;
         }
-        problem.setSmoothing(cfg.smoothing);
-        out.config = cfg;
-        out.cvError = crossValidationError(problem, problem.buildSystem(out.theta), cfg.smoothing, params_.cvFolds);
-        char buf[64];
-        std::snprintf(buf, sizeof(buf), ": cv error %.5f px\n", out.cvError);
-        log_ += describe(cfg) + buf;
-        return out;
+        return scored(out, cfg, pick, "");
     }
 
-    // Best smoothing of the grid at theta: every other grid value first, then the two between
-    // around the best of those (the score is unimodal in the smoothing in practice).
-    double pickSmoothing(const VarProProblem& problem, const Theta& theta) const
+    /** cfg scored at fixed parameters theta (those of a refined relative of it): its smoothing and
+        cross-validation error there, from one linear system instead of a refinement. */
+    ScoredCandidate screen(ModelConfig cfg, const Theta& theta)
     {
-        const LinearSystem sys = problem.buildSystem(theta);
+        ScoredCandidate out;
+        out.config = cfg;
+        out.theta = theta;
+        if (tooFewNodes(cfg))
+            return out;
+        const VarProProblem problem(views_, base_, cfg, theta, params_.estimateCenter, centerPrior_);
+        const Pick pick = pickSmoothing(problem, problem.buildSystem(theta), cfg);
+        return scored(out, cfg, pick, ", screened at fixed (COD, H)");
+    }
+
+    struct Pick
+    {
+        double smoothing = 0;
+        double cvError = std::numeric_limits<double>::infinity();
+    };
+
+    // Best smoothing of the grid for sys: every other grid value first, then the two between
+    // around the best of those (the score is unimodal in the smoothing in practice). Without a
+    // lattice nothing is regularised and the smoothing does not matter.
+    Pick pickSmoothing(const VarProProblem& problem, const LinearSystem& sys, const ModelConfig& cfg) const
+    {
+        const bool hasRidge = cfg.lattice.area() > 0;
         // GCV of every smoothing from one decomposition of the system.
-        const RidgeSpectrum spectrum = params_.cvFolds >= 2 ? RidgeSpectrum() : problem.ridgeSpectrum(sys);
-        std::vector<double> score(grid_.size(), std::numeric_limits<double>::infinity());
+        const RidgeSpectrum spectrum = params_.cvFolds >= 2 || !hasRidge ? RidgeSpectrum() : problem.ridgeSpectrum(sys);
+        const int n = hasRidge ? (int)grid_.size() : 1;
+        std::vector<double> score(n, std::numeric_limits<double>::infinity());
         auto eval = [&](int i) {
-            if (i >= 0 && i < (int)grid_.size() && !std::isfinite(score[i]))
-                score[i] = crossValidationError(problem, sys, grid_[i], params_.cvFolds, &spectrum);
+            if (i >= 0 && i < n && !std::isfinite(score[i]))
+                score[i] = crossValidationError(problem, sys, grid_[i], params_.cvFolds,
+                                                spectrum.valid ? &spectrum : nullptr);
         };
-        for (int i = 0; i < (int)grid_.size(); i += 2)
+        for (int i = 0; i < n; i += 2)
             eval(i);
         int best = (int)(std::min_element(score.begin(), score.end()) - score.begin());
         eval(best - 1);
         eval(best + 1);
         best = (int)(std::min_element(score.begin(), score.end()) - score.begin());
-        return grid_[best];
+        Pick p;
+        p.smoothing = grid_[best];
+        p.cvError = score[best];
+        return p;
+    }
+
+    bool tooFewNodes(const ModelConfig& cfg)
+    {
+        const int nLinear = complexity(cfg) - 2 * std::min(cfg.lattice.area(), 3);
+        // The regulariser keeps a rich lattice well-posed, but never more unknowns than residuals.
+        if (residuals_ >= nLinear + 8 * (int)views_.size() + 2)
+            return false;
+        log_ += describe(cfg) + ": skipped (too few nodes)\n";
+        return true;
+    }
+
+    ScoredCandidate scored(ScoredCandidate out, ModelConfig cfg, const Pick& pick, const char* how)
+    {
+        cfg.smoothing = pick.smoothing;
+        out.config = cfg;
+        out.cvError = pick.cvError;
+        char buf[96];
+        std::snprintf(buf, sizeof(buf), ": cv error %.5f px%s\n", out.cvError, how);
+        log_ += describe(cfg) + buf;
+        return out;
     }
 
     // Takes `cand` when it beats `best` clearly, or ties with it and is simpler. Between lattice-free
@@ -203,9 +239,10 @@ public:
             return best;
 
         // Stage 2: the lattice (with its own smoothing) on top of the chosen radial part, whose COD
-        // it keeps.
+        // it keeps. The sizes are screened at the radial fit's (COD, H): a lattice moves the
+        // homographies little, and alike for every size, so one linear system per size ranks them
+        // (a refinement each costs ten or more). The size taken is then refined.
         const ScoredCandidate radial = best;
-        warm_ = radial.theta;
         int worse = 0;
         for (size_t i = 1; i < lattices.size() && worse < 2; i++)
         {
@@ -213,18 +250,21 @@ public:
             c.quadratic = true;
             c.lattice = lattices[i];
             c.refineCenter = false;
-            const ScoredCandidate cand = evaluate(c);
+            const ScoredCandidate cand = screen(c, radial.theta);
             // Finer lattices only cost more once two in a row have not helped.
             worse = cand.cvError < best.cvError ? 0 : worse + 1;
             consider(best, cand);
         }
+        if (best.config.lattice.area() == 0)
+            return best;
+        best = refined(radial, best.config);
         if (best.config.lattice.area() == 0 || radii.size() == 1)
             return best;
 
         // Stage 3: the radial part again, now that the lattice takes part of the field: its
-        // neighbours and none at all (a rich lattice is costly to refit for every M).
-        const ModelConfig chosen = best.config;
-        const auto pos = std::find(radii.begin(), radii.end(), chosen.numRadii);
+        // neighbours and none at all, screened at the chosen model's parameters.
+        const ScoredCandidate chosen = best;
+        const auto pos = std::find(radii.begin(), radii.end(), chosen.config.numRadii);
         std::vector<int> around(1, radii.front());
         if (pos != radii.begin())
             around.push_back(*(pos - 1));
@@ -232,16 +272,25 @@ public:
             around.push_back(*(pos + 1));
         for (int M : around)
         {
-            if (M == chosen.numRadii)
+            if (M == chosen.config.numRadii)
                 continue;
-            ModelConfig c = chosen;
+            ModelConfig c = chosen.config;
             c.numRadii = M;
-            consider(best, evaluate(c));
+            consider(best, screen(c, chosen.theta));
         }
-        return best;
+        return best.config.numRadii == chosen.config.numRadii ? chosen : refined(chosen, best.config);
     }
 
 private:
+    // cfg refined from incumbent's parameters, or the incumbent if the refined cfg does not beat it.
+    ScoredCandidate refined(const ScoredCandidate& incumbent, const ModelConfig& cfg)
+    {
+        ScoredCandidate best = incumbent;
+        warm_ = incumbent.theta;
+        consider(best, evaluate(cfg));
+        return best;
+    }
+
     const std::vector<ViewData>& views_;
     const DistortionModel& base_;
     const GenericDistortion::Params& params_;

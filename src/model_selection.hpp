@@ -24,12 +24,14 @@ struct ScoredCandidate
 
 /** Searches the candidates that `params` leaves open (every fixed knob stays fixed): first the
     radial part (number of radii, quadratic and quartic tail), then the lattice with its smoothing,
-    then the radii again with the chosen lattice. Every candidate refits the COD and the homographies
-    from `start`, so rich models are not favoured by a start taken from a rich model. The smoothing of a
-    candidate is chosen on a log grid at its refined parameters, then the parameters are refined
-    again at that smoothing. Ties go to the simpler model: within 0.2 %, and between lattice-free
-    candidates within BIC's extra charge per parameter (the thin-prism tail's quartic order is one
-    of these candidates).
+    then the radii again with the chosen lattice. Every radial candidate refits the COD and the
+    homographies from `start`, so rich models are not favoured by a start taken from a rich model;
+    its smoothing is chosen on a log grid at its parameters, which are then refined at that
+    smoothing until the choice settles. Lattice sizes, and then the radii next to the chosen ones,
+    are screened at the parameters of the model they extend (one linear system and one GCV sweep
+    each), and only the one taken is refined. Ties go to the simpler model: within 0.2 %, and
+    between lattice-free candidates within BIC's extra charge per parameter (the thin-prism tail's
+    quartic order is one of these candidates).
     @param log receives one line per candidate. */
 ScoredCandidate selectModel(const std::vector<ViewData>& views, const DistortionModel& base, const Theta& start,
                             const GenericDistortion::Params& params, double centerPrior, std::string& log);
