@@ -239,25 +239,22 @@ public:
             return best;
 
         // Stage 2: the lattice (with its own smoothing) on top of the chosen radial part, whose COD
-        // it keeps. The sizes are screened at the radial fit's (COD, H): a lattice moves the
-        // homographies little, and alike for every size, so one linear system per size ranks them
-        // (a refinement each costs ten or more). The size taken is then refined.
+        // it keeps. The sizes are screened at fixed (COD, H), one linear system each (a refinement
+        // costs ten or more), and only the size taken is refined. At the radial fit's parameters
+        // a finer lattice also makes up for the homography error of a field the radial part could
+        // not fit, so it screens better than it refines: the sizes are screened again at the
+        // refined parameters of the one taken, and a different winner there is refined too.
         const ScoredCandidate radial = best;
-        int worse = 0;
-        for (size_t i = 1; i < lattices.size() && worse < 2; i++)
-        {
-            ModelConfig c = radial.config;
-            c.quadratic = true;
-            c.lattice = lattices[i];
-            c.refineCenter = false;
-            const ScoredCandidate cand = screen(c, radial.theta);
-            // Finer lattices only cost more once two in a row have not helped.
-            worse = cand.cvError < best.cvError ? 0 : worse + 1;
-            consider(best, cand);
-        }
+        best = screenLattices(radial, radial.config, lattices);
         if (best.config.lattice.area() == 0)
             return best;
         best = refined(radial, best.config);
+        if (best.config.lattice.area() > 0)
+        {
+            const ScoredCandidate again = screenLattices(best, radial.config, lattices);
+            if (again.config.lattice != best.config.lattice)
+                best = refined(best, again.config);
+        }
         if (best.config.lattice.area() == 0 || radii.size() == 1)
             return best;
 
@@ -282,6 +279,31 @@ public:
     }
 
 private:
+    // The incumbent or the lattice size on top of radialConfig that beats it, screened at the
+    // incumbent's parameters (its own size is not screened again). From a lattice-free incumbent
+    // finer lattices only cost more once two in a row have not helped; from a lattice, every size
+    // is screened, coarser ones included.
+    ScoredCandidate screenLattices(const ScoredCandidate& incumbent, const ModelConfig& radialConfig,
+                                   const std::vector<Size>& lattices)
+    {
+        ScoredCandidate best = incumbent;
+        const int patience = incumbent.config.lattice.area() > 0 ? (int)lattices.size() : 2;
+        int worse = 0;
+        for (size_t i = 1; i < lattices.size() && worse < patience; i++)
+        {
+            if (lattices[i] == incumbent.config.lattice)
+                continue;
+            ModelConfig c = radialConfig;
+            c.quadratic = true;
+            c.lattice = lattices[i];
+            c.refineCenter = false;
+            const ScoredCandidate cand = screen(c, incumbent.theta);
+            worse = cand.cvError < best.cvError ? 0 : worse + 1;
+            consider(best, cand);
+        }
+        return best;
+    }
+
     // cfg refined from incumbent's parameters, or the incumbent if the refined cfg does not beat it.
     ScoredCandidate refined(const ScoredCandidate& incumbent, const ModelConfig& cfg)
     {
