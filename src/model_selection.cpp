@@ -17,6 +17,11 @@ namespace {
 // floor a systematic error of 0.1 sigma changes the score by only 0.5 %.
 const double kSimplerWins = 2e-3;
 
+// A lattice size screened at the parameters refined for another size within this fraction of
+// that one's score is refined as well: on the accuracy benchmark's fields refining lowers the
+// score of a screened size by up to a few per cent.
+const double kScreenSlack = 1e-2;
+
 // Smoothing grid (relative to each column's energy): from "interpolate" to "heavily smoothed".
 std::vector<double> smoothingGrid(const GenericDistortion::Params& p)
 {
@@ -251,9 +256,14 @@ public:
         best = refined(radial, best.config);
         if (best.config.lattice.area() > 0)
         {
-            const ScoredCandidate again = screenLattices(best, radial.config, lattices);
+            // Screened at another size's parameters a lattice scores a little worse than refined at
+            // its own, so a close runner-up is refined too.
+            ScoredCandidate runnerUp;
+            const ScoredCandidate again = screenLattices(best, radial.config, lattices, &runnerUp);
             if (again.config.lattice != best.config.lattice)
                 best = refined(best, again.config);
+            else if (runnerUp.cvError < best.cvError * (1 + kScreenSlack))
+                best = refined(best, runnerUp.config);
         }
         if (best.config.lattice.area() == 0 || radii.size() == 1)
             return best;
@@ -280,11 +290,11 @@ public:
 
 private:
     // The incumbent or the lattice size on top of radialConfig that beats it, screened at the
-    // incumbent's parameters (its own size is not screened again). From a lattice-free incumbent
-    // finer lattices only cost more once two in a row have not helped; from a lattice, every size
-    // is screened, coarser ones included.
+    // incumbent's parameters (its own size is not screened again); runnerUp, if given, receives the
+    // best screened size. From a lattice-free incumbent finer lattices only cost more once two in a
+    // row have not helped; from a lattice, every size is screened, coarser ones included.
     ScoredCandidate screenLattices(const ScoredCandidate& incumbent, const ModelConfig& radialConfig,
-                                   const std::vector<Size>& lattices)
+                                   const std::vector<Size>& lattices, ScoredCandidate* runnerUp = nullptr)
     {
         ScoredCandidate best = incumbent;
         const int patience = incumbent.config.lattice.area() > 0 ? (int)lattices.size() : 2;
@@ -298,6 +308,8 @@ private:
             c.lattice = lattices[i];
             c.refineCenter = false;
             const ScoredCandidate cand = screen(c, incumbent.theta);
+            if (runnerUp && cand.cvError < runnerUp->cvError)
+                *runnerUp = cand;
             worse = cand.cvError < best.cvError ? 0 : worse + 1;
             consider(best, cand);
         }
