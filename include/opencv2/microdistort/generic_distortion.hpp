@@ -55,8 +55,9 @@ remap(distorted, corrected, map1, map2, INTER_LINEAR);
 @endcode
 
 Complexity of fit(): with N nodes and P linear parameters (radial radii + twice the lattice size
-+ 4), one refinement step costs \f$O(N P^2 + P^3)\f$; model selection repeats it for each
-candidate. undistortPoints() costs a few forward evaluations (\f$O(K)\f$ each) per point.
++ 4), one refinement step costs \f$O(N P^2 + P^3)\f$; model selection refines the lattice-free
+candidates and screens the lattice sizes at fixed parameters (see fit()). undistortPoints()
+costs a few forward evaluations (\f$O(K)\f$ each) per point.
 
 The const methods are thread-safe.
 */
@@ -126,9 +127,11 @@ public:
     parameters: assembling its normal equations is O(N K P) (the x and y lattice columns share one
     kernel matrix), each Levenberg-Marquardt step of the refinement O(N P^2 / 4 + P^3), and the
     generalised cross-validation of the whole smoothing grid one O(P^3) decomposition. The automatic
-    selection tries about 20 candidates (K up to 16 x 13), so the fit grows about linearly with N:
-    single-threaded, when a lattice is selected, about 1 s for 500 nodes, 6 s for 5 000 and 50 s for
-    20 000 on the 2-core machines this module is developed on.
+    selection refines the lattice-free candidates (about 8, P <= 12); the lattice sizes (K up to
+    16 x 13) and the radii next to the chosen ones are screened at fixed COD and homographies, one
+    system each, and only the one to three candidates taken are refined. So the fit grows about
+    linearly with N: single-threaded, when a lattice is selected, about 0.4-0.7 s for 500 nodes,
+    1.4 s for 5 000 and 5-7 s for 20 000 on the 2-core machines this module is developed on.
     */
     CV_WRAP virtual double fit(InputArrayOfArrays objectPoints, InputArrayOfArrays imagePoints, Size imageSize) = 0;
 
