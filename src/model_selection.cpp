@@ -97,7 +97,7 @@ public:
             return out;
         // The smoothing is picked at the incumbent's parameters first (a lightly smoothed rich model
         // would let (COD, H) absorb noise and bias the pick), then the parameters are refined at it
-        // and the pick is repeated until it settles. Every candidate is refined to convergence;
+        // and the pick is repeated until it settles. The candidate is refined to convergence;
         // starting from the incumbent only saves iterations.
         VarProProblem problem(views_, base_, cfg, warm_, params_.estimateCenter, centerPrior_);
         out.theta = warm_;
@@ -149,8 +149,7 @@ public:
         std::vector<double> score(n, std::numeric_limits<double>::infinity());
         auto eval = [&](int i) {
             if (i >= 0 && i < n && !std::isfinite(score[i]))
-                score[i] = crossValidationError(problem, sys, grid_[i], params_.cvFolds,
-                                                spectrum.valid ? &spectrum : nullptr);
+                score[i] = crossValidationError(problem, sys, grid_[i], params_.cvFolds, &spectrum);
         };
         for (int i = 0; i < n; i += 2)
             eval(i);

@@ -202,20 +202,16 @@ void VarProProblem::buildSystem(const Theta& theta, LinearSystem& sys) const
     if (P == 0)   // a pure homography: nothing linear to solve (and no empty products for BLAS)
         return;
 
+    sys.g = sys.designTransposeTimes(sys.t);
     // Reduced layout: [radial (M) | lattice x (kr) | lattice y (kr) | tail (q)].
     const auto col = [M, kr](int c) { return c < M ? c : c + 2 * kr; };   // S column -> reduced index
-    const Eigen::Ref<const Eigen::VectorXd> tx = sys.t.head(N), ty = sys.t.tail(N);
     const Eigen::MatrixXd& A = sys.A;
     if (S > 0)
     {
         const Eigen::MatrixXd NSS = Sx.transpose() * Sx + Sy.transpose() * Sy;
-        const Eigen::VectorXd gS = Sx.transpose() * tx + Sy.transpose() * ty;
         for (int a = 0; a < S; a++)
-        {
-            sys.g[col(a)] = gS[a];
             for (int b = 0; b < S; b++)
                 sys.N(col(a), col(b)) = NSS(a, b);
-        }
     }
     if (kr > 0)
     {
@@ -224,8 +220,6 @@ void VarProProblem::buildSystem(const Theta& theta, LinearSystem& sys) const
         G.triangularView<Eigen::StrictlyUpper>() = G.transpose();
         sys.N.block(M, M, kr, kr) = G;
         sys.N.block(M + kr, M + kr, kr, kr) = G;
-        sys.g.segment(M, kr) = A.transpose() * tx;
-        sys.g.segment(M + kr, kr) = A.transpose() * ty;
         if (S > 0)
         {
             const Eigen::MatrixXd NSX = Sx.transpose() * A, NSY = Sy.transpose() * A;
@@ -373,10 +367,11 @@ Eigen::MatrixXd VarProProblem::jacobian(const Theta& theta, const Evaluation& ev
     evalForwardBatch(BatchModelStorage(m).get(), ux.data(), uy.data(), numNodes_, dxv.data(), dyv.data(), jd.data());
     // The COD enters only through the radial and tail terms: central differences of D in c.
     const bool centerFree = estimateCenter_ && config_.numRadii > 0;
+    const double hc = 1e-3;   // px
+    const double fd = m.scale / (2 * hc);   // per normalised unit of the COD
     std::vector<double> dc[4][2];
     if (centerFree)
     {
-        const double hc = 1e-3;   // px
         for (int k = 0; k < 4; k++)
         {
             DistortionModel mc = m;
@@ -387,7 +382,6 @@ Eigen::MatrixXd VarProProblem::jacobian(const Theta& theta, const Evaluation& ev
                              dc[k][1].data(), nullptr);
         }
     }
-    const double fd = m.scale / 2e-3;   // 1 / (2 hc) in normalised units
 
     row = 0;
     const int c0 = estimateCenter_ ? 2 : 0;
