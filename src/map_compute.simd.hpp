@@ -4,8 +4,9 @@
 
 // SIMD kernels of the dense maps and the batched point inversion: batched exact evaluation of the
 // distortion model (float64 lanes), per-row cubic interpolation of the map (float32 lanes) and the
-// packing into the cv::remap layouts. Compiled once per instruction set (in-tree: baseline, SSE2,
-// AVX2 via ocv_add_dispatched_file; standalone: baseline only), so the interface is plain data.
+// packing into the cv::remap layouts. Compiled once per instruction set (baseline, AVX2 and
+// AVX-512: in-tree via ocv_add_dispatched_file, standalone by CMakeLists.txt), so the interface is
+// plain data.
 
 #include "map_compute.hpp"
 

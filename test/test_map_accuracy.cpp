@@ -180,7 +180,7 @@ TEST(Microdistort_MapAccuracy, odd_sizes_and_threads)
 
 TEST(Microdistort_MapAccuracy, optimized_and_baseline_paths_agree)
 {
-    // In-tree the kernels are dispatched (SSE2 / AVX2); setUseOptimized(false) forces the baseline.
+    // The kernels are dispatched (AVX2 / AVX-512); setUseOptimized(false) forces the baseline.
     // Fused and separate multiply-adds round differently, so the two agree to the map bound.
     RNG rng(0xba5e);
     const DistortionModel model = makeKernelMixModel(rng, cv::microdistort::RBF_CUBIC, cv::microdistort::RBF_THIN_PLATE);
