@@ -93,15 +93,22 @@ public:
         checkFitted();
         const Mat srcm = src.getMat();
         const Mat d = pointsAsDouble(srcm, "src");
-        Mat u(d.size(), CV_64FC2);
-        Mat ok(d.rows, 1, CV_8U);
+        PointsOutput u(srcm, dst);
+        Mat ok;
+        if (status.needed())
+        {
+            status.create(d.rows, 1, CV_8U);
+            ok = status.getMat();
+        }
+        if (ok.empty() || !ok.isContinuous())
+            ok.create(d.rows, 1, CV_8U);
         const TermCriteria& tc = state_.params.inverseCriteria;
         const int maxIter = (tc.type & TermCriteria::COUNT) ? tc.maxCount : 50;
-        CV_Assert(d.isContinuous() && u.isContinuous());
-        const int failed = inversePoints(state_.model, d.ptr<Point2d>(), d.rows, u.ptr<Point2d>(), ok.ptr<uchar>(),
+        CV_Assert(d.isContinuous());
+        const int failed = inversePoints(state_.model, d.ptr<Point2d>(), d.rows, u.points(), ok.ptr<uchar>(),
                                          maxIter, tc.epsilon);
-        writePointsLike(u, srcm, dst);
-        if (status.needed())
+        u.finish();
+        if (status.needed() && ok.data != status.getMat().data)
             ok.copyTo(status);
         return failed;
     }
@@ -112,10 +119,10 @@ public:
         checkFitted();
         const Mat srcm = src.getMat();
         const Mat u = pointsAsDouble(srcm, "src");
-        Mat d(u.size(), CV_64FC2);
-        CV_Assert(u.isContinuous() && d.isContinuous());
-        forwardPoints(state_.model, u.ptr<Point2d>(), u.rows, d.ptr<Point2d>());
-        writePointsLike(d, srcm, dst);
+        PointsOutput d(srcm, dst);
+        CV_Assert(u.isContinuous());
+        forwardPoints(state_.model, u.ptr<Point2d>(), u.rows, d.points());
+        d.finish();
     }
 
     void initUndistortRectifyMap(Size size, int m1type, OutputArray map1, OutputArray map2,

@@ -56,17 +56,39 @@ Mat pointsAsDouble(InputArray pts, const char* what)
     const int n = m.checkVector(2);
     if (n < 0)
         CV_Error_(Error::StsBadSize, ("%s must be N x 2 (1 channel) or N x 1 / 1 x N (2 channels)", what));
+    if (m.depth() == CV_64F && m.isContinuous())
+        return m.reshape(2, n);
     Mat d;
     m.reshape(2, n).convertTo(d, CV_64F);
     return d.isContinuous() ? d : d.clone();
 }
 
-void writePointsLike(const Mat& pts, const Mat& like, OutputArray dst)
+PointsOutput::PointsOutput(const Mat& like, OutputArray dst) : like_(like), dst_(dst)
 {
+    const int n = like.checkVector(2);
+    CV_Assert(n >= 0);
+    if (like.depth() == CV_64F)
+    {
+        dst.create(like.size(), like.type(), -1, true);
+        Mat d = dst.getMat();
+        if (d.isContinuous() && d.data != like.data)   // in place (dst is src) needs the buffer
+        {
+            target_ = d.reshape(2, n);
+            direct_ = true;
+            return;
+        }
+    }
+    target_.create(n, 1, CV_64FC2);
+}
+
+void PointsOutput::finish()
+{
+    if (direct_)
+        return;
     Mat out;
-    pts.reshape(like.channels(), like.rows).convertTo(out, like.depth());
-    dst.create(like.size(), like.type(), -1, true);
-    Mat d = dst.getMat();
+    target_.reshape(like_.channels(), like_.rows).convertTo(out, like_.depth());
+    dst_.create(like_.size(), like_.type(), -1, true);
+    Mat d = dst_.getMat();
     out.reshape(d.channels(), d.rows).copyTo(d);
 }
 

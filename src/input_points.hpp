@@ -18,11 +18,26 @@ namespace detail {
 std::vector<ViewData> collectViews(InputArrayOfArrays objectPoints, InputArrayOfArrays imagePoints);
 
 /** A point array (N x 1 / 1 x N 2-channel, N x 2 1-channel, CV_32F or CV_64F) as N x 1 CV_64FC2
-    (continuous). `what` names the argument in error messages. */
+    (continuous): a header on the caller's data when it already is double and continuous, else a
+    converted copy. `what` names the argument in error messages. */
 Mat pointsAsDouble(InputArray pts, const char* what);
 
-/** Writes N x 1 CV_64FC2 points into dst with the shape and depth of `like`. */
-void writePointsLike(const Mat& pts, const Mat& like, OutputArray dst);
+/** Result points for dst, which gets the shape and type of the input array `like`: points() is N
+    double pairs to write the results to, dst's own memory when it is double, continuous and not
+    `like`'s memory (no copy: at 1e5 points the conversions and their fresh pages cost as much as a
+    third of undistortPoints), else a buffer that finish() converts into dst. */
+class PointsOutput
+{
+public:
+    PointsOutput(const Mat& like, OutputArray dst);
+    Point2d* points() { return target_.ptr<Point2d>(); }
+    void finish();
+
+private:
+    Mat like_, target_;
+    _OutputArray dst_;
+    bool direct_ = false;
+};
 
 }}} // namespace cv::microdistort::detail
 
