@@ -66,11 +66,14 @@ BatchModelStorage::BatchModelStorage(const DistortionModel& model)
         cy_.push_back(model.controlPoints[k].y);
         wx_.push_back(model.controlWeights[k][0]);
         wy_.push_back(model.controlWeights[k][1]);
+        wn_.push_back(std::hypot(wx_.back(), wy_.back()));
+        bm_.latWeightSum += wn_.back();
     }
     bm_.ctrlX = cx_.data();
     bm_.ctrlY = cy_.data();
     bm_.ctrlWX = wx_.data();
     bm_.ctrlWY = wy_.data();
+    bm_.ctrlWNorm = wn_.data();
 
     bm_.useQuadratic = model.useQuadratic;
     bm_.useQuartic = model.useQuartic;
@@ -79,6 +82,12 @@ BatchModelStorage::BatchModelStorage(const DistortionModel& model)
         bm_.quad[i] = model.useQuadratic ? model.quadratic[i] : 0.0;
         bm_.quart[i] = model.useQuartic ? model.quartic[i] : 0.0;
     }
+    const auto bounded = [](int kernel) { return kernel == RBF_THIN_PLATE || kernel == RBF_CUBIC; };
+    bm_.boundable = (bm_.numRadial == 0 || bounded(bm_.radialKernel)) && (bm_.numControl == 0 || bounded(bm_.asymKernel));
+    for (double w : radialWeights_)
+        bm_.radWeightSum += std::abs(w);
+    bm_.quadNorm = std::hypot(bm_.quad[0], bm_.quad[1]);
+    bm_.quartNorm = std::hypot(bm_.quart[0], bm_.quart[1]);
 }
 
 #ifndef __OPENCV_BUILD
@@ -110,6 +119,12 @@ void evalForwardBatch(const BatchModel& model, const double* ux, const double* u
                       double* dx, double* dy, double* jac)
 {
     MD_DISPATCH(evalForwardBatch, (model, ux, uy, n, dx, dy, jac));
+}
+
+void newtonStepBatch(const BatchModel& model, const double* ux, const double* uy, const double* dx,
+                     const double* dy, int n, const NewtonStepOut& out)
+{
+    MD_DISPATCH(newtonStepBatch, (model, ux, uy, dx, dy, n, out));
 }
 
 void interpolateMapRow(const RowInterpJob& job)

@@ -36,11 +36,17 @@ struct BatchModel
     const double* ctrlY = nullptr;
     const double* ctrlWX = nullptr;  //!< vector weights
     const double* ctrlWY = nullptr;
+    const double* ctrlWNorm = nullptr;   //!< |(ctrlWX, ctrlWY)|, for the Newton remainder bound
 
     bool useQuadratic = false;
     double quad[2] = { 0, 0 };         //!< thin-prism tail: d += (quad[0], quad[1]) |v|^2
     bool useQuartic = false;
     double quart[2] = { 0, 0 };        //!< its next order: d += (quart[0], quart[1]) |v|^4
+
+    /** The Newton remainder bound's constants (see NewtonStepOut::bound): whether the kernels
+        admit it, sum_k |w_k| of the lattice, sum_j |w_j| of the radii, |quad| and |quart|. */
+    bool boundable = false;
+    double latWeightSum = 0, radWeightSum = 0, quadNorm = 0, quartNorm = 0;
 };
 
 /** Owns the arrays a BatchModel points to. */
@@ -52,7 +58,7 @@ public:
 
 private:
     BatchModel bm_;
-    std::vector<double> radii_, radialWeights_, radialSlope_, cx_, cy_, wx_, wy_;
+    std::vector<double> radii_, radialWeights_, radialSlope_, cx_, cy_, wx_, wy_, wn_;
 };
 
 /** One output row of the interpolated map, as segments of whole lattice cells (sizes powers of two,
@@ -91,6 +97,26 @@ inline int latticeCells(int length, int shift)
     (row-major J00, J01, J10, J11). Dispatched to the best SIMD variant. */
 CV_EXPORTS void evalForwardBatch(const BatchModel& model, const double* ux, const double* uy, int n,
                                  double* dx, double* dy, double* jac);
+
+/** Results of newtonStepBatch, n values each. */
+struct NewtonStepOut
+{
+    double* ux = nullptr;     //!< u - J^-1 r, or u where J is singular (|det J| <= 1e-12)
+    double* uy = nullptr;
+    double* resid = nullptr;  //!< |r| = |D(u) - d| at the given u, px
+    double* step = nullptr;   //!< |J^-1 r|, px; NaN where J is singular
+    /** Upper bound on the residual at the new u, px: the second-order remainder of the step,
+        |D(u - s) - D(u) + J s| <= |s|^2 / 2 sup ||D''|| along the step, with sup ||D''|| from the
+        Hessian norms at u plus their change along the step (thin-plate and cubic kernels, the
+        defaults; the thin-plate Hessian grows like log r at its centres and knots, the radial part's
+        like 1 / rho at the COD, so the bound holds only while the step is at most 1/64 of the
+        distance to each). +inf where it does not apply or for other kernels (BatchModel::boundable). */
+    double* bound = nullptr;
+};
+
+/** One Newton step towards D(u) = d for n points (ux, uy, dx, dy in px). Dispatched. */
+CV_EXPORTS void newtonStepBatch(const BatchModel& model, const double* ux, const double* uy, const double* dx,
+                                const double* dy, int n, const NewtonStepOut& out);
 
 /** Writes the row of job. Dispatched. */
 void interpolateMapRow(const RowInterpJob& job);

@@ -18,12 +18,19 @@ CV_CPU_OPTIMIZATION_NAMESPACE_BEGIN
 
 void evalForwardBatch(const BatchModel& model, const double* ux, const double* uy, int n,
                       double* dx, double* dy, double* jac);
+void newtonStepBatch(const BatchModel& model, const double* ux, const double* uy, const double* dx,
+                     const double* dy, int n, const NewtonStepOut& out);
 void interpolateMapRow(const RowInterpJob& job);
 void packMapRow(int m1type, const float* xs, const float* ys, int width, uchar* row1, uchar* row2, bool stream);
 
 #ifndef CV_CPU_OPTIMIZATION_DECLARATIONS_ONLY
 
 namespace {
+
+/** NewtonStepOut::bound applies while the step is at most 1 / kReach of the distance to the
+    nearest singularity of the Hessian: the Hessian then changes by a few percent at most along the
+    step, which the bound adds explicitly. */
+const double kReach = 64;
 
 // ---- float64 lanes: the same kernel code runs on v_float64 or, without 64-bit SIMD, on double ----
 
@@ -36,6 +43,8 @@ inline void vdStore(double* p, const VD& a) { v_store(p, a); }
 inline VD vdSqrt(const VD& a) { return v_sqrt(a); }
 inline VD vdFma(const VD& a, const VD& b, const VD& c) { return v_fma(a, b, c); }
 inline VD vdSelect(const VD& mask, const VD& a, const VD& b) { return v_select(mask, a, b); }
+inline VD vdAbs(const VD& a) { return v_abs(a); }
+inline VD vdMin(const VD& a, const VD& b) { return v_min(a, b); }
 
 /** Natural logarithm for x > 0 (normal): x = m 2^e with m in [1, 2); for any c,
     log m = log c + 2 atanh(s), s = (m - c) / (m + c), and c = sqrt(2) (rounded) gives |s| < 0.172
@@ -76,6 +85,8 @@ inline void vdStore(double* p, const VD& a) { *p = a; }
 inline VD vdSqrt(const VD& a) { return std::sqrt(a); }
 inline VD vdFma(const VD& a, const VD& b, const VD& c) { return a * b + c; }
 inline VD vdSelect(bool mask, const VD& a, const VD& b) { return mask ? a : b; }
+inline VD vdAbs(const VD& a) { return std::abs(a); }
+inline VD vdMin(const VD& a, const VD& b) { return std::min(a, b); }
 inline VD vdLog(const VD& x) { return std::log(x); }
 inline VD vdExp(const VD& x) { return std::exp(x); }
 #endif
@@ -138,10 +149,25 @@ inline void kernelAt(const VD& r2, double eps2, VD& phi, VD& q)
     }
 }
 
-/** phi(a) and phi'(a) at a >= 0 for one RBFKernel (as rbfPhi / rbfPhiPrime), for the radial
-    part, where a is at hand (no square root of a^2). */
+/** Bound on the norm of the Hessian of phi(|x|) at r > 0, from q = phi'(r) / r, for the kernels
+    whose Newton remainder the point inversion can bound (0 for the others, which it never asks):
+    thin plate (2 log r + 1) I + 2 x x^T / r^2, eigenvalues q and q + 2 (q = 2 log r + 1), norm
+    |q + 1| + 1; cubic 3 r I + 3 x x^T / r, norm 6 r. */
 template<int KERNEL>
-inline void kernel1D(const VD& a, double eps2, VD& phi, VD& dphi)
+inline VD hessianNormAt(const VD& q)
+{
+    if (KERNEL == RBF_THIN_PLATE)
+        return vdAbs(q + vdSet(1.0)) + vdSet(1.0);
+    if (KERNEL == RBF_CUBIC)
+        return q + q;
+    return vdSet(0.0);
+}
+
+/** phi(a) and phi'(a) at a >= 0 for one RBFKernel (as rbfPhi / rbfPhiPrime), for the radial
+    part, where a is at hand (no square root of a^2); with CURV also phi''(a) for the kernels of
+    hessianNormAt (2 log a + 3 and 6 a; 0 for the others). */
+template<int KERNEL, bool CURV = false>
+inline void kernel1D(const VD& a, double eps2, VD& phi, VD& dphi, VD* d2phi = nullptr)
 {
     switch (KERNEL)
     {
@@ -150,21 +176,29 @@ inline void kernel1D(const VD& a, double eps2, VD& phi, VD& dphi)
         VD q;
         kernelAt<RBF_THIN_PLATE>(a * a, eps2, phi, q);
         dphi = a * q;
+        if (CURV)
+            *d2phi = q + vdSet(2.0);
         break;
     }
     case RBF_CUBIC:
         phi = a * a * a;
         dphi = a * a * vdSet(3.0);
+        if (CURV)
+            *d2phi = a * vdSet(6.0);
         break;
     case RBF_LINEAR:
         phi = a;
         dphi = vdSet(1.0);   // the right derivative at 0, as rbfPhiPrime
+        if (CURV)
+            *d2phi = vdSet(0.0);
         break;
     case RBF_QUINTIC:
     {
         const VD a2 = a * a;
         phi = a2 * a2 * a;
         dphi = a2 * a2 * vdSet(5.0);
+        if (CURV)
+            *d2phi = vdSet(0.0);
         break;
     }
     default:   // the shaped kernels depend on a^2 only
@@ -172,39 +206,55 @@ inline void kernel1D(const VD& a, double eps2, VD& phi, VD& dphi)
         VD q;
         kernelAt<KERNEL>(a * a, eps2, phi, q);
         dphi = a * q;
+        if (CURV)
+            *d2phi = vdSet(0.0);
         break;
     }
     }
 }
 
-/** Accumulated normalised displacement and Jacobian of a lane group. */
+/** Accumulated normalised displacement and Jacobian of a lane group; with CURV also what the
+    Newton remainder bound needs (see CurvatureInfo in map_compute.hpp). */
 struct Acc
 {
     VD dx, dy, j00, j01, j10, j11;
+    VD latCurv, latR2Min, radD2, radDelta, radDDelta, radKnotMin;
 };
 
 /** Radial term n delta(rho) (and its Jacobian) about the COD, v = un - cod. */
-template<int KERNEL, bool JAC>
+template<int KERNEL, bool JAC, bool CURV>
 inline void addRadial(const BatchModel& m, const VD& vx, const VD& vy, Acc& a)
 {
     const double eps2 = m.radialShape * m.radialShape;
     const VD rho2 = vdFma(vx, vx, vy * vy);
     const VD rho = vdSqrt(rho2);
     const VD zero = vdSet(0.0), one = vdSet(1.0);
-    VD delta = zero, ddelta = zero;
+    VD delta = zero, ddelta = zero, d2 = zero, knotMin = vdSet(DBL_MAX);
     for (int j = 0; j < m.numRadial; j++)
     {
         // psi_j(rho) = phi(|rho - r_j|) - phi(rho + r_j) + 2 phi'(r_j) rho
         const VD rj = vdSet(m.radii[j]);
         const VD am = rho - rj, ap = rho + rj;
         const VD sm = vdSelect(am >= zero, one, vdSet(-1.0));   // d|rho - r_j| / drho (+1 at 0, as the model)
-        VD phiM, dM, phiP, dP;
-        kernel1D<KERNEL>(am * sm, eps2, phiM, dM);
-        kernel1D<KERNEL>(ap, eps2, phiP, dP);
+        VD phiM, dM, phiP, dP, d2M, d2P;
+        kernel1D<KERNEL, CURV>(am * sm, eps2, phiM, dM, &d2M);
+        kernel1D<KERNEL, CURV>(ap, eps2, phiP, dP, &d2P);
         const VD w = vdSet(m.radialWeights[j]), slope = vdSet(m.radialSlope[j]);
         delta = vdFma(w, phiM - phiP + slope * rho, delta);
         if (JAC)
             ddelta = vdFma(w, sm * dM - dP + slope, ddelta);
+        if (CURV)
+        {
+            d2 = vdFma(w, d2M - d2P, d2);   // |rho - r_j|'' is a delta at r_j, times phi'(0) = 0
+            knotMin = vdMin(knotMin, am * sm);
+        }
+    }
+    if (CURV)
+    {
+        a.radD2 = d2;
+        a.radDelta = delta;
+        a.radDDelta = ddelta;
+        a.radKnotMin = knotMin;
     }
     const auto valid = rho > vdSet(1e-12);   // as DistortionModel::forward: delta = O(rho^3) below
     const VD invRho = one / vdSelect(valid, rho, one);
@@ -226,7 +276,7 @@ inline void addRadial(const BatchModel& m, const VD& vx, const VD& vy, Acc& a)
 
 /** Lattice field sum_k w_k phi(|un - c_k|) (and its Jacobian) for G lane groups at once: the
     groups are independent chains, which keeps the pipelines busy during the long log. */
-template<int KERNEL, bool JAC, int G>
+template<int KERNEL, bool JAC, bool CURV, int G>
 inline void addLattice(const BatchModel& m, const VD* ux, const VD* uy, Acc* a)
 {
     const double eps2 = m.asymShape * m.asymShape;
@@ -237,8 +287,14 @@ inline void addLattice(const BatchModel& m, const VD* ux, const VD* uy, Acc* a)
         for (int g = 0; g < G; g++)
         {
             const VD ex = ux[g] - cx, ey = uy[g] - cy;
+            const VD r2 = vdFma(ex, ex, ey * ey);
             VD phi, q;
-            kernelAt<KERNEL>(vdFma(ex, ex, ey * ey), eps2, phi, q);
+            kernelAt<KERNEL>(r2, eps2, phi, q);
+            if (CURV)
+            {
+                a[g].latCurv = vdFma(vdSet(m.ctrlWNorm[k]), hessianNormAt<KERNEL>(q), a[g].latCurv);
+                a[g].latR2Min = vdMin(a[g].latR2Min, r2);
+            }
             a[g].dx = vdFma(wx, phi, a[g].dx);
             a[g].dy = vdFma(wy, phi, a[g].dy);
             if (JAC)
@@ -265,8 +321,8 @@ inline void addLattice(const BatchModel& m, const VD* ux, const VD* uy, Acc* a)
     default: call(RBF_INVERSE_MULTIQUADRIC); break; \
     }
 
-/** D (and J) for G groups of kLanes64 points. */
-template<bool JAC, int G>
+/** D (and J, and with CURV the remainder-bound terms) for G groups of kLanes64 points. */
+template<bool JAC, bool CURV, int G>
 inline void evalLanes(const BatchModel& m, const double* px, const double* py, Acc* a)
 {
     VD ux[G], uy[G];
@@ -278,10 +334,15 @@ inline void evalLanes(const BatchModel& m, const double* px, const double* py, A
         a[g].dx = ux[g];
         a[g].dy = uy[g];
         a[g].j00 = one; a[g].j01 = zero; a[g].j10 = zero; a[g].j11 = one;
+        if (CURV)
+        {
+            a[g].latCurv = zero; a[g].latR2Min = vdSet(DBL_MAX);
+            a[g].radD2 = zero; a[g].radDelta = zero; a[g].radDDelta = zero; a[g].radKnotMin = vdSet(DBL_MAX);
+        }
         const VD vx = ux[g] - vdSet(m.codX), vy = uy[g] - vdSet(m.codY);
         if (m.numRadial > 0)
         {
-#define MD_RADIAL(K) addRadial<K, JAC>(m, vx, vy, a[g])
+#define MD_RADIAL(K) addRadial<K, JAC, CURV>(m, vx, vy, a[g])
             MD_KERNEL_SWITCH(m.radialKernel, MD_RADIAL)
 #undef MD_RADIAL
         }
@@ -318,7 +379,7 @@ inline void evalLanes(const BatchModel& m, const double* px, const double* py, A
     }
     if (m.numControl > 0)
     {
-#define MD_LATTICE(K) addLattice<K, JAC, G>(m, ux, uy, a)
+#define MD_LATTICE(K) addLattice<K, JAC, CURV, G>(m, ux, uy, a)
         MD_KERNEL_SWITCH(m.asymKernel, MD_LATTICE)
 #undef MD_LATTICE
     }
@@ -329,45 +390,47 @@ inline void evalLanes(const BatchModel& m, const double* px, const double* py, A
     }
 }
 
-/** Stores G groups of results. */
-template<bool JAC, int G>
-inline void storeLanes(const Acc* a, int i, double* dx, double* dy, double* jac)
+/** Stores lanes [0, count) of a lane group as points i, i + 1, ... (count <= kLanes64). */
+template<bool JAC>
+inline void storeGroup(const Acc& a, int i, int count, double* dx, double* dy, double* jac)
 {
-    for (int g = 0; g < G; g++)
+    if (count == kLanes64)
     {
-        const int i0 = i + g * kLanes64;
-        vdStore(dx + i0, a[g].dx);
-        vdStore(dy + i0, a[g].dy);
+        vdStore(dx + i, a.dx);
+        vdStore(dy + i, a.dy);
+        if (!JAC)
+            return;
+    }
+    double out[6][kLanes64];
+    vdStore(out[0], a.dx); vdStore(out[1], a.dy);
+    if (JAC)
+    {
+        vdStore(out[2], a.j00); vdStore(out[3], a.j01); vdStore(out[4], a.j10); vdStore(out[5], a.j11);
+    }
+    for (int l = 0; l < count; l++)
+    {
+        dx[i + l] = out[0][l];
+        dy[i + l] = out[1][l];
         if (JAC)
-        {
-            double j[4][kLanes64];
-            vdStore(j[0], a[g].j00); vdStore(j[1], a[g].j01); vdStore(j[2], a[g].j10); vdStore(j[3], a[g].j11);
-            for (int l = 0; l < kLanes64; l++)
-                for (int c = 0; c < 4; c++)
-                    jac[4 * (i0 + l) + c] = j[c][l];
-        }
+            for (int c = 0; c < 4; c++)
+                jac[4 * (i + l) + c] = out[2 + c][l];
     }
 }
 
-template<bool JAC>
-void evalForwardImpl(const BatchModel& m, const double* ux, const double* uy, int n, double* dx, double* dy, double* jac)
+/** Runs body(offset, count, px, py) over n points in groups of 2 and 1 lane groups, the tail
+    through the same lanes padded with its last point, so that a point's value does not depend on
+    where a batch starts: single- and multi-threaded results agree. px/py hold G * kLanes64 values
+    from the offset on. */
+template<typename Body2, typename Body1>
+inline void forLaneGroups(const double* ux, const double* uy, int n, const Body2& body2, const Body1& body1)
 {
-    Acc a[2];
     int i = 0;
     for (; i + 2 * kLanes64 <= n; i += 2 * kLanes64)
-    {
-        evalLanes<JAC, 2>(m, ux + i, uy + i, a);
-        storeLanes<JAC, 2>(a, i, dx, dy, jac);
-    }
+        body2(i, ux + i, uy + i, (int)kLanes64);
     for (; i + kLanes64 <= n; i += kLanes64)
-    {
-        evalLanes<JAC, 1>(m, ux + i, uy + i, a);
-        storeLanes<JAC, 1>(a, i, dx, dy, jac);
-    }
+        body1(i, ux + i, uy + i, (int)kLanes64);
     if (i < n)
     {
-        // The tail goes through the same lanes (padded with its last point), so a point's value
-        // does not depend on where a batch starts: single- and multi-threaded results agree.
         double bx[kLanes64], by[kLanes64];
         const int rest = std::min(n - i, (int)kLanes64);   // n - i < kLanes64: spelled out for -Wmaybe-uninitialized
         for (int l = 0; l < kLanes64; l++)
@@ -375,19 +438,136 @@ void evalForwardImpl(const BatchModel& m, const double* ux, const double* uy, in
             bx[l] = ux[i + std::min(l, rest - 1)];
             by[l] = uy[i + std::min(l, rest - 1)];
         }
-        evalLanes<JAC, 1>(m, bx, by, a);
-        double out[6][kLanes64];
-        vdStore(out[0], a[0].dx); vdStore(out[1], a[0].dy);
-        vdStore(out[2], a[0].j00); vdStore(out[3], a[0].j01); vdStore(out[4], a[0].j10); vdStore(out[5], a[0].j11);
-        for (int l = 0; l < rest; l++)
-        {
-            dx[i + l] = out[0][l];
-            dy[i + l] = out[1][l];
-            if (JAC)
-                for (int c = 0; c < 4; c++)
-                    jac[4 * (i + l) + c] = out[2 + c][l];
-        }
+        body1(i, bx, by, rest);
     }
+}
+
+template<bool JAC>
+void evalForwardImpl(const BatchModel& m, const double* ux, const double* uy, int n, double* dx, double* dy, double* jac)
+{
+    Acc a[2];
+    forLaneGroups(ux, uy, n,
+        [&](int i, const double* px, const double* py, int) {
+            evalLanes<JAC, false, 2>(m, px, py, a);
+            storeGroup<JAC>(a[0], i, kLanes64, dx, dy, jac);
+            storeGroup<JAC>(a[1], i + kLanes64, kLanes64, dx, dy, jac);
+        },
+        [&](int i, const double* px, const double* py, int count) {
+            evalLanes<JAC, false, 1>(m, px, py, a);
+            storeGroup<JAC>(a[0], i, count, dx, dy, jac);
+        });
+}
+
+/** The part of NewtonStepOut::bound's sup ||f''|| (normalised units, f = D - identity) that the
+    lattice contributes along a step of length l; invalid lanes (step too close to a centre)
+    cleared in `valid`. */
+inline VD latticeCurvature(const BatchModel& m, const Acc& a, const VD& l, VD& valid)
+{
+    const VD zero = vdSet(0.0), inf = vdSet(std::numeric_limits<double>::infinity());
+    if (m.numControl == 0)
+        return zero;
+    if (m.asymKernel == RBF_THIN_PLATE)
+    {
+        // ||H|| = |2 log r + 2| + 1, and |2 log r - 2 log r0| <= 4 l / r0 while l <= r0 / 2.
+        const VD rMin = vdSqrt(a.latR2Min);
+        valid = vdSelect(l * vdSet(kReach) <= rMin, valid, inf);
+        return a.latCurv + vdSet(4 * m.latWeightSum) * l / rMin;
+    }
+    return a.latCurv + vdSet(6 * m.latWeightSum) * l;   // cubic: ||H|| = 6 r
+}
+
+/** The radial part's contribution: v g(rho) with g = delta / rho. Along a line,
+    ||d2/dt2 v g|| <= |s|^2 (3 |g'| + rho |g''|), and g' = E = (rho delta' - delta) / rho^2,
+    rho g'' = delta'' - 2 E: at most A + 5 B, A and B the sups of |delta''| and |E| over rho +- l. */
+inline VD radialCurvature(const BatchModel& m, const Acc& a, const VD& rho, const VD& l, VD& valid)
+{
+    const VD zero = vdSet(0.0), one = vdSet(1.0), inf = vdSet(std::numeric_limits<double>::infinity());
+    if (m.numRadial == 0)
+        return zero;
+    valid = vdSelect(l * vdSet(kReach) <= rho, valid, inf);
+    VD A = vdAbs(a.radD2);
+    if (m.radialKernel == RBF_THIN_PLATE)
+    {
+        // phi'' = 2 log a + 3 at a = |rho - r_j| and rho + r_j, both at least the knot distance.
+        valid = vdSelect(l * vdSet(kReach) <= a.radKnotMin, valid, inf);
+        A = A + vdSet(8 * m.radWeightSum) * l / a.radKnotMin;
+    }
+    else
+    {
+        A = A + vdSet(12 * m.radWeightSum) * l;   // cubic: phi'' = 6 a, two terms per radius
+    }
+    // E' = delta'' / rho - 2 E / rho: over rho +- l, B <= |E0| + eps (A + 2 B), eps = l / (rho - l).
+    const VD E0 = (rho * a.radDDelta - a.radDelta) / (rho * rho);
+    const VD eps = l / (rho - l);
+    const VD B = (vdAbs(E0) + eps * A) / (one - eps - eps);
+    return A + vdSet(5.0) * B;
+}
+
+/** The Newton step of one lane group from its evaluation a at (px, py), stored as points i.. */
+template<bool BOUND>
+inline void finishStep(const BatchModel& m, const Acc& a, const double* px, const double* py, const double* dx,
+                       const double* dy, int i, int count, const NewtonStepOut& out)
+{
+    const VD ux = vdLoad(px), uy = vdLoad(py);
+    double tx[kLanes64], ty[kLanes64];
+    for (int l = 0; l < kLanes64; l++)
+    {
+        tx[l] = dx[i + std::min(l, count - 1)];
+        ty[l] = dy[i + std::min(l, count - 1)];
+    }
+    const VD rx = a.dx - vdLoad(tx), ry = a.dy - vdLoad(ty);
+    const VD det = a.j00 * a.j11 - a.j01 * a.j10;
+    const VD nan = vdSet(std::numeric_limits<double>::quiet_NaN()), inf = vdSet(std::numeric_limits<double>::infinity());
+    const auto regular = vdAbs(det) > vdSet(1e-12);
+    const VD idet = vdSet(1.0) / vdSelect(regular, det, vdSet(1.0));
+    const VD sx = (a.j11 * rx - a.j01 * ry) * idet, sy = (a.j00 * ry - a.j10 * rx) * idet;
+    const VD step = vdSelect(regular, vdSqrt(vdFma(sx, sx, sy * sy)), nan);
+    double res[5][kLanes64];
+    vdStore(res[0], vdSelect(regular, ux - sx, ux));
+    vdStore(res[1], vdSelect(regular, uy - sy, uy));
+    vdStore(res[2], vdSqrt(vdFma(rx, rx, ry * ry)));
+    vdStore(res[3], step);
+    VD bound = inf;
+    if (BOUND)
+    {
+        const VD l = step * vdSet(m.invScale);
+        const VD vx = (ux - vdSet(m.originX)) * vdSet(m.invScale) - vdSet(m.codX);
+        const VD vy = (uy - vdSet(m.originY)) * vdSet(m.invScale) - vdSet(m.codY);
+        const VD rho = vdSqrt(vdFma(vx, vx, vy * vy));
+        VD valid = vdSet(0.0);   // 0 where the bound applies, +inf where not
+        VD M = vdSet(2 * m.quadNorm);   // (a, b) |v|^2: Hessian 2 (a, b) I
+        M = M + latticeCurvature(m, a, l, valid);
+        M = M + radialCurvature(m, a, rho, l, valid);
+        const VD r = rho + l;
+        M = vdFma(vdSet(12 * m.quartNorm) * r, r, M);   // (a, b) |v|^4: Hessian (a, b) (4 |v|^2 I + 8 v v^T)
+        bound = vdSet(0.5 * m.scale) * M * l * l + valid;   // NaN steps stay NaN
+    }
+    vdStore(res[4], bound);
+    for (int l = 0; l < count; l++)
+    {
+        out.ux[i + l] = res[0][l];
+        out.uy[i + l] = res[1][l];
+        out.resid[i + l] = res[2][l];
+        out.step[i + l] = res[3][l];
+        out.bound[i + l] = res[4][l];
+    }
+}
+
+template<bool BOUND>
+void newtonStepImpl(const BatchModel& m, const double* ux, const double* uy, const double* dx, const double* dy,
+                    int n, const NewtonStepOut& out)
+{
+    Acc a[2];
+    forLaneGroups(ux, uy, n,
+        [&](int i, const double* px, const double* py, int) {
+            evalLanes<true, BOUND, 2>(m, px, py, a);
+            finishStep<BOUND>(m, a[0], px, py, dx, dy, i, kLanes64, out);
+            finishStep<BOUND>(m, a[1], px + kLanes64, py + kLanes64, dx, dy, i + kLanes64, kLanes64, out);
+        },
+        [&](int i, const double* px, const double* py, int count) {
+            evalLanes<true, BOUND, 1>(m, px, py, a);
+            finishStep<BOUND>(m, a[0], px, py, dx, dy, i, count, out);
+        });
 }
 
 #undef MD_KERNEL_SWITCH
@@ -570,6 +750,16 @@ void evalForwardBatch(const BatchModel& model, const double* ux, const double* u
         evalForwardImpl<true>(model, ux, uy, n, dx, dy, jac);
     else
         evalForwardImpl<false>(model, ux, uy, n, dx, dy, nullptr);
+}
+
+void newtonStepBatch(const BatchModel& model, const double* ux, const double* uy, const double* dx,
+                     const double* dy, int n, const NewtonStepOut& out)
+{
+    CV_INSTRUMENT_REGION();
+    if (model.boundable)
+        newtonStepImpl<true>(model, ux, uy, dx, dy, n, out);
+    else
+        newtonStepImpl<false>(model, ux, uy, dx, dy, n, out);
 }
 
 void interpolateMapRow(const RowInterpJob& job)

@@ -24,16 +24,25 @@ const double kSmallStepPx = 1e-3;
 const int kLatticeShift = 6;
 const int kPointsPerNode = 16;
 
-/** Newton iterations for n points of one block; u holds the start values. A point whose last
-    step was below kSmallStepPx is expected to have converged: it is checked by a value-only
-    evaluation first (the Jacobian costs extra), and evaluated again with the Jacobian only if not. */
+/** Newton iterations for n points of one block; u holds the start values. A step whose remainder
+    bound (NewtonStepOut::bound) is within tol / 2 finishes its point: from a good start this is the
+    one evaluation per point. Otherwise a point whose last step was below kSmallStepPx is expected
+    to have converged: it is checked by a value-only evaluation first (the Jacobian costs extra),
+    and evaluated again with the Jacobian only if not. */
 void newtonBlock(const BatchModel& bm, const DistortionModel& model, const Point2d* d, int n, Point2d* u,
                  uchar* ok, int maxIter, double tol)
 {
     CV_Assert(n > 0 && n <= kBlock);
     int act[kBlock], steps[kBlock];
     bool wantJ[kBlock];
-    double px[kBlock], py[kBlock], ex[kBlock], ey[kBlock], jac[4 * kBlock];
+    double px[kBlock], py[kBlock], tx[kBlock], ty[kBlock], ex[kBlock], ey[kBlock];
+    double nx[kBlock], ny[kBlock], resid[kBlock], stepLen[kBlock], bound[kBlock];
+    NewtonStepOut so;
+    so.ux = nx;
+    so.uy = ny;
+    so.resid = resid;
+    so.step = stepLen;
+    so.bound = bound;
     int m = 0;
     for (int i = 0; i < n; i++)
     {
@@ -59,19 +68,34 @@ void newtonBlock(const BatchModel& bm, const DistortionModel& model, const Point
             {
                 px[k] = u[idx[k]].x;
                 py[k] = u[idx[k]].y;
+                tx[k] = d[idx[k]].x;
+                ty[k] = d[idx[k]].y;
             }
-            evalForwardBatch(bm, px, py, cnt, ex, ey, withJ ? jac : nullptr);
+            if (withJ)
+            {
+                newtonStepBatch(bm, px, py, tx, ty, cnt, so);
+            }
+            else
+            {
+                evalForwardBatch(bm, px, py, cnt, ex, ey, nullptr);
+                for (int k = 0; k < cnt; k++)
+                    resid[k] = std::hypot(ex[k] - tx[k], ey[k] - ty[k]);
+            }
             for (int k = 0; k < cnt; k++)
             {
                 const int i = idx[k];
-                const double rx = ex[k] - d[i].x, ry = ey[k] - d[i].y;
-                const double err = std::sqrt(rx * rx + ry * ry);
-                if (err <= tol && std::isfinite(px[k]) && std::isfinite(py[k]))
+                if (withJ && steps[i] < fastSteps && bound[k] <= 0.5 * tol && std::isfinite(nx[k]) && std::isfinite(ny[k]))
+                {
+                    u[i] = Point2d(nx[k], ny[k]);   // its residual is the step's remainder (up to rounding)
+                    ok[i] = 1;
+                    continue;
+                }
+                if (resid[k] <= tol && std::isfinite(px[k]) && std::isfinite(py[k]))
                 {
                     ok[i] = 1;
                     continue;
                 }
-                if (!std::isfinite(err) || steps[i] >= fastSteps)
+                if (!std::isfinite(resid[k]) || steps[i] >= fastSteps)
                     continue;   // left to the safeguarded inverse below
                 if (!withJ)
                 {
@@ -79,15 +103,11 @@ void newtonBlock(const BatchModel& bm, const DistortionModel& model, const Point
                     act[next++] = i;
                     continue;
                 }
-                const double* J = jac + 4 * k;
-                const double det = J[0] * J[3] - J[1] * J[2];
-                if (!(std::abs(det) > 1e-12))
-                    continue;
-                const double sx = (J[3] * rx - J[1] * ry) / det, sy = (J[0] * ry - J[2] * rx) / det;
-                u[i].x -= sx;
-                u[i].y -= sy;
+                if (!(stepLen[k] >= 0))
+                    continue;   // singular Jacobian
+                u[i] = Point2d(nx[k], ny[k]);
                 steps[i]++;
-                wantJ[i] = !(sx * sx + sy * sy <= kSmallStepPx * kSmallStepPx);
+                wantJ[i] = !(stepLen[k] <= kSmallStepPx);
                 act[next++] = i;
             }
         }

@@ -22,6 +22,8 @@ using cv::microdistort::detail::computeUndistortMaps;
 using cv::microdistort::detail::evalForwardBatch;
 using cv::microdistort::detail::forwardPoints;
 using cv::microdistort::detail::inversePoints;
+using cv::microdistort::detail::newtonStepBatch;
+using cv::microdistort::detail::NewtonStepOut;
 
 /** The internal model of a fitted GenericDistortion (through its persisted state). */
 DistortionModel internalModel(const GenericDistortion& g)
@@ -273,6 +275,128 @@ TEST(Microdistort_ForwardPoints, matches_forward)
         err = std::max(err, cv::norm(d[i] - model.forward(u[i])));
     EXPECT_LE(err, 1e-10);   // px, as the batched evaluation itself
     EXPECT_THROW(forwardPoints(model, u.data(), -1, d.data()), cv::Exception);
+}
+
+/** Points for the remainder-bound test: uniform over the image, and a third within 0.5-40 px of
+    where the bound's terms grow (the COD, the lattice centres, the radii's knot circles). */
+std::vector<Point2d> pointsNearSingularities(RNG& rng, const DistortionModel& m, int n)
+{
+    std::vector<Point2d> u(n);
+    for (int i = 0; i < n; i++)
+    {
+        const double r = std::exp(rng.uniform(std::log(0.5), std::log(40.0))), a = rng.uniform(0.0, 2 * CV_PI);
+        const Point2d off(r * std::cos(a), r * std::sin(a));
+        switch (i % 6)
+        {
+        case 0: u[i] = m.center + off; break;
+        case 1: u[i] = m.origin + m.controlPoints[rng.uniform(0, m.numControl())] * m.scale + off; break;
+        case 2:
+        {
+            const double rho = m.radii[rng.uniform(0, m.numRadial())] * m.scale;
+            u[i] = m.center + Point2d(rho * std::cos(a), rho * std::sin(a)) + off * (1 / r) * rng.uniform(0.5, 40.0);
+            break;
+        }
+        default: u[i] = Point2d(rng.uniform(0.0, m.imageSize.width - 1.0), rng.uniform(0.0, m.imageSize.height - 1.0));
+        }
+    }
+    return u;
+}
+
+/** The bound's check on one model: no violation for steps of 1e-4 .. 3 px in 8 directions from
+    each point, certification of most short steps, and a median over points of the tightest
+    direction's bound / remainder of at most maxRatio. */
+void checkRemainderBound(RNG& rng, const DistortionModel& m, double maxRatio)
+{
+    const BatchModelStorage storage(m);
+    ASSERT_TRUE(storage.get().boundable);
+    const int points = 400, dirs = 8, n = points * dirs;
+    const std::vector<Point2d> base = pointsNearSingularities(rng, m, points);
+    std::vector<double> ux(n), uy(n), dx(n), dy(n), nx(n), ny(n), resid(n), step(n), bound(n);
+    for (int p = 0; p < points; p++)
+    {
+        const double len = std::exp(rng.uniform(std::log(1e-4), std::log(3.0))), a0 = rng.uniform(0.0, CV_PI);
+        const Point2d D0 = m.forward(base[p]);
+        for (int k = 0; k < dirs; k++)
+        {
+            const int i = p * dirs + k;
+            const double a = a0 + CV_PI * k / dirs;   // half a turn: the remainder is even in s to leading order
+            ux[i] = base[p].x; uy[i] = base[p].y;
+            dx[i] = D0.x + len * std::cos(a); dy[i] = D0.y + len * std::sin(a);
+        }
+    }
+    NewtonStepOut out;
+    out.ux = nx.data(); out.uy = ny.data(); out.resid = resid.data(); out.step = step.data(); out.bound = bound.data();
+    newtonStepBatch(storage.get(), ux.data(), uy.data(), dx.data(), dy.data(), n, out);
+    int shortSteps = 0, shortApplied = 0, violations = 0;
+    double worstExcess = 0;
+    std::vector<double> ratios;
+    for (int p = 0; p < points; p++)
+    {
+        double tightest = DBL_MAX;
+        for (int k = 0; k < dirs; k++)
+        {
+            const int i = p * dirs + k;
+            const Point2d u0(ux[i], uy[i]), d(dx[i], dy[i]);
+            Matx22d J;
+            const Point2d r = m.forward(u0, J) - d;
+            const Point2d s(J.inv() * Vec2d(r.x, r.y));
+            ASSERT_NEAR(resid[i], cv::norm(r), 1e-12);
+            ASSERT_LE(cv::norm(Point2d(nx[i], ny[i]) - (u0 - s)), 1e-9 * (1 + cv::norm(s)));
+            ASSERT_NEAR(step[i], cv::norm(s), 1e-9 * (1 + cv::norm(s)));
+            shortSteps += step[i] < 1e-3 ? 1 : 0;
+            if (!std::isfinite(bound[i]))
+                continue;
+            shortApplied += step[i] < 1e-3 ? 1 : 0;
+            const double actual = cv::norm(m.forward(Point2d(nx[i], ny[i])) - d);
+            if (!(actual <= bound[i] + 1e-12))   // + the rounding of the evaluation
+            {
+                violations++;
+                worstExcess = std::max(worstExcess, actual / bound[i]);
+            }
+            if (actual > 1e-10)
+                tightest = std::min(tightest, bound[i] / actual);
+        }
+        if (tightest < DBL_MAX)
+            ratios.push_back(tightest);
+    }
+    EXPECT_EQ(0, violations) << "worst remainder / bound " << worstExcess;
+    EXPECT_GE(shortApplied, 0.9 * shortSteps);   // the inversion's steps are mostly this short
+    ASSERT_GE(ratios.size(), 50u);
+    std::nth_element(ratios.begin(), ratios.begin() + ratios.size() / 2, ratios.end());
+    EXPECT_LE(ratios[ratios.size() / 2], maxRatio);
+}
+
+TEST(Microdistort_NewtonStep, remainder_bound_holds)
+{
+    // The residual a step leaves, |D(u - s) - d| with s = J^-1 (D(u) - d), is the step's
+    // second-order remainder. Each part of the model alone (where its term of the bound is close
+    // to attained in some direction) and all parts together, for each kernel the bound covers.
+    RNG rng(0xb0d5);
+    const int kernels[] = { cv::microdistort::RBF_CUBIC, cv::microdistort::RBF_THIN_PLATE };
+    enum { RADIAL, LATTICE, QUADRATIC, QUARTIC, ALL };
+    for (int part : { RADIAL, LATTICE, QUADRATIC, QUARTIC, ALL })
+        for (int rk : kernels)
+            for (int ak : kernels)
+            {
+                if ((part == QUADRATIC || part == QUARTIC) && (rk != kernels[0] || ak != kernels[0]))
+                    continue;   // no kernel involved
+                SCOPED_TRACE(cv::format("part %d, radial kernel %d, lattice kernel %d", part, rk, ak));
+                DistortionModel m = makeKernelMixModel(rng, rk, ak);
+                m.useQuartic = true;
+                m.quartic = Vec2d(2e-3, -1.5e-3);
+                if (part != RADIAL && part != ALL)
+                    std::fill(m.radialWeights.begin(), m.radialWeights.end(), 0.0);
+                if (part != LATTICE && part != ALL)
+                    std::fill(m.controlWeights.begin(), m.controlWeights.end(), Vec2d());
+                if (part == LATTICE)   // one centre: its term alone is nearly attained (no cancellation)
+                {
+                    std::fill(m.controlWeights.begin() + 1, m.controlWeights.end(), Vec2d());
+                    m.controlWeights[0] *= 30;
+                }
+                m.useQuadratic = part == QUADRATIC || part == ALL;
+                m.useQuartic = part == QUARTIC || part == ALL;
+                checkRemainderBound(rng, m, part == ALL ? 20.0 : 3.0);   // parts together: the triangle inequality
+            }
 }
 
 TEST(Microdistort_InversePoints, converged_or_flagged)

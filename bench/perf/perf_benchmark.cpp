@@ -232,7 +232,7 @@ int main(int argc, char** argv)
     }
 
     std::printf("\nundistortPoints, ns per point: ours = GenericDistortion::undistortPointsWithStatus (converged to\n"
-                "1e-9 px, checked by exact evaluation), opencv = cv::undistortPoints (default criteria: 5 iterations)\n");
+                "1e-9 px: exact evaluation or remainder bound), opencv = cv::undistortPoints (default criteria: 5 iterations)\n");
     std::printf("%-10s %7s %9s %9s %7s %9s %7s\n", "points", "threads", "ours", "opencv", "ratio", "cpu ratio", "failed");
     const Size size(2448, 2048);
     const Ptr<microdistort::GenericDistortion> model = fittedModel(size);

@@ -137,10 +137,13 @@ public:
 
     /** @brief Removes the distortion: distorted pixels → ideal-frame pixels.
 
-    Solves \f$D(u) = d\f$ by Newton iterations with the analytic Jacobian to Params::inverseCriteria
-    (convergence is checked by exact evaluation: \f$|D(u) - d| \le\f$ epsilon px). Points are
-    processed in SIMD batches, in parallel for large inputs, started from an interpolated inverse
-    for many points. Points where the iteration does not converge come out as NaN.
+    Solves \f$D(u) = d\f$ by Newton iterations with the analytic Jacobian to Params::inverseCriteria,
+    \f$|D(u) - d| \le\f$ epsilon px, shown for each point either by exact evaluation or, with the
+    default kernels (thin plate, cubic), by a bound on the remainder of the last Newton step of at
+    most epsilon / 2: the second derivative of the model along the step, bounded analytically, times
+    half the squared step. From the interpolated inverse that starts many points, one step with one
+    evaluation of the model and its Jacobian usually suffices. Points are processed in SIMD batches,
+    in parallel for large inputs. Points where the iteration does not converge come out as NaN.
     @param src points, N×1/1×N CV_32FC2/CV_64FC2, N×2 CV_32F/CV_64F or vector<Point2f/Point2d>.
     @param dst output of the same shape and depth as src.
     */
