@@ -127,6 +127,11 @@ void newtonStepBatch(const BatchModel& model, const double* ux, const double* uy
     MD_DISPATCH(newtonStepBatch, (model, ux, uy, dx, dy, n, out));
 }
 
+void inverseStartBatch(const InverseLatticeView& lattice, const double* d, int n, double* u, uchar* valid)
+{
+    MD_DISPATCH(inverseStartBatch, (lattice, d, n, u, valid));
+}
+
 void interpolateMapRow(const RowInterpJob& job)
 {
     MD_DISPATCH(interpolateMapRow, (job));

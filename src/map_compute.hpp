@@ -118,6 +118,22 @@ struct NewtonStepOut
 CV_EXPORTS void newtonStepBatch(const BatchModel& model, const double* ux, const double* uy, const double* dx,
                                 const double* dy, int n, const NewtonStepOut& out);
 
+/** The inverse lattice of the point inversion (point_inverse.cpp): the displacement u - d of the
+    inverse on the nodes (i h, j h), i = -1..nx+1, j = -1..ny+1, row-major, x and y interleaved
+    (NaN where a node has no inverse), interpolated by the tensor-product cubic through the 4 x 4
+    nearest nodes. */
+struct InverseLatticeView
+{
+    double h = 1;
+    int nx = 0, ny = 0;
+    double xmax = 0, ymax = 0;   //!< the model image, px
+    const double* g = nullptr;
+};
+
+/** Start values u = d + (u - d)(d) for n points (x, y interleaved); valid[k] = 0 (u untouched)
+    outside the model image or next to a node without an inverse. Dispatched. */
+void inverseStartBatch(const InverseLatticeView& lattice, const double* d, int n, double* u, uchar* valid);
+
 /** Writes the row of job. Dispatched. */
 void interpolateMapRow(const RowInterpJob& job);
 

@@ -20,6 +20,7 @@ void evalForwardBatch(const BatchModel& model, const double* ux, const double* u
                       double* dx, double* dy, double* jac);
 void newtonStepBatch(const BatchModel& model, const double* ux, const double* uy, const double* dx,
                      const double* dy, int n, const NewtonStepOut& out);
+void inverseStartBatch(const InverseLatticeView& lattice, const double* d, int n, double* u, uchar* valid);
 void interpolateMapRow(const RowInterpJob& job);
 void packMapRow(int m1type, const float* xs, const float* ys, int width, uchar* row1, uchar* row2, bool stream);
 
@@ -147,6 +148,18 @@ inline void kernelAt(const VD& r2, double eps2, VD& phi, VD& q)
         break;
     }
     }
+}
+
+/** Cubic Lagrange weights of the nodes at -1, 0, 1, 2 for a point at t in [0, 1] (the 1-D factor
+    of the tensor-product interpolation of the inverse lattice). */
+inline void cubicLagrangeWeights(double t, double w[4])
+{
+    // Products, no divisions: a start value needs no correctly rounded weights.
+    const double a = t + 1, b = t - 1, c = t - 2, ab = a * b, tc = t * c;
+    w[0] = tc * b * (-1.0 / 6);
+    w[1] = ab * c * 0.5;
+    w[2] = a * tc * -0.5;
+    w[3] = ab * t * (1.0 / 6);
 }
 
 /** Bound on the norm of the Hessian of phi(|x|) at r > 0, from q = phi'(r) / r, for the kernels
@@ -760,6 +773,58 @@ void newtonStepBatch(const BatchModel& model, const double* ux, const double* uy
         newtonStepImpl<true>(model, ux, uy, dx, dy, n, out);
     else
         newtonStepImpl<false>(model, ux, uy, dx, dy, n, out);
+}
+
+void inverseStartBatch(const InverseLatticeView& lat, const double* d, int n, double* u, uchar* valid)
+{
+    const int cols = lat.nx + 3;
+    const double invH = 1.0 / lat.h;
+    for (int k = 0; k < n; k++)
+    {
+        const double x = d[2 * k], y = d[2 * k + 1];
+        valid[k] = 0;
+        if (!(x >= 0 && y >= 0 && x <= lat.xmax && y <= lat.ymax))
+            continue;
+        const int ci = std::min((int)(x * invH), lat.nx - 1), cj = std::min((int)(y * invH), lat.ny - 1);
+        double wx[4], wy[4];
+        cubicLagrangeWeights(x * invH - ci, wx);
+        cubicLagrangeWeights(y * invH - cj, wy);
+        const double* g = lat.g + 2 * ((size_t)cj * cols + ci);
+        double gx = 0, gy = 0;
+#if CV_SIMD_64F
+        // One stencil row is 4 nodes = 8 interleaved doubles: weights (wx0, wx0, wx1, wx1, ...).
+        double wxx[8];
+        for (int c = 0; c < 8; c++)
+            wxx[c] = wx[c >> 1];
+        VD acc[8 / kLanes64];
+        for (int c = 0; c < 8 / kLanes64; c++)
+            acc[c] = vdSet(0.0);
+        for (int b = 0; b < 4; b++)
+        {
+            const double* row = g + 2 * (size_t)b * cols;
+            const VD w = vdSet(wy[b]);
+            for (int c = 0; c < 8 / kLanes64; c++)
+                acc[c] = vdFma(vdLoad(row + c * kLanes64) * w, vdLoad(wxx + c * kLanes64), acc[c]);
+        }
+        double sum[8];
+        for (int c = 0; c < 8 / kLanes64; c++)
+            vdStore(sum + c * kLanes64, acc[c]);
+        gx = (sum[0] + sum[2]) + (sum[4] + sum[6]);
+        gy = (sum[1] + sum[3]) + (sum[5] + sum[7]);
+#else
+        for (int b = 0; b < 4; b++)
+        {
+            const double* row = g + 2 * (size_t)b * cols;
+            gx += (wx[0] * row[0] + wx[1] * row[2] + wx[2] * row[4] + wx[3] * row[6]) * wy[b];
+            gy += (wx[0] * row[1] + wx[1] * row[3] + wx[2] * row[5] + wx[3] * row[7]) * wy[b];
+        }
+#endif
+        if (cvIsNaN(gx) || cvIsNaN(gy))
+            continue;
+        u[2 * k] = x + gx;
+        u[2 * k + 1] = y + gy;
+        valid[k] = 1;
+    }
 }
 
 void interpolateMapRow(const RowInterpJob& job)

@@ -141,16 +141,6 @@ void firstOrderStart(const BatchModel& bm, const Point2d* d, int n, Point2d* u)
         u[k] = 2 * d[k] - u[k];
 }
 
-/** Cubic Lagrange weights of the nodes at -1, 0, 1, 2 for a point at t in [0, 1] (the 1-D factor
-    of the tensor-product interpolation of the inverse lattice). */
-void cubicLagrangeWeights(double t, double w[4])
-{
-    w[0] = -t * (t - 1) * (t - 2) / 6;
-    w[1] = (t + 1) * (t - 1) * (t - 2) / 2;
-    w[2] = -(t + 1) * t * (t - 2) / 2;
-    w[3] = (t + 1) * t * (t - 1) / 6;
-}
-
 /** Inverse displacement u - d on the nodes (i h, j h), i = -1..nx+1, j = -1..ny+1 of the model
     image, interpolated by the tensor-product cubic through the 4 x 4 nearest nodes. */
 class InverseLattice
@@ -191,27 +181,17 @@ public:
         return (latticeCells(sz.width, kLatticeShift) + 3) * (latticeCells(sz.height, kLatticeShift) + 3);
     }
 
-    /** Start value for d; false outside the model image or next to a node without an inverse. */
-    bool start(const Point2d& d, Point2d& u) const
+    /** Start values for n <= kBlock points (inverseStartBatch). */
+    void start(const Point2d* d, int n, Point2d* u, uchar* valid) const
     {
-        if (!(d.x >= 0 && d.y >= 0 && d.x <= xmax_ && d.y <= ymax_))
-            return false;
-        const int ci = std::min((int)(d.x / h_), nx_ - 1), cj = std::min((int)(d.y / h_), ny_ - 1);
-        const double tx = d.x / h_ - ci, ty = d.y / h_ - cj;
-        double wx[4], wy[4];
-        cubicLagrangeWeights(tx, wx);
-        cubicLagrangeWeights(ty, wy);
-        const int cols = nx_ + 3;
-        Point2d g(0, 0);
-        for (int b = 0; b < 4; b++)
-        {
-            const Point2d* row = &g_[(size_t)(cj + b) * cols + ci];
-            g += (wx[0] * row[0] + wx[1] * row[1] + wx[2] * row[2] + wx[3] * row[3]) * wy[b];
-        }
-        if (cvIsNaN(g.x))
-            return false;
-        u = d + g;
-        return true;
+        InverseLatticeView v;
+        v.h = h_;
+        v.nx = nx_;
+        v.ny = ny_;
+        v.xmax = xmax_;
+        v.ymax = ymax_;
+        v.g = &g_[0].x;
+        inverseStartBatch(v, &d[0].x, n, &u[0].x, valid);
     }
 
 private:
@@ -261,9 +241,12 @@ int inversePoints(const DistortionModel& model, const Point2d* d, int n, Point2d
         {
             const int i0 = b * kBlock, m = std::min(kBlock, n - i0);
             // Points without a lattice start get the first-order one, batched.
+            uchar started[kBlock] = { 0 };
+            if (useLattice)
+                lattice.start(d + i0, m, u + i0, started);
             int rest[kBlock], numRest = 0;
             for (int k = 0; k < m; k++)
-                if (!(useLattice && lattice.start(d[i0 + k], u[i0 + k])))
+                if (!started[k])
                     rest[numRest++] = k;
             if (numRest > 0)
             {
