@@ -101,17 +101,19 @@ CV_EXPORTS void evalForwardBatch(const BatchModel& model, const double* ux, cons
 /** Results of newtonStepBatch, n values each. */
 struct NewtonStepOut
 {
-    double* ux = nullptr;     //!< u - J^-1 r, or u where J is singular (|det J| <= 1e-12)
-    double* uy = nullptr;
-    double* resid = nullptr;  //!< |r| = |D(u) - d| at the given u, px
-    double* step = nullptr;   //!< |J^-1 r|, px; NaN where J is singular
+    NewtonStepOut(double* ux_, double* uy_, double* resid_, double* step_, double* bound_)
+        : ux(ux_), uy(uy_), resid(resid_), step(step_), bound(bound_) {}
+    double* ux;      //!< u - J^-1 r, or u where J is singular (|det J| <= 1e-12)
+    double* uy;
+    double* resid;   //!< |r| = |D(u) - d| at the given u, px
+    double* step;    //!< |J^-1 r|, px; NaN where J is singular
     /** Upper bound on the residual at the new u, px: the second-order remainder of the step,
         |D(u - s) - D(u) + J s| <= |s|^2 / 2 sup ||D''|| along the step, with sup ||D''|| from the
         Hessian norms at u plus their change along the step (thin-plate and cubic kernels, the
         defaults; the thin-plate Hessian grows like log r at its centres and knots, the radial part's
         like 1 / rho at the COD, so the bound holds only while the step is at most 1/64 of the
         distance to each). +inf where it does not apply or for other kernels (BatchModel::boundable). */
-    double* bound = nullptr;
+    double* bound;
 };
 
 /** One Newton step towards D(u) = d for n points (ux, uy, dx, dy in px). Dispatched. */

@@ -37,12 +37,7 @@ void newtonBlock(const BatchModel& bm, const DistortionModel& model, const Point
     bool wantJ[kBlock];
     double px[kBlock], py[kBlock], tx[kBlock], ty[kBlock], ex[kBlock], ey[kBlock];
     double nx[kBlock], ny[kBlock], resid[kBlock], stepLen[kBlock], bound[kBlock];
-    NewtonStepOut so;
-    so.ux = nx;
-    so.uy = ny;
-    so.resid = resid;
-    so.step = stepLen;
-    so.bound = bound;
+    const NewtonStepOut so(nx, ny, resid, stepLen, bound);
     int m = 0;
     for (int i = 0; i < n; i++)
     {
@@ -149,16 +144,17 @@ public:
     void build(const BatchModel& bm, const DistortionModel& model, int maxIter, double tol)
     {
         const Size sz = model.imageSize;
-        h_ = 1 << kLatticeShift;
-        nx_ = latticeCells(sz.width, kLatticeShift);
-        ny_ = latticeCells(sz.height, kLatticeShift);
-        xmax_ = sz.width - 1.0;
-        ymax_ = sz.height - 1.0;
-        const int cols = nx_ + 3, total = cols * (ny_ + 3);
+        const int h = 1 << kLatticeShift;
+        v_.h = h;
+        v_.nx = latticeCells(sz.width, kLatticeShift);
+        v_.ny = latticeCells(sz.height, kLatticeShift);
+        v_.xmax = sz.width - 1.0;
+        v_.ymax = sz.height - 1.0;
+        const int cols = v_.nx + 3, total = cols * (v_.ny + 3);
         std::vector<Point2d> d(total);
-        for (int j = 0; j < ny_ + 3; j++)
+        for (int j = 0; j < v_.ny + 3; j++)
             for (int i = 0; i < cols; i++)
-                d[j * cols + i] = Point2d((i - 1.0) * h_, (j - 1.0) * h_);
+                d[j * cols + i] = Point2d((i - 1.0) * h, (j - 1.0) * h);
         g_.resize(total);
         std::vector<uchar> ok(total);
         const int blocks = (total + kBlock - 1) / kBlock;
@@ -173,6 +169,7 @@ public:
         // A node without an inverse (far outside the data the field may fold) disables its cells.
         for (int k = 0; k < total; k++)
             g_[k] = ok[k] ? g_[k] - d[k] : Point2d(std::numeric_limits<double>::quiet_NaN(), 0.0);
+        v_.g = &g_[0].x;
     }
 
     /** Nodes of the lattice of an image of size sz (cells plus the outer ring). */
@@ -184,19 +181,11 @@ public:
     /** Start values for n <= kBlock points (inverseStartBatch). */
     void start(const Point2d* d, int n, Point2d* u, uchar* valid) const
     {
-        InverseLatticeView v;
-        v.h = h_;
-        v.nx = nx_;
-        v.ny = ny_;
-        v.xmax = xmax_;
-        v.ymax = ymax_;
-        v.g = &g_[0].x;
-        inverseStartBatch(v, &d[0].x, n, &u[0].x, valid);
+        inverseStartBatch(v_, &d[0].x, n, &u[0].x, valid);
     }
 
 private:
-    int h_ = 1, nx_ = 0, ny_ = 0;
-    double xmax_ = 0, ymax_ = 0;
+    InverseLatticeView v_;   //!< g points into g_
     std::vector<Point2d> g_;
 };
 

@@ -324,8 +324,7 @@ void checkRemainderBound(RNG& rng, const DistortionModel& m, double maxRatio)
             dx[i] = D0.x + len * std::cos(a); dy[i] = D0.y + len * std::sin(a);
         }
     }
-    NewtonStepOut out;
-    out.ux = nx.data(); out.uy = ny.data(); out.resid = resid.data(); out.step = step.data(); out.bound = bound.data();
+    const NewtonStepOut out(nx.data(), ny.data(), resid.data(), step.data(), bound.data());
     newtonStepBatch(storage.get(), ux.data(), uy.data(), dx.data(), dy.data(), n, out);
     int shortSteps = 0, shortApplied = 0, violations = 0;
     double worstExcess = 0;
