@@ -57,7 +57,8 @@ remap(distorted, corrected, map1, map2, INTER_LINEAR);
 Complexity of fit(): with N nodes and P linear parameters (radial radii + twice the lattice size
 + 4), one refinement step costs \f$O(N P^2 + P^3)\f$; model selection refines the lattice-free
 candidates and screens the lattice sizes at fixed parameters (see fit()). undistortPoints()
-costs a few forward evaluations (\f$O(K)\f$ each) per point.
+costs one evaluation of the model and its Jacobian (\f$O(K)\f$) per point when started from the
+interpolated inverse (many points), a few when not.
 
 The const methods are thread-safe.
 */
