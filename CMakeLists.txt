@@ -158,9 +158,10 @@ if(MD_DISPATCH_SIMD AND CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$"
   md_add_dispatch_variant(AVX2 "-mavx2;-mfma;-mf16c;-mpopcnt" "${md_avx2_features}")
   set(md_avx512_flags -mavx2 -mfma -mf16c -mpopcnt -mavx512f -mavx512cd -mavx512vl -mavx512bw -mavx512dq)
   if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
-    # GCC 12's own avx512fintrin.h trips -Wmaybe-uninitialized (its _mm512_undefined_* idiom;
-    # GCC bug 105593, fixed in 13): not our code, and -Werror would stop the build.
-    list(APPEND md_avx512_flags -Wno-maybe-uninitialized)
+    # GCC 12's own avx512fintrin.h trips -Wmaybe-uninitialized (optimised) and -Wuninitialized
+    # (-O1 with the sanitizers) on its _mm512_undefined_* idiom (GCC bug 105593, fixed in 13):
+    # not our code, and -Werror would stop the build.
+    list(APPEND md_avx512_flags -Wno-maybe-uninitialized -Wno-uninitialized)
   endif()
   md_add_dispatch_variant(AVX512_SKX "${md_avx512_flags}"
     "${md_avx2_features};AVX_512F;AVX_512CD;AVX_512VL;AVX_512BW;AVX_512DQ;AVX512_SKX")
