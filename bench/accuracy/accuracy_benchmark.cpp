@@ -52,7 +52,7 @@ const char* keys =
     "{ height       | 2048     | image height, px }"
     "{ truths       | all      | truths of the table and rendered modes: all, or comma-separated names }"
     "{ sweep_truths | brown_conrady,radial_bumps,radial_waves | truths of the sweeps }"
-    "{ trials       | 1        | noise realisations per table cell (metrics averaged) }"
+    "{ trials       | 1        | noise realisations per table cell and rendered scenario (metrics averaged) }"
     "{ seed         | 4        | base random seed }"
     "{ out o        | accuracy_out | output directory (created if missing) }"
     "{ save_images  | false    | also write the rendered calibration images }";
@@ -490,32 +490,42 @@ void runRendered(const Config& c)
         for (TruthKind k : c.truths)
         {
             const cv::Ptr<DistortionTruth> truth = makeTruth(k, c.size);
-            cv::RNG rng(scenarioSeed(c, k, 100 + pattern));
-            const int64 tr = cv::getTickCount();
-            const RenderedTarget target = renderTarget(*truth, c.size, pattern, c.pitch, opt, rng);
-            const double renderSec = seconds(tr);
-            const int64 td = cv::getTickCount();
-            const DetectedNodes det = detectNodes(target, opt);
-            const double detectSec = seconds(td);
-            if (c.saveImages)
-                cv::imwrite(join(c, "rendered_" + pname + "_" + truth->name() + ".png"), target.image);
-            if (!det.found)
+            std::vector<Scenario> trials;
+            double detectionRms = 0;
+            for (int t = 0; t < c.trials; t++)
             {
-                std::printf("  %-10s %-14s NOT DETECTED (render %.1f s, detect %.1f s)\n", pname.c_str(), truth->name().c_str(),
-                            renderSec, detectSec);
-                continue;
+                // Trial 0 keeps the seed of the single-trial runs: their tables stay comparable.
+                cv::RNG rng(scenarioSeed(c, k, t == 0 ? 100 + pattern : 200 + 10 * t + pattern));
+                const int64 tr = cv::getTickCount();
+                const RenderedTarget target = renderTarget(*truth, c.size, pattern, c.pitch, opt, rng);
+                const double renderSec = seconds(tr);
+                const int64 td = cv::getTickCount();
+                const DetectedNodes det = detectNodes(target, opt);
+                const double detectSec = seconds(td);
+                if (c.saveImages && t == 0)
+                    cv::imwrite(join(c, "rendered_" + pname + "_" + truth->name() + ".png"), target.image);
+                if (!det.found)
+                {
+                    std::printf("  %-10s %-14s trial %d NOT DETECTED (render %.1f s, detect %.1f s)\n", pname.c_str(),
+                                truth->name().c_str(), t, renderSec, detectSec);
+                    continue;
+                }
+                const DenseTestPoints pts = makeDenseTestPoints(*truth, c.size, det.imagePoints, 32);
+                Scenario s;
+                s.label = truth->name();
+                s.note = cv::format("%d nodes, detection error rms %.4f max %.4f px, render %.1f s, detect %.1f s",
+                                    (int)det.imagePoints.size(), det.detectionRms, det.detectionMax, renderSec, detectSec);
+                s.scores.push_back(scoreGenericDistortion(GenericDistortion::Params(), det.objectPoints, det.imagePoints, c.size, pts));
+                const std::vector<ModelScore> a = scoreAnchors(det.objectPoints2d, det.imagePoints, c.size, pts);
+                s.scores.insert(s.scores.end(), a.begin(), a.end());
+                trials.push_back(s);
+                detectionRms += det.detectionRms;
             }
-            const DenseTestPoints pts = makeDenseTestPoints(*truth, c.size, det.imagePoints, 32);
-            Scenario s;
-            s.label = truth->name();
-            s.note = cv::format("%d nodes, detection error rms %.4f max %.4f px, render %.1f s, detect %.1f s",
-                                (int)det.imagePoints.size(), det.detectionRms, det.detectionMax, renderSec, detectSec);
-            s.scores.push_back(scoreGenericDistortion(GenericDistortion::Params(), det.objectPoints, det.imagePoints, c.size, pts));
-            const std::vector<ModelScore> a = scoreAnchors(det.objectPoints2d, det.imagePoints, c.size, pts);
-            s.scores.insert(s.scores.end(), a.begin(), a.end());
-            rows.push_back(s);
-            detection.push_back(cv::format("%.6g", det.detectionRms));
-            std::printf("  %-10s %-14s done (%.0f s so far)\n", pname.c_str(), s.label.c_str(), seconds(t0));
+            if (trials.empty())
+                continue;
+            rows.push_back(aggregate(trials));
+            detection.push_back(cv::format("%.6g", detectionRms / trials.size()));
+            std::printf("  %-10s %-14s done (%.0f s so far)\n", pname.c_str(), truth->name().c_str(), seconds(t0));
             std::fflush(stdout);
         }
         if (rows.empty())
