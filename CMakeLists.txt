@@ -192,6 +192,16 @@ if(BUILD_TESTING AND MD_BUILD_TESTS)
     DISCOVERY_TIMEOUT 60
     WORKING_DIRECTORY "${PROJECT_BINARY_DIR}"
     PROPERTIES LABELS "accuracy")
+  if(MD_DISPATCH_SIMD AND CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+    # The kernel tests once more without AVX-512, so that an AVX-512 machine also runs the AVX2
+    # variant (OpenCV reads OPENCV_CPU_DISABLE at start-up; elsewhere this repeats the same run).
+    add_test(NAME microdistort_kernels_without_avx512
+             COMMAND opencv_test_microdistort
+                     "--gtest_filter=Microdistort_BatchEval.*:Microdistort_ForwardPoints.*:Microdistort_InversePoints.*:Microdistort_NewtonStep.*:Microdistort_MapAccuracy.*:Microdistort_Map.*:Microdistort_GenericDistortion.points_*"
+             WORKING_DIRECTORY "${PROJECT_BINARY_DIR}")
+    set_tests_properties(microdistort_kernels_without_avx512 PROPERTIES
+      ENVIRONMENT "OPENCV_CPU_DISABLE=AVX512-SKX" LABELS "accuracy")
+  endif()
 endif()
 
 if(BUILD_TESTING AND MD_BUILD_PERF_TESTS)
