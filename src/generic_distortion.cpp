@@ -91,21 +91,20 @@ public:
     {
         CV_INSTRUMENT_REGION();
         checkFitted();
-        const Mat srcm = src.getMat();
-        const Mat d = pointsAsDouble(srcm, "src");
-        PointsOutput u(srcm, dst);
+        const Mat d = pointPairs(src, "src");
+        const int n = d.checkVector(2);
+        PointsOutput u(d, dst);
         Mat ok;
         if (status.needed())
         {
-            status.create(d.rows, 1, CV_8U);
+            status.create(n, 1, CV_8U);
             ok = status.getMat();
         }
         if (ok.empty() || !ok.isContinuous())
-            ok.create(d.rows, 1, CV_8U);
+            ok.create(n, 1, CV_8U);
         const TermCriteria& tc = state_.params.inverseCriteria;
         const int maxIter = (tc.type & TermCriteria::COUNT) ? tc.maxCount : 50;
-        CV_Assert(d.isContinuous());
-        const int failed = inversePoints(state_.model, d.ptr<Point2d>(), d.rows, u.points(), ok.ptr<uchar>(),
+        const int failed = inversePoints(state_.model, PointPairs(d.data, u.points(), d.depth()), n, ok.ptr<uchar>(),
                                          maxIter, tc.epsilon);
         u.finish();
         if (status.needed() && ok.data != status.getMat().data)
@@ -117,11 +116,9 @@ public:
     {
         CV_INSTRUMENT_REGION();
         checkFitted();
-        const Mat srcm = src.getMat();
-        const Mat u = pointsAsDouble(srcm, "src");
-        PointsOutput d(srcm, dst);
-        CV_Assert(u.isContinuous());
-        forwardPoints(state_.model, u.ptr<Point2d>(), u.rows, d.points());
+        const Mat u = pointPairs(src, "src");
+        PointsOutput d(u, dst);
+        forwardPoints(state_.model, PointPairs(u.data, d.points(), u.depth()), u.checkVector(2));
         d.finish();
     }
 

@@ -63,33 +63,29 @@ Mat pointsAsDouble(InputArray pts, const char* what)
     return d.isContinuous() ? d : d.clone();
 }
 
-PointsOutput::PointsOutput(const Mat& like, OutputArray dst) : like_(like), dst_(dst)
+Mat pointPairs(InputArray pts, const char* what)
 {
-    const int n = like.checkVector(2);
-    CV_Assert(n >= 0);
-    if (like.depth() == CV_64F)
-    {
-        dst.create(like.size(), like.type(), -1, true);
-        Mat d = dst.getMat();
-        if (d.isContinuous() && d.data != like.data)   // in place (dst is src) needs the buffer
-        {
-            target_ = d.reshape(2, n);
-            direct_ = true;
-            return;
-        }
-    }
-    target_.create(n, 1, CV_64FC2);
+    Mat m = pts.getMat();
+    if (m.depth() != CV_32F && m.depth() != CV_64F)
+        CV_Error_(Error::StsUnsupportedFormat, ("%s must be CV_32F or CV_64F", what));
+    if (m.checkVector(2, -1, false) < 0)
+        CV_Error_(Error::StsBadSize, ("%s must be N x 2 (1 channel) or N x 1 / 1 x N (2 channels)", what));
+    return m.isContinuous() ? m : m.clone();
+}
+
+PointsOutput::PointsOutput(const Mat& like, OutputArray dst) : dst_(dst)
+{
+    CV_Assert(like.checkVector(2) >= 0);
+    dst.create(like.size(), like.type(), -1, true);
+    Mat d = dst.getMat();
+    direct_ = d.isContinuous();
+    target_ = direct_ ? d : Mat(like.size(), like.type());
 }
 
 void PointsOutput::finish()
 {
-    if (direct_)
-        return;
-    Mat out;
-    target_.reshape(like_.channels(), like_.rows).convertTo(out, like_.depth());
-    dst_.create(like_.size(), like_.type(), -1, true);
-    Mat d = dst_.getMat();
-    out.reshape(d.channels(), d.rows).copyTo(d);
+    if (!direct_)
+        target_.copyTo(dst_.getMat());
 }
 
 std::vector<ViewData> collectViews(InputArrayOfArrays objectPoints, InputArrayOfArrays imagePoints)

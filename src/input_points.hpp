@@ -22,19 +22,24 @@ std::vector<ViewData> collectViews(InputArrayOfArrays objectPoints, InputArrayOf
     converted copy. `what` names the argument in error messages. */
 Mat pointsAsDouble(InputArray pts, const char* what);
 
-/** Result points for dst, which gets the shape and type of the input array `like`: points() is N
-    double pairs to write the results to, dst's own memory when it is double, continuous and not
-    `like`'s memory (no copy: at 1e5 points the conversions and their fresh pages cost as much as a
-    third of undistortPoints), else a buffer that finish() converts into dst. */
+/** A point array (shapes as pointsAsDouble, CV_32F or CV_64F) in its own depth as continuous
+    interleaved (x, y) pairs: the array itself when it is continuous, else a continuous copy. */
+Mat pointPairs(InputArray pts, const char* what);
+
+/** Result points for dst, which gets the shape and type of the input array `like`: points() is
+    where to write the N interleaved pairs, dst's own memory when it is continuous (also when dst
+    is `like`: the batched point functions work in place), else a buffer that finish() copies
+    into dst. No conversion and no full-size copy on the common path: at 1e5 points the copies and
+    their fresh pages had cost as much as the inversion itself. */
 class PointsOutput
 {
 public:
     PointsOutput(const Mat& like, OutputArray dst);
-    Point2d* points() { return target_.ptr<Point2d>(); }
+    void* points() { return target_.data; }
     void finish();
 
 private:
-    Mat like_, target_;
+    Mat target_;
     _OutputArray dst_;
     bool direct_ = false;
 };

@@ -113,6 +113,39 @@ void newtonBlock(const BatchModel& bm, const DistortionModel& model, const Point
             ok[i] = model.inverse(d[i], u[i], maxIter, tol) ? 1 : 0;
 }
 
+/** Points i0 .. i0 + m of `data` (interleaved pairs of `depth`) into p. */
+void loadBlock(const void* data, int depth, int i0, int m, Point2d* p)
+{
+    if (depth == CV_64F)
+    {
+        std::memcpy(p, static_cast<const Point2d*>(data) + i0, m * sizeof(Point2d));
+        return;
+    }
+    const Point2f* f = static_cast<const Point2f*>(data) + i0;
+    for (int k = 0; k < m; k++)
+        p[k] = Point2d(f[k].x, f[k].y);
+}
+
+/** p into points i0 .. i0 + m of `data`. */
+void storeBlock(const Point2d* p, int m, int depth, int i0, void* data)
+{
+    if (depth == CV_64F)
+    {
+        std::memcpy(static_cast<Point2d*>(data) + i0, p, m * sizeof(Point2d));
+        return;
+    }
+    Point2f* f = static_cast<Point2f*>(data) + i0;
+    for (int k = 0; k < m; k++)
+        f[k] = Point2f((float)p[k].x, (float)p[k].y);
+}
+
+void checkPointPairs(const PointPairs& points, int n)
+{
+    CV_CheckGE(n, 0, "number of points must be non-negative");
+    CV_Check(points.depth, points.depth == CV_32F || points.depth == CV_64F, "points must be CV_32F or CV_64F");
+    CV_Assert(n == 0 || (points.in && points.out));
+}
+
 /** D(u) for n <= kBlock points (batched SIMD evaluation). */
 void forwardBlock(const BatchModel& bm, const Point2d* u, int n, Point2d* d)
 {
@@ -191,27 +224,33 @@ private:
 
 } // namespace
 
-void forwardPoints(const DistortionModel& model, const Point2d* u, int n, Point2d* d)
+void forwardPoints(const DistortionModel& model, const PointPairs& points, int n)
 {
     CV_INSTRUMENT_REGION();
     CV_Assert(!model.empty());
-    CV_CheckGE(n, 0, "number of points must be non-negative");
+    checkPointPairs(points, n);
     if (n == 0)
         return;
     const BatchModelStorage storage(model);
     const int blocks = (n + kBlock - 1) / kBlock;
     parallel_for_(Range(0, blocks), [&](const Range& r) {
         for (int b = r.start; b < r.end; b++)
-            forwardBlock(storage.get(), u + b * kBlock, std::min(kBlock, n - b * kBlock), d + b * kBlock);
+        {
+            const int i0 = b * kBlock, m = std::min(kBlock, n - i0);
+            Point2d u[kBlock], d[kBlock];
+            loadBlock(points.in, points.depth, i0, m, u);
+            forwardBlock(storage.get(), u, m, d);
+            storeBlock(d, m, points.depth, i0, points.out);
+        }
     }, n / 4096.0);
 }
 
-int inversePoints(const DistortionModel& model, const Point2d* d, int n, Point2d* u, uchar* status,
+int inversePoints(const DistortionModel& model, const PointPairs& points, int n, uchar* status,
                   int maxIter, double tol)
 {
     CV_INSTRUMENT_REGION();
     CV_Assert(!model.empty());
-    CV_CheckGE(n, 0, "number of points must be non-negative");
+    checkPointPairs(points, n);
     CV_CheckGT(tol, 0.0, "tolerance must be positive");
     if (n == 0)
         return 0;
@@ -229,10 +268,12 @@ int inversePoints(const DistortionModel& model, const Point2d* d, int n, Point2d
         for (int b = r.start; b < r.end; b++)
         {
             const int i0 = b * kBlock, m = std::min(kBlock, n - i0);
+            Point2d d[kBlock], u[kBlock];
+            loadBlock(points.in, points.depth, i0, m, d);
             // Points without a lattice start get the first-order one, batched.
             uchar started[kBlock] = { 0 };
             if (useLattice)
-                lattice.start(d + i0, m, u + i0, started);
+                lattice.start(d, m, u, started);
             int rest[kBlock], numRest = 0;
             for (int k = 0; k < m; k++)
                 if (!started[k])
@@ -241,12 +282,13 @@ int inversePoints(const DistortionModel& model, const Point2d* d, int n, Point2d
             {
                 Point2d dr[kBlock], ur[kBlock];
                 for (int k = 0; k < numRest; k++)
-                    dr[k] = d[i0 + rest[k]];
+                    dr[k] = d[rest[k]];
                 firstOrderStart(bm, dr, numRest, ur);
                 for (int k = 0; k < numRest; k++)
-                    u[i0 + rest[k]] = ur[k];
+                    u[rest[k]] = ur[k];
             }
-            newtonBlock(bm, model, d + i0, m, u + i0, ok + i0, maxIter, tol);
+            newtonBlock(bm, model, d, m, u, ok + i0, maxIter, tol);
+            storeBlock(u, m, points.depth, i0, points.out);
         }
     }, n / 4096.0);
     int failed = 0;

@@ -214,42 +214,62 @@ TEST(Microdistort_GenericDistortion, points_keep_shape_and_depth)
 
 TEST(Microdistort_GenericDistortion, points_in_place_and_into_other_memory)
 {
-    // Double results are written straight into dst; in place (dst is src), into a preallocated dst
-    // of another shape, into a non-continuous dst and with a status of the wrong type they must
-    // come out as into a fresh array.
+    // Results are written straight into dst in the depth of src, block by block; in place (dst is
+    // src), into a preallocated dst of another shape, into a non-continuous dst, with a status of
+    // the wrong type and from a non-continuous src they must come out as into a fresh array.
     Fixture& f = sharedFit();
-    Mat src(1, 300, CV_64FC2);
-    RNG rng(0x1d);
-    rng.fill(src, RNG::UNIFORM, Scalar(0, 0), Scalar(f.size.width - 1, f.size.height - 1));
-    Mat ref, refStatus;
-    f.model->undistortPointsWithStatus(src, ref, refStatus);
-    Mat refD;
-    f.model->distortPoints(src, refD);
+    const auto xAt = [](const Mat& m, int r, int c) {
+        return m.depth() == CV_64F ? m.at<Vec2d>(r, c)[0] : (double)m.at<Vec2f>(r, c)[0];
+    };
+    for (int depth : { CV_64F, CV_32F })
+    {
+        SCOPED_TRACE(depth == CV_64F ? "CV_64F" : "CV_32F");
+        const int type = CV_MAKETYPE(depth, 2);
+        Mat src(1, 300, type);
+        RNG rng(0x1d);
+        rng.fill(src, RNG::UNIFORM, Scalar(0, 0), Scalar(f.size.width - 1, f.size.height - 1));
+        Mat ref, refStatus, refD;
+        f.model->undistortPointsWithStatus(src, ref, refStatus);
+        f.model->distortPoints(src, refD);
+        ASSERT_EQ(type, ref.type());
+        Mat ref64;
+        ref.convertTo(ref64, CV_64F);
+        Mat expect;
+        src.convertTo(expect, CV_64F);
+        f.model->undistortPoints(expect, expect);   // the double answer, rounded like the float one
+        expect.convertTo(expect, depth);
+        EXPECT_LE(cvtest::norm(ref, expect, NORM_INF), depth == CV_32F ? 1e-3 : 0.0);
 
-    Mat inPlace = src.clone();
-    f.model->undistortPoints(inPlace, inPlace);
-    EXPECT_EQ(0, cvtest::norm(inPlace, ref, NORM_INF));
-    inPlace = src.clone();
-    f.model->distortPoints(inPlace, inPlace);
-    EXPECT_EQ(0, cvtest::norm(inPlace, refD, NORM_INF));
+        Mat inPlace = src.clone();
+        f.model->undistortPoints(inPlace, inPlace);
+        EXPECT_EQ(0, cvtest::norm(inPlace, ref, NORM_INF));
+        inPlace = src.clone();
+        f.model->distortPoints(inPlace, inPlace);
+        EXPECT_EQ(0, cvtest::norm(inPlace, refD, NORM_INF));
 
-    Mat other(5, 5, CV_8U), status(2, 2, CV_32F);
-    f.model->undistortPointsWithStatus(src, other, status);
-    EXPECT_EQ(0, cvtest::norm(other, ref, NORM_INF));
-    EXPECT_EQ(0, cvtest::norm(status, refStatus, NORM_INF));
+        Mat other(5, 5, CV_8U), status(2, 2, CV_32F);
+        f.model->undistortPointsWithStatus(src, other, status);
+        EXPECT_EQ(0, cvtest::norm(other, ref, NORM_INF));
+        EXPECT_EQ(0, cvtest::norm(status, refStatus, NORM_INF));
 
-    Mat big(3, 600, CV_64FC2, Scalar::all(-1));
-    Mat roi = big(Rect(100, 1, 300, 1));   // a continuous part of another array
-    f.model->undistortPoints(src, roi);
-    EXPECT_EQ(0, cvtest::norm(roi, ref, NORM_INF));
-    EXPECT_EQ(-1, big.at<Vec2d>(1, 99)[0]);
-    EXPECT_EQ(-1, big.at<Vec2d>(1, 400)[0]);
-    Mat wide(300, 3, CV_64FC2, Scalar::all(-1));
-    Mat column = wide.col(1);   // N x 1, not continuous
-    f.model->undistortPoints(src.reshape(2, 300), column);
-    EXPECT_EQ(0, cvtest::norm(column, ref.reshape(2, 300), NORM_INF));
-    EXPECT_EQ(-1, wide.at<Vec2d>(7, 0)[0]);
-    EXPECT_EQ(-1, wide.at<Vec2d>(7, 2)[0]);
+        Mat big(3, 600, type, Scalar::all(-1));
+        Mat roi = big(Rect(100, 1, 300, 1));   // a continuous part of another array
+        f.model->undistortPoints(src, roi);
+        EXPECT_EQ(0, cvtest::norm(roi, ref, NORM_INF));
+        EXPECT_EQ(-1, xAt(big, 1, 99));
+        EXPECT_EQ(-1, xAt(big, 1, 400));
+
+        Mat wide(300, 3, type, Scalar::all(-1));
+        Mat column = wide.col(1);   // N x 1, not continuous: as dst, and as src
+        f.model->undistortPoints(src.reshape(2, 300), column);
+        EXPECT_EQ(0, cvtest::norm(column, ref.reshape(2, 300), NORM_INF));
+        EXPECT_EQ(-1, xAt(wide, 7, 0));
+        EXPECT_EQ(-1, xAt(wide, 7, 2));
+        Mat fromColumn;
+        src.reshape(2, 300).copyTo(column);
+        f.model->undistortPoints(column, fromColumn);
+        EXPECT_EQ(0, cvtest::norm(fromColumn, ref.reshape(2, 300), NORM_INF));
+    }
 }
 
 TEST(Microdistort_GenericDistortion, inverse_is_exact_over_the_whole_image)

@@ -23,6 +23,7 @@ using cv::microdistort::detail::evalForwardBatch;
 using cv::microdistort::detail::forwardPoints;
 using cv::microdistort::detail::inversePoints;
 using cv::microdistort::detail::newtonStepBatch;
+using cv::microdistort::detail::PointPairs;
 using cv::microdistort::detail::NewtonStepOut;
 
 /** The internal model of a fitted GenericDistortion (through its persisted state). */
@@ -269,12 +270,12 @@ TEST(Microdistort_ForwardPoints, matches_forward)
     std::vector<Point2d> u(n), d(n);
     for (int i = 0; i < n; i++)
         u[i] = Point2d(rng.uniform(-40.0, 680.0), rng.uniform(-40.0, 520.0));
-    forwardPoints(model, u.data(), n, d.data());
+    forwardPoints(model, PointPairs(u.data(), d.data()), n);
     double err = 0;
     for (int i = 0; i < n; i++)
         err = std::max(err, cv::norm(d[i] - model.forward(u[i])));
     EXPECT_LE(err, 1e-10);   // px, as the batched evaluation itself
-    EXPECT_THROW(forwardPoints(model, u.data(), -1, d.data()), cv::Exception);
+    EXPECT_THROW(forwardPoints(model, PointPairs(u.data(), d.data()), -1), cv::Exception);
 }
 
 /** Points for the remainder-bound test: uniform over the image, and a third within 0.5-40 px of
@@ -412,7 +413,7 @@ TEST(Microdistort_InversePoints, converged_or_flagged)
         for (int i = 0; i < n; i++)
             d[i] = Point2d(rng.uniform(-40.0, 680.0), rng.uniform(-40.0, 520.0));
         std::vector<uchar> status(n);
-        const int failed = inversePoints(model, d.data(), n, u.data(), status.data(), 20, tol);
+        const int failed = inversePoints(model, PointPairs(d.data(), u.data()), n, status.data(), 20, tol);
         EXPECT_EQ(0, failed);
         double maxRes = 0, maxDiff = 0;
         for (int i = 0; i < n; i++)
@@ -430,7 +431,7 @@ TEST(Microdistort_InversePoints, converged_or_flagged)
         std::vector<Point2d> u1(n);
         const int nthreads = getNumThreads();
         setNumThreads(1);
-        inversePoints(model, d.data(), n, u1.data(), nullptr, 20, tol);
+        inversePoints(model, PointPairs(d.data(), u1.data()), n, nullptr, 20, tol);
         setNumThreads(nthreads);
         EXPECT_EQ(0, std::memcmp(u.data(), u1.data(), n * sizeof(Point2d)));
     }
@@ -439,13 +440,13 @@ TEST(Microdistort_InversePoints, converged_or_flagged)
     std::vector<Point2d> d = { Point2d(100.25, 200.5), Point2d(std::numeric_limits<double>::quiet_NaN(), 3.0) };
     std::vector<Point2d> u(d.size());
     std::vector<uchar> status(d.size());
-    EXPECT_EQ(2, inversePoints(model, d.data(), (int)d.size(), u.data(), status.data(), 0, tol));
+    EXPECT_EQ(2, inversePoints(model, PointPairs(d.data(), u.data()), (int)d.size(), status.data(), 0, tol));
     for (size_t i = 0; i < d.size(); i++)
     {
         EXPECT_EQ(0, status[i]);
         EXPECT_TRUE(cvIsNaN(u[i].x) && cvIsNaN(u[i].y));
     }
-    EXPECT_THROW(inversePoints(model, d.data(), 1, u.data(), status.data(), 20, 0.0), cv::Exception);
+    EXPECT_THROW(inversePoints(model, PointPairs(d.data(), u.data()), 1, status.data(), 20, 0.0), cv::Exception);
 }
 
 }} // namespace
