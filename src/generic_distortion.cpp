@@ -61,6 +61,12 @@ Matx33d projectionInverse(InputArray newProjection)
     return Pd.inv();
 }
 
+/** Newton steps allowed by Params::inverseCriteria (50 without a COUNT). */
+int maxInverseIterations(const TermCriteria& tc)
+{
+    return (tc.type & TermCriteria::COUNT) ? tc.maxCount : 50;
+}
+
 class GenericDistortionImpl CV_FINAL : public GenericDistortion
 {
 public:
@@ -78,7 +84,7 @@ public:
         const std::vector<ViewData> views = collectViews(objectPoints, imagePoints);
         for (const ViewData& v : views)
             CV_CheckGE((int)v.target.size(), kMinNodesPerView, "too few nodes in a view for GenericDistortion::fit");
-        state_ = fitGenericDistortion(views, imageSize, state_.params);
+        setState(fitGenericDistortion(views, imageSize, state_.params));
         return state_.rms;
     }
 
@@ -103,9 +109,9 @@ public:
         if (ok.empty() || !ok.isContinuous())
             ok.create(n, 1, CV_8U);
         const TermCriteria& tc = state_.params.inverseCriteria;
-        const int maxIter = (tc.type & TermCriteria::COUNT) ? tc.maxCount : 50;
+        const int maxIter = maxInverseIterations(tc);
         const int failed = inversePoints(state_.model, PointPairs(d.data, u.points(), d.depth()), n, ok.ptr<uchar>(),
-                                         maxIter, tc.epsilon);
+                                         maxIter, tc.epsilon, inverseLattice_.get());
         u.finish();
         if (status.needed() && ok.data != status.getMat().data)
             ok.copyTo(status);
@@ -191,9 +197,9 @@ public:
     bool empty() const CV_OVERRIDE { return state_.empty(); }
     void clear() CV_OVERRIDE
     {
-        const Params p = state_.params;
-        state_ = ModelState();
-        state_.params = p;
+        ModelState s;
+        s.params = state_.params;
+        setState(s);
     }
     String getDefaultName() const CV_OVERRIDE { return "microdistort_GenericDistortion"; }
 
@@ -223,7 +229,7 @@ public:
         checkParams(s.params);
         if (!fn["model"].empty())
             readState(fn, s);
-        state_ = s;   // only a fully read state replaces the current one
+        setState(s);   // only a fully read state replaces the current one
     }
 
 private:
@@ -233,7 +239,23 @@ private:
             CV_Error(Error::StsBadArg, "GenericDistortion: call fit() or read() first");
     }
 
+    /** Replaces the model and its inverse lattice. Built here, once per model (~0.2 ms at
+        2448 x 2048), the lattice starts every undistortPoints call, however few its points: a
+        per-call lattice pays only from ~2e4 points, and without one each point costs two Newton
+        steps instead of one. Results then do not depend on the size of the call either. */
+    void setState(const ModelState& s)
+    {
+        state_ = s;
+        inverseLattice_.reset();
+        if (!state_.empty())
+        {
+            const TermCriteria& tc = state_.params.inverseCriteria;
+            inverseLattice_.reset(new InverseLattice(state_.model, maxInverseIterations(tc), tc.epsilon));
+        }
+    }
+
     ModelState state_;
+    std::unique_ptr<const InverseLattice> inverseLattice_;
 };
 
 } // namespace

@@ -19,8 +19,8 @@ const int kBlock = 128;
 const int kFastSteps = 4;
 /** A Newton step this small (px) leaves a residual of ~|D''| step^2, far below 1e-9 px. */
 const double kSmallStepPx = 1e-3;
-/** Inverse lattice: 64 px cells over the model image, used when there are at least this many
-    points per node to amortise solving the nodes. */
+/** Inverse lattice: 64 px cells over the model image. Without a lattice given, one is built for
+    a call with at least this many points per node, to amortise solving the nodes. */
 const int kLatticeShift = 6;
 const int kPointsPerNode = 16;
 
@@ -169,60 +169,51 @@ void firstOrderStart(const BatchModel& bm, const Point2d* d, int n, Point2d* u)
         u[k] = 2 * d[k] - u[k];
 }
 
-/** Inverse displacement u - d on the nodes (i h, j h), i = -1..nx+1, j = -1..ny+1 of the model
-    image, interpolated by the tensor-product cubic through the 4 x 4 nearest nodes. */
-class InverseLattice
-{
-public:
-    void build(const BatchModel& bm, const DistortionModel& model, int maxIter, double tol)
-    {
-        const Size sz = model.imageSize;
-        const int h = 1 << kLatticeShift;
-        v_.h = h;
-        v_.nx = latticeCells(sz.width, kLatticeShift);
-        v_.ny = latticeCells(sz.height, kLatticeShift);
-        v_.xmax = sz.width - 1.0;
-        v_.ymax = sz.height - 1.0;
-        const int cols = v_.nx + 3, total = cols * (v_.ny + 3);
-        std::vector<Point2d> d(total);
-        for (int j = 0; j < v_.ny + 3; j++)
-            for (int i = 0; i < cols; i++)
-                d[j * cols + i] = Point2d((i - 1.0) * h, (j - 1.0) * h);
-        g_.resize(total);
-        std::vector<uchar> ok(total);
-        const int blocks = (total + kBlock - 1) / kBlock;
-        parallel_for_(Range(0, blocks), [&](const Range& r) {
-            for (int b = r.start; b < r.end; b++)
-            {
-                const int i0 = b * kBlock, n = std::min(kBlock, total - i0);
-                firstOrderStart(bm, &d[i0], n, &g_[i0]);
-                newtonBlock(bm, model, &d[i0], n, &g_[i0], &ok[i0], maxIter, tol);
-            }
-        });
-        // A node without an inverse (far outside the data the field may fold) disables its cells.
-        for (int k = 0; k < total; k++)
-            g_[k] = ok[k] ? g_[k] - d[k] : Point2d(std::numeric_limits<double>::quiet_NaN(), 0.0);
-        v_.g = &g_[0].x;
-    }
-
-    /** Nodes of the lattice of an image of size sz (cells plus the outer ring). */
-    static int numNodes(Size sz)
-    {
-        return (latticeCells(sz.width, kLatticeShift) + 3) * (latticeCells(sz.height, kLatticeShift) + 3);
-    }
-
-    /** Start values for n <= kBlock points (inverseStartBatch). */
-    void start(const Point2d* d, int n, Point2d* u, uchar* valid) const
-    {
-        inverseStartBatch(v_, &d[0].x, n, &u[0].x, valid);
-    }
-
-private:
-    InverseLatticeView v_;   //!< g points into g_
-    std::vector<Point2d> g_;
-};
-
 } // namespace
+
+InverseLattice::InverseLattice(const DistortionModel& model, int maxIter, double tol)
+{
+    CV_Assert(!model.empty());
+    const BatchModelStorage storage(model);
+    const BatchModel& bm = storage.get();
+    const Size sz = model.imageSize;
+    const int h = 1 << kLatticeShift;
+    v_.h = h;
+    v_.nx = latticeCells(sz.width, kLatticeShift);
+    v_.ny = latticeCells(sz.height, kLatticeShift);
+    v_.xmax = sz.width - 1.0;
+    v_.ymax = sz.height - 1.0;
+    const int cols = v_.nx + 3, total = cols * (v_.ny + 3);
+    std::vector<Point2d> d(total);
+    for (int j = 0; j < v_.ny + 3; j++)
+        for (int i = 0; i < cols; i++)
+            d[j * cols + i] = Point2d((i - 1.0) * h, (j - 1.0) * h);
+    g_.resize(total);
+    std::vector<uchar> ok(total);
+    const int blocks = (total + kBlock - 1) / kBlock;
+    parallel_for_(Range(0, blocks), [&](const Range& r) {
+        for (int b = r.start; b < r.end; b++)
+        {
+            const int i0 = b * kBlock, n = std::min(kBlock, total - i0);
+            firstOrderStart(bm, &d[i0], n, &g_[i0]);
+            newtonBlock(bm, model, &d[i0], n, &g_[i0], &ok[i0], maxIter, tol);
+        }
+    });
+    // A node without an inverse (far outside the data the field may fold) disables its cells.
+    for (int k = 0; k < total; k++)
+        g_[k] = ok[k] ? g_[k] - d[k] : Point2d(std::numeric_limits<double>::quiet_NaN(), 0.0);
+    v_.g = &g_[0].x;
+}
+
+int InverseLattice::numNodes(Size sz)
+{
+    return (latticeCells(sz.width, kLatticeShift) + 3) * (latticeCells(sz.height, kLatticeShift) + 3);
+}
+
+void InverseLattice::start(const Point2d* d, int n, Point2d* u, uchar* valid) const
+{
+    inverseStartBatch(v_, &d[0].x, n, &u[0].x, valid);
+}
 
 void forwardPoints(const DistortionModel& model, const PointPairs& points, int n)
 {
@@ -246,7 +237,7 @@ void forwardPoints(const DistortionModel& model, const PointPairs& points, int n
 }
 
 int inversePoints(const DistortionModel& model, const PointPairs& points, int n, uchar* status,
-                  int maxIter, double tol)
+                  int maxIter, double tol, const InverseLattice* lattice)
 {
     CV_INSTRUMENT_REGION();
     CV_Assert(!model.empty());
@@ -256,10 +247,12 @@ int inversePoints(const DistortionModel& model, const PointPairs& points, int n,
         return 0;
     const BatchModelStorage storage(model);
     const BatchModel& bm = storage.get();
-    InverseLattice lattice;
-    const bool useLattice = n >= kPointsPerNode * InverseLattice::numNodes(model.imageSize);
-    if (useLattice)
-        lattice.build(bm, model, maxIter, tol);
+    std::unique_ptr<InverseLattice> own;
+    if (!lattice && n >= kPointsPerNode * InverseLattice::numNodes(model.imageSize))
+    {
+        own.reset(new InverseLattice(model, maxIter, tol));
+        lattice = own.get();
+    }
 
     std::vector<uchar> okBuf(status ? 0 : (size_t)n);
     uchar* ok = status ? status : okBuf.data();
@@ -272,8 +265,8 @@ int inversePoints(const DistortionModel& model, const PointPairs& points, int n,
             loadBlock(points.in, points.depth, i0, m, d);
             // Points without a lattice start get the first-order one, batched.
             uchar started[kBlock] = { 0 };
-            if (useLattice)
-                lattice.start(d, m, u, started);
+            if (lattice)
+                lattice->start(d, m, u, started);
             int rest[kBlock], numRest = 0;
             for (int k = 0; k < m; k++)
                 if (!started[k])

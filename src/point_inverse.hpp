@@ -9,6 +9,7 @@
 #define OPENCV_MICRODISTORT_POINT_INVERSE_HPP
 
 #include "distortion_model.hpp"
+#include "map_compute.hpp"
 
 namespace cv {
 namespace microdistort {
@@ -30,11 +31,34 @@ struct PointPairs
     checks its convergence with), parallel over blocks. */
 CV_EXPORTS void forwardPoints(const DistortionModel& model, const PointPairs& points, int n);
 
-/** Solves D(u) = d for n points (d = points.in, u = points.out): per point the contract of DistortionModel::inverse
-    (|D(u) - d| <= tol px, or u = NaN and status 0), batched: Newton steps with the analytic
-    Jacobian on blocks of points (SIMD model evaluation), started from a bicubic interpolation of
-    the inverse on a 64 px lattice over the model image when n is large enough to pay for it (else
-    from the first-order guess d - (D(d) - d)), parallel over blocks. Convergence is shown either
+/** The interpolated inverse that starts inversePoints: u - d on the nodes of a 64 px lattice over
+    the model image (plus an outer ring), solved there to (maxIter, tol), interpolated bicubically
+    (~1e-3 px). Building it costs about three model evaluations per node, (W/64 + 3)(H/64 + 3)
+    nodes: ~0.2 ms at 2448 x 2048. GenericDistortion keeps one per fitted model. */
+class CV_EXPORTS InverseLattice
+{
+public:
+    InverseLattice(const DistortionModel& model, int maxIter, double tol);
+    InverseLattice(const InverseLattice&) = delete;
+    InverseLattice& operator=(const InverseLattice&) = delete;
+
+    /** Nodes of the lattice for an image of size sz. */
+    static int numNodes(Size sz);
+    /** Start values for n points; valid[k] = 0 (u[k] untouched) outside the model image or next to
+        a node without an inverse. */
+    void start(const Point2d* d, int n, Point2d* u, uchar* valid) const;
+
+private:
+    InverseLatticeView v_;   //!< g points into g_
+    std::vector<Point2d> g_;
+};
+
+/** Solves D(u) = d for n points (d = points.in, u = points.out): per point the contract of
+    DistortionModel::inverse (|D(u) - d| <= tol px, or u = NaN and status 0), batched: Newton steps
+    with the analytic Jacobian on blocks of points (SIMD model evaluation), started from `lattice`
+    (or, without one, from an InverseLattice built for this call when n is large enough to pay for
+    it) inside the model image, else from the first-order guess d - (D(d) - d), parallel over
+    blocks. Convergence is shown either
     by exact evaluation at the result or, after a step short enough, by the step's remainder bound
     (NewtonStepOut::bound in map_compute.hpp): the residual it leaves is then at most tol / 2. A
     point that has not converged after a few plain Newton steps, or whose step is singular, is
@@ -42,7 +66,7 @@ CV_EXPORTS void forwardPoints(const DistortionModel& model, const PointPairs& po
     the number of threads. status may be null. Returns the number of points that did not
     converge. */
 CV_EXPORTS int inversePoints(const DistortionModel& model, const PointPairs& points, int n, uchar* status,
-                             int maxIter, double tol);
+                             int maxIter, double tol, const InverseLattice* lattice = nullptr);
 
 }}} // namespace cv::microdistort::detail
 

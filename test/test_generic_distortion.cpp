@@ -272,6 +272,33 @@ TEST(Microdistort_GenericDistortion, points_in_place_and_into_other_memory)
     }
 }
 
+TEST(Microdistort_GenericDistortion, point_results_do_not_depend_on_the_call)
+{
+    // Every call starts from the model's own inverse lattice, so a point comes out with the same
+    // bits whether it is inverted alone, in a small call or in a large one, before or after a
+    // save / load round trip (which rebuilds the lattice).
+    Fixture& f = sharedFit();
+    Mat src(1, 30000, CV_64FC2);
+    RNG rng(0xca11);
+    rng.fill(src, RNG::UNIFORM, Scalar(-20, -20), Scalar(f.size.width + 20, f.size.height + 20));
+    Mat all;
+    f.model->undistortPoints(src, all);
+    for (int i = 0; i < 30000; i += 997)
+    {
+        Mat one;
+        f.model->undistortPoints(src.colRange(i, i + 1), one);
+        EXPECT_EQ(0, std::memcmp(one.ptr(), all.ptr<Vec2d>(0, i), sizeof(Vec2d))) << "point " << i;
+    }
+    FileStorage fs("model.yml", FileStorage::WRITE | FileStorage::MEMORY);
+    f.model->write(fs);
+    FileStorage in(fs.releaseAndGetString(), FileStorage::READ | FileStorage::MEMORY);
+    Ptr<GenericDistortion> loaded = GenericDistortion::create();
+    loaded->read(in.root());
+    Mat some;
+    loaded->undistortPoints(src.colRange(0, 500), some);
+    EXPECT_EQ(0, std::memcmp(some.ptr(), all.ptr(), 500 * sizeof(Vec2d)));
+}
+
 TEST(Microdistort_GenericDistortion, inverse_is_exact_over_the_whole_image)
 {
     Fixture& f = sharedFit();

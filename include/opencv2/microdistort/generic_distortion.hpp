@@ -57,8 +57,9 @@ remap(distorted, corrected, map1, map2, INTER_LINEAR);
 Complexity of fit(): with N nodes and P linear parameters (radial radii + twice the lattice size
 + 4), one refinement step costs \f$O(N P^2 + P^3)\f$; model selection refines the lattice-free
 candidates and screens the lattice sizes at fixed parameters (see fit()). undistortPoints()
-costs one evaluation of the model and its Jacobian (\f$O(K)\f$) per point when started from the
-interpolated inverse (many points), a few when not.
+costs one evaluation of the model and its Jacobian (\f$O(K)\f$) per point inside the image, where
+an interpolated inverse (built once per model by fit() and read(), ~0.2 ms at 2448×2048) starts
+it; a few outside.
 
 The const methods are thread-safe.
 */
@@ -142,9 +143,11 @@ public:
     \f$|D(u) - d| \le\f$ epsilon px, shown for each point either by exact evaluation or, with the
     default kernels (thin plate, cubic), by a bound on the remainder of the last Newton step of at
     most epsilon / 2: the second derivative of the model along the step, bounded analytically, times
-    half the squared step. From the interpolated inverse that starts many points, one step with one
-    evaluation of the model and its Jacobian usually suffices. Points are processed in SIMD batches,
-    in parallel for large inputs. Points where the iteration does not converge come out as NaN.
+    half the squared step. Inside the image the iteration starts from an interpolated inverse built
+    with the model, and one step with one evaluation of the model and its Jacobian usually
+    suffices; a point gets the same result in a call of any size. Points are processed in SIMD
+    batches, in parallel for large inputs, and may be undistorted in place (dst = src). Points
+    where the iteration does not converge come out as NaN.
     @param src points, N×1/1×N CV_32FC2/CV_64FC2, N×2 CV_32F/CV_64F or vector<Point2f/Point2d>.
     @param dst output of the same shape and depth as src.
     */
