@@ -107,7 +107,7 @@ public:
             ok = status.getMat();
         }
         if (ok.empty() || !ok.isContinuous())
-            ok.create(n, 1, CV_8U);
+            ok = Mat(n, 1, CV_8U);   // not create(): on a non-continuous status of this size it is a no-op
         const TermCriteria& tc = state_.params.inverseCriteria;
         const int maxIter = maxInverseIterations(tc);
         const int failed = inversePoints(state_.model, PointPairs(d.data, u.points(), d.depth()), n, ok.ptr<uchar>(),

@@ -251,6 +251,12 @@ TEST(Microdistort_GenericDistortion, points_in_place_and_into_other_memory)
         f.model->undistortPointsWithStatus(src, other, status);
         EXPECT_EQ(0, cvtest::norm(other, ref, NORM_INF));
         EXPECT_EQ(0, cvtest::norm(status, refStatus, NORM_INF));
+        Mat statusCols(300, 3, CV_8U, Scalar(7));
+        Mat statusColumn = statusCols.col(1);   // the right type and size, not continuous
+        f.model->undistortPointsWithStatus(src, other, statusColumn);
+        EXPECT_EQ(0, cvtest::norm(statusColumn, refStatus, NORM_INF));
+        EXPECT_EQ(0, cvtest::norm(statusCols.col(0), Mat(300, 1, CV_8U, Scalar(7)), NORM_INF));
+        EXPECT_EQ(0, cvtest::norm(statusCols.col(2), Mat(300, 1, CV_8U, Scalar(7)), NORM_INF));
 
         Mat big(3, 600, type, Scalar::all(-1));
         Mat roi = big(Rect(100, 1, 300, 1));   // a continuous part of another array
