@@ -155,8 +155,9 @@ endfunction()
 if(MD_DISPATCH_SIMD AND CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$"
    AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   set(md_avx2_features SSE3 SSSE3 SSE4_1 SSE4_2 POPCNT AVX FMA3 AVX2)
-  md_add_dispatch_variant(AVX2 "-mavx2;-mfma;-mf16c;-mpopcnt" "${md_avx2_features}")
-  set(md_avx512_flags -mavx2 -mfma -mf16c -mpopcnt -mavx512f -mavx512cd -mavx512vl -mavx512bw -mavx512dq)
+  set(md_avx2_flags -mavx2 -mfma -mf16c -mpopcnt)
+  md_add_dispatch_variant(AVX2 "${md_avx2_flags}" "${md_avx2_features}")
+  set(md_avx512_flags ${md_avx2_flags} -mavx512f -mavx512cd -mavx512vl -mavx512bw -mavx512dq)
   if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
     # GCC 12's own avx512fintrin.h trips -Wmaybe-uninitialized (optimised) and -Wuninitialized
     # (-O1 with the sanitizers) on its _mm512_undefined_* idiom (GCC bug 105593, fixed in 13):

@@ -227,7 +227,7 @@ inline void kernel1D(const VD& a, double eps2, VD& phi, VD& dphi, VD* d2phi = nu
 }
 
 /** Accumulated normalised displacement and Jacobian of a lane group; with CURV also what the
-    Newton remainder bound needs (see CurvatureInfo in map_compute.hpp). */
+    Newton remainder bound needs (NewtonStepOut::bound: latticeCurvature, radialCurvature). */
 struct Acc
 {
     VD dx, dy, j00, j01, j10, j11;
@@ -411,29 +411,29 @@ inline void storeGroup(const Acc& a, int i, int count, double* dx, double* dy, d
     {
         vdStore(dx + i, a.dx);
         vdStore(dy + i, a.dy);
-        if (!JAC)
-            return;
     }
-    double out[6][kLanes64];
-    vdStore(out[0], a.dx); vdStore(out[1], a.dy);
+    else
+    {
+        double x[kLanes64], y[kLanes64];
+        vdStore(x, a.dx);
+        vdStore(y, a.dy);
+        std::copy(x, x + count, dx + i);
+        std::copy(y, y + count, dy + i);
+    }
     if (JAC)
     {
-        vdStore(out[2], a.j00); vdStore(out[3], a.j01); vdStore(out[4], a.j10); vdStore(out[5], a.j11);
-    }
-    for (int l = 0; l < count; l++)
-    {
-        dx[i + l] = out[0][l];
-        dy[i + l] = out[1][l];
-        if (JAC)
+        double j[4][kLanes64];
+        vdStore(j[0], a.j00); vdStore(j[1], a.j01); vdStore(j[2], a.j10); vdStore(j[3], a.j11);
+        for (int l = 0; l < count; l++)
             for (int c = 0; c < 4; c++)
-                jac[4 * (i + l) + c] = out[2 + c][l];
+                jac[4 * (i + l) + c] = j[c][l];
     }
 }
 
-/** Runs body(offset, count, px, py) over n points in groups of 2 and 1 lane groups, the tail
-    through the same lanes padded with its last point, so that a point's value does not depend on
-    where a batch starts: single- and multi-threaded results agree. px/py hold G * kLanes64 values
-    from the offset on. */
+/** Runs body2(i, px, py, count) over n points two lane groups at a time, then body1 on one group
+    at a time; px/py are the coordinates from point i on (G * kLanes64 of them), count the points
+    to store. The tail goes through the same lanes padded with its last point, so that a point's
+    value does not depend on where a batch starts: single- and multi-threaded results agree. */
 template<typename Body2, typename Body1>
 inline void forLaneGroups(const double* ux, const double* uy, int n, const Body2& body2, const Body1& body1)
 {
@@ -790,8 +790,6 @@ void inverseStartBatch(const InverseLatticeView& lat, const double* d, int n, do
         cubicLagrangeWeights(x * invH - ci, wx);
         cubicLagrangeWeights(y * invH - cj, wy);
         const double* g = lat.g + 2 * ((size_t)cj * cols + ci);
-        double gx = 0, gy = 0;
-#if CV_SIMD_64F
         // One stencil row is 4 nodes = 8 interleaved doubles: weights (wx0, wx0, wx1, wx1, ...).
         double wxx[8];
         for (int c = 0; c < 8; c++)
@@ -809,16 +807,8 @@ void inverseStartBatch(const InverseLatticeView& lat, const double* d, int n, do
         double sum[8];
         for (int c = 0; c < 8 / kLanes64; c++)
             vdStore(sum + c * kLanes64, acc[c]);
-        gx = (sum[0] + sum[2]) + (sum[4] + sum[6]);
-        gy = (sum[1] + sum[3]) + (sum[5] + sum[7]);
-#else
-        for (int b = 0; b < 4; b++)
-        {
-            const double* row = g + 2 * (size_t)b * cols;
-            gx += (wx[0] * row[0] + wx[1] * row[2] + wx[2] * row[4] + wx[3] * row[6]) * wy[b];
-            gy += (wx[0] * row[1] + wx[1] * row[3] + wx[2] * row[5] + wx[3] * row[7]) * wy[b];
-        }
-#endif
+        const double gx = (sum[0] + sum[2]) + (sum[4] + sum[6]);
+        const double gy = (sum[1] + sum[3]) + (sum[5] + sum[7]);
         if (cvIsNaN(gx) || cvIsNaN(gy))
             continue;
         u[2 * k] = x + gx;

@@ -127,7 +127,7 @@ void loadBlock(const void* data, int depth, int i0, int m, Point2d* p)
 }
 
 /** p into points i0 .. i0 + m of `data`. */
-void storeBlock(const Point2d* p, int m, int depth, int i0, void* data)
+void storeBlock(void* data, int depth, int i0, int m, const Point2d* p)
 {
     if (depth == CV_64F)
     {
@@ -144,6 +144,16 @@ void checkPointPairs(const PointPairs& points, int n)
     CV_CheckGE(n, 0, "number of points must be non-negative");
     CV_Check(points.depth, points.depth == CV_32F || points.depth == CV_64F, "points must be CV_32F or CV_64F");
     CV_Assert(n == 0 || (points.in && points.out));
+}
+
+/** body(i0, m) for the blocks [i0, i0 + m) of kBlock points covering n, in parallel. */
+template<typename Body>
+void forEachBlock(int n, double nstripes, const Body& body)
+{
+    parallel_for_(Range(0, (n + kBlock - 1) / kBlock), [&](const Range& r) {
+        for (int b = r.start; b < r.end; b++)
+            body(b * kBlock, std::min(kBlock, n - b * kBlock));
+    }, nstripes);
 }
 
 /** D(u) for n <= kBlock points (batched SIMD evaluation). */
@@ -190,14 +200,9 @@ InverseLattice::InverseLattice(const DistortionModel& model, int maxIter, double
             d[j * cols + i] = Point2d((i - 1.0) * h, (j - 1.0) * h);
     g_.resize(total);
     std::vector<uchar> ok(total);
-    const int blocks = (total + kBlock - 1) / kBlock;
-    parallel_for_(Range(0, blocks), [&](const Range& r) {
-        for (int b = r.start; b < r.end; b++)
-        {
-            const int i0 = b * kBlock, n = std::min(kBlock, total - i0);
-            firstOrderStart(bm, &d[i0], n, &g_[i0]);
-            newtonBlock(bm, model, &d[i0], n, &g_[i0], &ok[i0], maxIter, tol);
-        }
+    forEachBlock(total, -1, [&](int i0, int m) {
+        firstOrderStart(bm, &d[i0], m, &g_[i0]);
+        newtonBlock(bm, model, &d[i0], m, &g_[i0], &ok[i0], maxIter, tol);
     });
     // A node without an inverse (far outside the data the field may fold) disables its cells.
     for (int k = 0; k < total; k++)
@@ -223,17 +228,12 @@ void forwardPoints(const DistortionModel& model, const PointPairs& points, int n
     if (n == 0)
         return;
     const BatchModelStorage storage(model);
-    const int blocks = (n + kBlock - 1) / kBlock;
-    parallel_for_(Range(0, blocks), [&](const Range& r) {
-        for (int b = r.start; b < r.end; b++)
-        {
-            const int i0 = b * kBlock, m = std::min(kBlock, n - i0);
-            Point2d u[kBlock], d[kBlock];
-            loadBlock(points.in, points.depth, i0, m, u);
-            forwardBlock(storage.get(), u, m, d);
-            storeBlock(d, m, points.depth, i0, points.out);
-        }
-    }, n / 4096.0);
+    forEachBlock(n, n / 4096.0, [&](int i0, int m) {
+        Point2d u[kBlock], d[kBlock];
+        loadBlock(points.in, points.depth, i0, m, u);
+        forwardBlock(storage.get(), u, m, d);
+        storeBlock(points.out, points.depth, i0, m, d);
+    });
 }
 
 int inversePoints(const DistortionModel& model, const PointPairs& points, int n, uchar* status,
@@ -256,34 +256,29 @@ int inversePoints(const DistortionModel& model, const PointPairs& points, int n,
 
     std::vector<uchar> okBuf(status ? 0 : (size_t)n);
     uchar* ok = status ? status : okBuf.data();
-    const int blocks = (n + kBlock - 1) / kBlock;
-    parallel_for_(Range(0, blocks), [&](const Range& r) {
-        for (int b = r.start; b < r.end; b++)
+    forEachBlock(n, n / 4096.0, [&](int i0, int m) {
+        Point2d d[kBlock], u[kBlock];
+        loadBlock(points.in, points.depth, i0, m, d);
+        // Points without a lattice start get the first-order one, batched.
+        uchar started[kBlock] = { 0 };
+        if (lattice)
+            lattice->start(d, m, u, started);
+        int rest[kBlock], numRest = 0;
+        for (int k = 0; k < m; k++)
+            if (!started[k])
+                rest[numRest++] = k;
+        if (numRest > 0)
         {
-            const int i0 = b * kBlock, m = std::min(kBlock, n - i0);
-            Point2d d[kBlock], u[kBlock];
-            loadBlock(points.in, points.depth, i0, m, d);
-            // Points without a lattice start get the first-order one, batched.
-            uchar started[kBlock] = { 0 };
-            if (lattice)
-                lattice->start(d, m, u, started);
-            int rest[kBlock], numRest = 0;
-            for (int k = 0; k < m; k++)
-                if (!started[k])
-                    rest[numRest++] = k;
-            if (numRest > 0)
-            {
-                Point2d dr[kBlock], ur[kBlock];
-                for (int k = 0; k < numRest; k++)
-                    dr[k] = d[rest[k]];
-                firstOrderStart(bm, dr, numRest, ur);
-                for (int k = 0; k < numRest; k++)
-                    u[rest[k]] = ur[k];
-            }
-            newtonBlock(bm, model, d, m, u, ok + i0, maxIter, tol);
-            storeBlock(u, m, points.depth, i0, points.out);
+            Point2d dr[kBlock], ur[kBlock];
+            for (int k = 0; k < numRest; k++)
+                dr[k] = d[rest[k]];
+            firstOrderStart(bm, dr, numRest, ur);
+            for (int k = 0; k < numRest; k++)
+                u[rest[k]] = ur[k];
         }
-    }, n / 4096.0);
+        newtonBlock(bm, model, d, m, u, ok + i0, maxIter, tol);
+        storeBlock(points.out, points.depth, i0, m, u);
+    });
     int failed = 0;
     for (int i = 0; i < n; i++)
         failed += ok[i] ? 0 : 1;
