@@ -8,6 +8,7 @@
 #include "opencv2/core/utility.hpp"
 #include "opencv2/features2d.hpp"
 #include "opencv2/imgproc.hpp"
+#include "opencv2/microdistort/detection.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -221,12 +222,13 @@ RenderedTarget renderTarget(const DistortionTruth& truth, cv::Size sz, RenderPat
     return t;
 }
 
-DetectedNodes detectNodes(const RenderedTarget& t, const RenderOptions& o)
+DetectedNodes detectNodes(const RenderedTarget& t, const RenderOptions& o, bool refineDots)
 {
     CV_Assert(!t.image.empty());
     DetectedNodes out;
     std::vector<cv::Point2f> found;
     bool ok = false;
+    const double radiusPx = 0.5 * o.dotDiameter * t.pitchPx;
     if (t.pattern == RENDER_CHESSBOARD)
     {
         ok = cv::findChessboardCornersSB(t.image, t.patternSize, found, cv::CALIB_CB_EXHAUSTIVE | cv::CALIB_CB_ACCURACY);
@@ -234,7 +236,6 @@ DetectedNodes detectNodes(const RenderedTarget& t, const RenderOptions& o)
     else
     {
         // Dots of known size; thresholds between the darkest background (vignetted) and the dots.
-        const double radiusPx = 0.5 * o.dotDiameter * t.pitchPx;
         cv::SimpleBlobDetector::Params bp;
         bp.blobColor = 0;
         bp.filterByColor = true;
@@ -258,17 +259,22 @@ DetectedNodes detectNodes(const RenderedTarget& t, const RenderOptions& o)
     }
     if (!ok || found.size() != t.trueImagePoints.size())
         return out;
+    // Double from here on: float resolution at 2000 px is 1e-4 px.
+    std::vector<cv::Point2d> nodes(found.begin(), found.end());
+    if (t.pattern == RENDER_DOT_GRID && refineDots &&
+        cv::microdistort::refineDotCenters(t.image, nodes, radiusPx) != (int)nodes.size())
+        return out;
 
     // Match each detection to the nearest true node; the detector may enumerate from any corner.
     const double maxDist = t.pitchPx / 3;
     std::vector<int> match(t.trueImagePoints.size(), -1);
-    for (int k = 0; k < (int)found.size(); k++)
+    for (int k = 0; k < (int)nodes.size(); k++)
     {
         int best = -1;
         double bestDist = maxDist;
         for (int i = 0; i < (int)t.trueImagePoints.size(); i++)
         {
-            const double dd = cv::norm(cv::Point2d(found[k]) - t.trueImagePoints[i]);
+            const double dd = cv::norm(nodes[k] - t.trueImagePoints[i]);
             if (dd < bestDist)
             {
                 bestDist = dd;
@@ -282,7 +288,7 @@ DetectedNodes detectNodes(const RenderedTarget& t, const RenderOptions& o)
     double ss = 0;
     for (size_t i = 0; i < match.size(); i++)
     {
-        const cv::Point2d a = t.objectPoints[i], d(found[match[i]]);
+        const cv::Point2d a = t.objectPoints[i], d = nodes[match[i]];
         out.objectPoints.push_back(cv::Point3f((float)a.x, (float)a.y, 0.f));
         out.objectPoints2d.push_back(a);
         out.imagePoints.push_back(d);

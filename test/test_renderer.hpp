@@ -8,8 +8,8 @@
 // Rendered calibration images seen through a known distortion (issue 4, item 6): a chessboard or a
 // dot grid on a planar target, imaged by a homography and a DistortionTruth, area-sampled, blurred
 // by a Gaussian PSF, darkened by vignetting, with photon (Poisson) and read noise, quantised to 8
-// bits. Then detected with OpenCV's detectors, so that detection error becomes part of an accuracy
-// measurement. Used by the accuracy benchmark and tests; gtest-free.
+// bits. Then detected (OpenCV's detectors, the dot centres refined by the module), so that detection
+// error becomes part of an accuracy measurement. Used by the accuracy benchmark and tests; gtest-free.
 
 #include "opencv2/core.hpp"
 #include "test_truths.hpp"
@@ -22,7 +22,8 @@ namespace opencv_test {
 enum RenderPattern
 {
     RENDER_CHESSBOARD = 0,  //!< black/white squares; nodes = inner corners (cv::findChessboardCornersSB)
-    RENDER_DOT_GRID = 1     //!< dark dots on white; nodes = dot centres (cv::findCirclesGrid, symmetric)
+    RENDER_DOT_GRID = 1     //!< dark dots on white; nodes = dot centres (cv::findCirclesGrid, symmetric, then
+                            //!< cv::microdistort::refineDotCenters)
 };
 
 /** @brief Image formation of renderTarget(). */
@@ -77,13 +78,14 @@ struct DetectedNodes
 };
 
 /** @brief Detects the nodes: cv::findChessboardCornersSB (CALIB_CB_EXHAUSTIVE | CALIB_CB_ACCURACY)
-or cv::findCirclesGrid (symmetric grid, SimpleBlobDetector sized for the dots).
+or cv::findCirclesGrid (symmetric grid, SimpleBlobDetector sized for the dots) followed, when
+@p refineDots, by cv::microdistort::refineDotCenters (a dot it cannot refine makes @c found false).
 
 The detector's ordering (it may start at another corner) is resolved by matching every detection
 to the nearest true node (within a third of the pitch); a detection without a match makes
 @c found false.
 */
-DetectedNodes detectNodes(const RenderedTarget& target, const RenderOptions& options);
+DetectedNodes detectNodes(const RenderedTarget& target, const RenderOptions& options, bool refineDots = true);
 
 } // namespace opencv_test
 

@@ -10,7 +10,8 @@
 //   table     truth x model table (RMS inside the node hull / over the whole image) at --sigma, --pitch
 //   sweeps    the paper's experiments: error vs number of control radii, vs control lattice, vs sigma
 //   rendered  chessboard and dot-grid images rendered through each truth (test/test_renderer.hpp),
-//             detected with OpenCV's detectors, so detection error is part of the measurement
+//             detected (OpenCV's detectors; dot centres refined by cv::microdistort::refineDotCenters,
+//             and scored unrefined too), so detection error is part of the measurement
 //   all       all of the above
 // Everything printed is also written as CSV (and the sweeps as PNG plots) into --out.
 
@@ -477,21 +478,38 @@ void runSweeps(const Config& c)
                 join(c, "sweep_lattice.csv").c_str(), join(c, "sweep_sigma.csv").c_str(), seconds(t0));
 }
 
+//! One detection of a rendered pattern: how its nodes are found, and the tables it goes into.
+struct RenderedDetection
+{
+    RenderPattern pattern;
+    bool refineDots;       //!< dots: cv::microdistort::refineDotCenters after OpenCV's blob centres
+    std::string name;      //!< table and CSV name
+    std::vector<Scenario> rows;
+    std::vector<std::string> detectionRms;
+};
+
 //! Mode "rendered": chessboard and dot-grid images through every truth, detected, fitted, scored.
+//! Each dot image is scored twice, with the module's refined centres (what issue 4 checks) and with
+//! OpenCV's blob centres as they come (a diagnostic: what the refinement is worth).
 void runRendered(const Config& c)
 {
     const int64 t0 = cv::getTickCount();
     const RenderOptions opt;
     for (RenderPattern pattern : { RENDER_CHESSBOARD, RENDER_DOT_GRID })
     {
-        const std::string pname = pattern == RENDER_CHESSBOARD ? "chessboard" : "dots";
-        std::vector<Scenario> rows;
-        std::vector<std::string> detection;
+        std::vector<RenderedDetection> detections;
+        if (pattern == RENDER_CHESSBOARD)
+            detections.push_back({ pattern, false, "chessboard", {}, {} });
+        else
+        {
+            detections.push_back({ pattern, true, "dots", {}, {} });
+            detections.push_back({ pattern, false, "dots-blob", {}, {} });
+        }
         for (TruthKind k : c.truths)
         {
             const cv::Ptr<DistortionTruth> truth = makeTruth(k, c.size);
-            std::vector<Scenario> trials;
-            double detectionRms = 0;
+            std::vector<std::vector<Scenario>> trials(detections.size());
+            std::vector<double> detectionRms(detections.size(), 0.0);
             for (int t = 0; t < c.trials; t++)
             {
                 // Trial 0 keeps the seed of the single-trial runs: their tables stay comparable.
@@ -499,40 +517,53 @@ void runRendered(const Config& c)
                 const int64 tr = cv::getTickCount();
                 const RenderedTarget target = renderTarget(*truth, c.size, pattern, c.pitch, opt, rng);
                 const double renderSec = seconds(tr);
-                const int64 td = cv::getTickCount();
-                const DetectedNodes det = detectNodes(target, opt);
-                const double detectSec = seconds(td);
                 if (c.saveImages && t == 0)
-                    cv::imwrite(join(c, "rendered_" + pname + "_" + truth->name() + ".png"), target.image);
-                if (!det.found)
+                    cv::imwrite(join(c, "rendered_" + detections[0].name + "_" + truth->name() + ".png"), target.image);
+                for (size_t d = 0; d < detections.size(); d++)
                 {
-                    std::printf("  %-10s %-14s trial %d NOT DETECTED (render %.1f s, detect %.1f s)\n", pname.c_str(),
-                                truth->name().c_str(), t, renderSec, detectSec);
-                    continue;
+                    const int64 td = cv::getTickCount();
+                    const DetectedNodes det = detectNodes(target, opt, detections[d].refineDots);
+                    const double detectSec = seconds(td);
+                    if (!det.found)
+                    {
+                        std::printf("  %-10s %-14s trial %d NOT DETECTED (render %.1f s, detect %.1f s)\n",
+                                    detections[d].name.c_str(), truth->name().c_str(), t, renderSec, detectSec);
+                        continue;
+                    }
+                    const DenseTestPoints pts = makeDenseTestPoints(*truth, c.size, det.imagePoints, 32);
+                    Scenario s;
+                    s.label = truth->name();
+                    s.note = cv::format("%d nodes, detection error rms %.4f max %.4f px, render %.1f s, detect %.1f s",
+                                        (int)det.imagePoints.size(), det.detectionRms, det.detectionMax, renderSec, detectSec);
+                    s.scores.push_back(scoreGenericDistortion(GenericDistortion::Params(), det.objectPoints, det.imagePoints, c.size, pts));
+                    const std::vector<ModelScore> a = scoreAnchors(det.objectPoints2d, det.imagePoints, c.size, pts);
+                    s.scores.insert(s.scores.end(), a.begin(), a.end());
+                    trials[d].push_back(s);
+                    detectionRms[d] += det.detectionRms;
                 }
-                const DenseTestPoints pts = makeDenseTestPoints(*truth, c.size, det.imagePoints, 32);
-                Scenario s;
-                s.label = truth->name();
-                s.note = cv::format("%d nodes, detection error rms %.4f max %.4f px, render %.1f s, detect %.1f s",
-                                    (int)det.imagePoints.size(), det.detectionRms, det.detectionMax, renderSec, detectSec);
-                s.scores.push_back(scoreGenericDistortion(GenericDistortion::Params(), det.objectPoints, det.imagePoints, c.size, pts));
-                const std::vector<ModelScore> a = scoreAnchors(det.objectPoints2d, det.imagePoints, c.size, pts);
-                s.scores.insert(s.scores.end(), a.begin(), a.end());
-                trials.push_back(s);
-                detectionRms += det.detectionRms;
             }
-            if (trials.empty())
-                continue;
-            rows.push_back(aggregate(trials));
-            detection.push_back(cv::format("%.6g", detectionRms / trials.size()));
-            std::printf("  %-10s %-14s done (%.0f s so far)\n", pname.c_str(), truth->name().c_str(), seconds(t0));
+            for (size_t d = 0; d < detections.size(); d++)
+            {
+                if (trials[d].empty())
+                    continue;
+                detections[d].rows.push_back(aggregate(trials[d]));
+                detections[d].detectionRms.push_back(cv::format("%.6g", detectionRms[d] / trials[d].size()));
+            }
+            std::printf("  %-10s %-14s done (%.0f s so far)\n", detections[0].name.c_str(), truth->name().c_str(), seconds(t0));
             std::fflush(stdout);
         }
-        if (rows.empty())
-            continue;
-        printTable(cv::format("rendered %s, pitch %g px, %dx%d, detection error included (check: ours <= best anchor)",
-                              pname.c_str(), c.pitch, c.size.width, c.size.height), rows, true);
-        writeScenariosCsv(join(c, cv::format("rendered_%s_pitch%g.csv", pname.c_str(), c.pitch)), rows, "detection_rms", detection);
+        for (const RenderedDetection& d : detections)
+        {
+            if (d.rows.empty())
+                continue;
+            const std::string what = d.refineDots ? "refined dot centres, detection error included (check: ours <= best anchor)"
+                                   : pattern == RENDER_DOT_GRID ? "OpenCV's blob centres unrefined (diagnostic; check: ours <= best anchor)"
+                                   : "detection error included (check: ours <= best anchor)";
+            printTable(cv::format("rendered %s, pitch %g px, %dx%d, %s", d.name.c_str(), c.pitch, c.size.width, c.size.height,
+                                  what.c_str()), d.rows, true);
+            writeScenariosCsv(join(c, cv::format("rendered_%s_pitch%g.csv", d.name.c_str(), c.pitch)), d.rows,
+                              "detection_rms", d.detectionRms);
+        }
     }
     std::printf("rendered: %.0f s\n", seconds(t0));
 }

@@ -6,6 +6,7 @@
 #define OPENCV_MICRODISTORT_HPP
 
 #include "opencv2/microdistort/generic_distortion.hpp"
+#include "opencv2/microdistort/detection.hpp"
 
 /** @defgroup microdistort Generic lens distortion models for metrology under optical microscopes
 
@@ -24,7 +25,8 @@ linearly inside (variable projection), and the number of control radii, the cont
 the smoothing are chosen by cross-validation on the nodes. The fitted model corrects points
 (cv::microdistort::GenericDistortion::undistortPoints), applies the distortion
 (cv::microdistort::GenericDistortion::distortPoints) and builds maps for cv::remap
-(cv::microdistort::GenericDistortion::initUndistortRectifyMap).
+(cv::microdistort::GenericDistortion::initUndistortRectifyMap). cv::microdistort::refineDotCenters
+gives dot-grid targets sub-pixel centres that uneven illumination does not bias.
 
 Use it where the residual of OpenCV's parametric models (cv::calibrateCamera) matters: digital
 image correlation (DIC), dimensional measurement under a microscope.

@@ -234,6 +234,27 @@ class microdistort_test(NewOpenCVTests):
         mb, _ = b.initUndistortRectifyMap((160, 120), cv.CV_32FC2)
         self.assertEqual(cv.norm(mb, ma, cv.NORM_INF), 0.0)
 
+    def test_refine_dot_centers(self):
+        # Dark dots drawn anti-aliased at sub-pixel centres, blurred, under a 30 % illumination ramp.
+        h, w, r = 200, 300, 12.0
+        truth = np.array([[60.3, 60.7], [150.6, 100.2], [240.2, 139.9]])
+        img = np.full((h, w), 200, np.uint8)
+        for x, y in truth:
+            cv.circle(img, (int(round(x * 256)), int(round(y * 256))), int(round(r * 256)), 20, -1, cv.LINE_AA, 8)
+        img = cv.GaussianBlur(img, (0, 0), 1.0)
+        ramp = np.linspace(1.0, 0.7, w)[np.newaxis, :]
+        img = np.clip(img * ramp, 0, 255).astype(np.uint8)
+        start = (truth + [[0.8, -0.7]]).astype(np.float32).reshape(-1, 1, 2)
+        n, refined, status = cv.microdistort.refineDotCenters(img, start, r, cv.microdistort.DOTS_DARK,
+                                                              status=None)
+        self.assertEqual(n, 3)
+        self.assertEqual(status.ravel().tolist(), [1, 1, 1])
+        # px: cv.circle's anti-aliasing, not the refinement, limits this
+        self.assertLess(np.abs(refined.reshape(-1, 2) - truth).max(), 0.05)
+        with self.assertRaises(cv.error):
+            cv.microdistort.refineDotCenters(cv.merge([img, img, img]), start, r)
+
+
     def test_save_load_yml(self):
         model = fitted_model()['model']
         fname = os.path.join(self.tmpdir, "model.yml")
