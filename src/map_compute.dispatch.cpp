@@ -82,8 +82,9 @@ BatchModelStorage::BatchModelStorage(const DistortionModel& model)
         bm_.quad[i] = model.useQuadratic ? model.quadratic[i] : 0.0;
         bm_.quart[i] = model.useQuartic ? model.quartic[i] : 0.0;
     }
-    const auto bounded = [](int kernel) { return kernel == RBF_THIN_PLATE || kernel == RBF_CUBIC; };
-    bm_.boundable = (bm_.numRadial == 0 || bounded(bm_.radialKernel)) && (bm_.numControl == 0 || bounded(bm_.asymKernel));
+    const int rk = bm_.radialKernel, ak = bm_.asymKernel;
+    bm_.boundable = (bm_.numRadial == 0 || rk == RBF_THIN_PLATE || rk == RBF_CUBIC) &&
+                    (bm_.numControl == 0 || ak == RBF_THIN_PLATE || ak == RBF_CUBIC || ak == RBF_QUINTIC);
     for (double w : radialWeights_)
         bm_.radWeightSum += std::abs(w);
     bm_.quadNorm = std::hypot(bm_.quad[0], bm_.quad[1]);

@@ -165,7 +165,7 @@ inline void cubicLagrangeWeights(double t, double w[4])
 /** Bound on the norm of the Hessian of phi(|x|) at r > 0, from q = phi'(r) / r, for the kernels
     whose Newton remainder the point inversion can bound (0 for the others, which it never asks):
     thin plate (2 log r + 1) I + 2 x x^T / r^2, eigenvalues q and q + 2 (q = 2 log r + 1), norm
-    |q + 1| + 1; cubic 3 r I + 3 x x^T / r, norm 6 r. */
+    |q + 1| + 1; cubic 3 r I + 3 x x^T / r, norm 6 r; quintic 5 r^3 I + 15 r x x^T, norm 20 r^3. */
 template<int KERNEL>
 inline VD hessianNormAt(const VD& q)
 {
@@ -173,6 +173,8 @@ inline VD hessianNormAt(const VD& q)
         return vdAbs(q + vdSet(1.0)) + vdSet(1.0);
     if (KERNEL == RBF_CUBIC)
         return q + q;
+    if (KERNEL == RBF_QUINTIC)
+        return q * vdSet(4.0);
     return vdSet(0.0);
 }
 
@@ -231,7 +233,7 @@ inline void kernel1D(const VD& a, double eps2, VD& phi, VD& dphi, VD* d2phi = nu
 struct Acc
 {
     VD dx, dy, j00, j01, j10, j11;
-    VD latCurv, latR2Min, radD2, radDelta, radDDelta, radKnotMin;
+    VD latCurv, latR2Min, latWR2, radD2, radDelta, radDDelta, radKnotMin;
 };
 
 /** Radial term n delta(rho) (and its Jacobian) about the COD, v = un - cod. */
@@ -307,6 +309,8 @@ inline void addLattice(const BatchModel& m, const VD* ux, const VD* uy, Acc* a)
             {
                 a[g].latCurv = vdFma(vdSet(m.ctrlWNorm[k]), hessianNormAt<KERNEL>(q), a[g].latCurv);
                 a[g].latR2Min = vdMin(a[g].latR2Min, r2);
+                if (KERNEL == RBF_QUINTIC)
+                    a[g].latWR2 = vdFma(vdSet(m.ctrlWNorm[k]), r2, a[g].latWR2);
             }
             a[g].dx = vdFma(wx, phi, a[g].dx);
             a[g].dy = vdFma(wy, phi, a[g].dy);
@@ -349,7 +353,7 @@ inline void evalLanes(const BatchModel& m, const double* px, const double* py, A
         a[g].j00 = one; a[g].j01 = zero; a[g].j10 = zero; a[g].j11 = one;
         if (CURV)
         {
-            a[g].latCurv = zero; a[g].latR2Min = vdSet(DBL_MAX);
+            a[g].latCurv = zero; a[g].latR2Min = vdSet(DBL_MAX); a[g].latWR2 = zero;
             a[g].radD2 = zero; a[g].radDelta = zero; a[g].radDDelta = zero; a[g].radKnotMin = vdSet(DBL_MAX);
         }
         const VD vx = ux[g] - vdSet(m.codX), vy = uy[g] - vdSet(m.codY);
@@ -485,6 +489,13 @@ inline VD latticeCurvature(const BatchModel& m, const Acc& a, const VD& l, VD& v
         const VD rMin = vdSqrt(a.latR2Min);
         valid = vdSelect(l * vdSet(kReach) <= rMin, valid, inf);
         return a.latCurv + vdSet(4 * m.latWeightSum) * l / rMin;
+    }
+    if (m.asymKernel == RBF_QUINTIC)
+    {
+        // ||H|| = 20 r^3 grows by at most 20 (3 r^2 l + 3 r l^2 + l^3); summed with the weights,
+        // sum |w| r <= sqrt(sum |w| sum |w| r^2) (Cauchy-Schwarz).
+        const VD S0 = vdSet(m.latWeightSum), S2 = a.latWR2, S1 = vdSqrt(S0 * S2);
+        return a.latCurv + vdSet(20.0) * l * vdFma(vdSet(3.0), S2, l * vdFma(vdSet(3.0), S1, l * S0));
     }
     return a.latCurv + vdSet(6 * m.latWeightSum) * l;   // cubic: ||H|| = 6 r
 }

@@ -90,7 +90,10 @@ VarProProblem::VarProProblem(const std::vector<ViewData>& views, const Distortio
     for (int k = 0; k < K; k++)
         C.row(k) << base_.controlPoints[k].x, base_.controlPoints[k].y;
     if (K > 0)
-        basis_ = SideConditionBasis(C, 1);
+        // At least affine (the gauge: H owns the affine part), and as high as the kernel's order
+        // needs for w^T Phi w to be a semi-norm (quadratic for the quintic): with affine
+        // conditions only, a quintic lattice's regulariser is indefinite.
+        basis_ = SideConditionBasis(C, std::max(1, rbfMinTailDegree(base_.asymKernel)));
 
     // Regulariser R = L^T L (reduced layout), on the lattice only: the kernel's native energy
     // w^T Phi w on the side-condition null space (for the thin plate, the bending energy, so the

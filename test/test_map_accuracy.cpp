@@ -372,14 +372,18 @@ TEST(Microdistort_NewtonStep, remainder_bound_holds)
     // second-order remainder. Each part of the model alone (where its term of the bound is close
     // to attained in some direction) and all parts together, for each kernel the bound covers.
     RNG rng(0xb0d5);
-    const int kernels[] = { cv::microdistort::RBF_CUBIC, cv::microdistort::RBF_THIN_PLATE };
+    const int radialKernels[] = { cv::microdistort::RBF_CUBIC, cv::microdistort::RBF_THIN_PLATE };
+    const int latticeKernels[] = { cv::microdistort::RBF_CUBIC, cv::microdistort::RBF_THIN_PLATE,
+                                   cv::microdistort::RBF_QUINTIC };
     enum { RADIAL, LATTICE, QUADRATIC, QUARTIC, ALL };
     for (int part : { RADIAL, LATTICE, QUADRATIC, QUARTIC, ALL })
-        for (int rk : kernels)
-            for (int ak : kernels)
+        for (int rk : radialKernels)
+            for (int ak : latticeKernels)
             {
-                if ((part == QUADRATIC || part == QUARTIC) && (rk != kernels[0] || ak != kernels[0]))
+                if ((part == QUADRATIC || part == QUARTIC) && (rk != radialKernels[0] || ak != latticeKernels[0]))
                     continue;   // no kernel involved
+                if (part == RADIAL && ak != latticeKernels[0])
+                    continue;   // the lattice is cleared
                 SCOPED_TRACE(cv::format("part %d, radial kernel %d, lattice kernel %d", part, rk, ak));
                 DistortionModel m = makeKernelMixModel(rng, rk, ak);
                 m.useQuartic = true;

@@ -68,6 +68,49 @@ TEST(Microdistort_Refinement, spectral_gcv_matches_direct)
     EXPECT_GE((ev.array() > 1 - 1e-9).count(), cfg.numRadii + 2);
 }
 
+// The lattice's weights satisfy the side conditions of its kernel's order: affine for the thin
+// plate, affine and quadratic for the quintic (whose regulariser w^T Phi w is a semi-norm only
+// then); the quadratic directions are the tail's (thin prism) and the homography's (perspective).
+TEST(Microdistort_Refinement, lattice_side_conditions_follow_the_kernel)
+{
+    const LatticeProblemFixture f(60);
+    for (int kernel : { cv::microdistort::RBF_THIN_PLATE, cv::microdistort::RBF_QUINTIC })
+    {
+        SCOPED_TRACE(cv::format("lattice kernel %d", kernel));
+        DistortionModel base = f.base;
+        base.asymKernel = kernel;
+        ModelConfig cfg;
+        cfg.numRadii = 3;
+        cfg.quadratic = true;
+        cfg.lattice = Size(7, 6);
+        cfg.smoothing = 1e-4;
+        const VarProProblem problem(f.views, base, cfg, f.start, false, 0);
+        const LinearSystem sys = problem.buildSystem(f.start);
+        const DistortionModel m = problem.makeModel(f.start, sys, cfg.smoothing, nullptr, nullptr);
+        ASSERT_EQ(42, m.numControl());
+        double wNorm = 0;
+        Vec2d moment[6];   // sum w p(c) for p = 1, x, y, x^2, xy, y^2
+        for (int k = 0; k < m.numControl(); k++)
+        {
+            const Point2d c = m.controlPoints[k];
+            const double p[6] = { 1, c.x, c.y, c.x * c.x, c.x * c.y, c.y * c.y };
+            for (int j = 0; j < 6; j++)
+                moment[j] += m.controlWeights[k] * p[j];
+            wNorm += cv::norm(m.controlWeights[k]);
+        }
+        ASSERT_GT(wNorm, 0.0);
+        for (int j = 0; j < 6; j++)
+        {
+            SCOPED_TRACE(j);
+            const double rel = cv::norm(moment[j]) / wNorm;
+            if (j < 3 || kernel == cv::microdistort::RBF_QUINTIC)
+                EXPECT_LE(rel, 1e-12);
+            else
+                EXPECT_GT(rel, 1e-6);   // the thin plate is free there
+        }
+    }
+}
+
 TEST(Microdistort_Refinement, spectral_gcv_without_linear_part)
 {
     const LatticeProblemFixture f(80);
