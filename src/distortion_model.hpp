@@ -22,7 +22,8 @@ namespace detail {
     Linear parameters ("full" layout, what basis() returns derivatives for):
       [ radial weights (M) | lattice weights x (K) | lattice weights y (K) | quadratic tail (0 or 2) |
         quartic tail (0 or 2) ].
-    The lattice weights satisfy the side conditions sum w = 0, sum w c = 0 (no affine part: gauge).
+    The lattice weights satisfy the side conditions sum w = 0, sum w c = 0 (no affine part: gauge),
+    and for kernels of higher order (quintic) those of its order: sum w c c^T = 0.
     The quadratic tail is the thin-prism pair about the COD, P1 = (x^2 + y^2, 0), P2 = (0, x^2 + y^2);
     the quartic tail is its next order, Q1 = ((x^2 + y^2)^2, 0), Q2 = (0, (x^2 + y^2)^2); the four are
     OpenCV's thin-prism terms s1..s4 (about the COD).

@@ -36,7 +36,8 @@ ModelState fitGenericDistortion(const std::vector<ViewData>& views, Size imageSi
     DistortionModel base;
     base.setImageSize(imageSize);
     base.radialKernel = params.radialKernel;
-    base.asymKernel = params.asymmetricKernel;
+    // The automatic kernel's candidates are the selection's (ModelConfig::asymKernel); the first one here.
+    base.asymKernel = params.asymmetricKernel == RBF_AUTOMATIC ? RBF_QUINTIC : params.asymmetricKernel;
     std::string& report = state.report;
 
     // Step 1 (paper): centre of distortion by Hartley-Kang, from the best-conditioned view.
@@ -127,7 +128,8 @@ ModelState fitGenericDistortion(const std::vector<ViewData>& views, Size imageSi
     report += "Chosen: radii " + std::to_string(best.config.numRadii) + ", quadratic " +
               (best.config.quadratic ? "on" : "off") + ", quartic " + (best.config.quartic ? "on" : "off") +
               ", lattice " + std::to_string(best.config.lattice.width) + "x" +
-              std::to_string(best.config.lattice.height) + "\n";
+              std::to_string(best.config.lattice.height) +
+              (best.config.lattice.area() > 0 ? std::string(" (") + rbfKernelName(state.model.asymKernel) + ")" : std::string()) + "\n";
     report += format("COD: refined (%.3f, %.3f) px, standard deviation (%.3f, ", state.model.center.x,
                      state.model.center.y, state.centerStdDev.x) + format("%.3f) px\n", state.centerStdDev.y);
     report += format("RMS %.5f px, cross-validation error %.5f px, smoothing %.1e\n", state.rms, state.cvError,

@@ -13,7 +13,7 @@ namespace cv {
 namespace microdistort {
 
 GenericDistortion::Params::Params()
-    : radialKernel(RBF_CUBIC), numControlRadii(0), asymmetricKernel(RBF_THIN_PLATE), controlLattice(),
+    : radialKernel(RBF_CUBIC), numControlRadii(0), asymmetricKernel(RBF_AUTOMATIC), controlLattice(),
       smoothing(-1), useAsymmetric(true), estimateCenter(true), fixedCenter(-1, -1), numCentralNodes(25),
       cvFolds(0), criteria(TermCriteria::COUNT + TermCriteria::EPS, 50, 1e-10),
       inverseCriteria(TermCriteria::COUNT + TermCriteria::EPS, 20, 1e-9)
@@ -32,7 +32,7 @@ void checkParams(const GenericDistortion::Params& p)
 {
     CV_CheckGE(p.radialKernel, (int)RBF_THIN_PLATE, "unknown radialKernel");
     CV_CheckLE(p.radialKernel, (int)RBF_INVERSE_MULTIQUADRIC, "unknown radialKernel");
-    CV_CheckGE(p.asymmetricKernel, (int)RBF_THIN_PLATE, "unknown asymmetricKernel");
+    CV_CheckGE(p.asymmetricKernel, (int)RBF_AUTOMATIC, "unknown asymmetricKernel");
     CV_CheckLE(p.asymmetricKernel, (int)RBF_INVERSE_MULTIQUADRIC, "unknown asymmetricKernel");
     CV_CheckGE(p.numControlRadii, -1, "numControlRadii must be -1 (none), 0 (automatic) or positive");
     if (p.controlLattice.area() > 0)
@@ -181,6 +181,7 @@ public:
     int getNumControlRadii() const CV_OVERRIDE { return state_.model.numRadial(); }
     Size getControlLattice() const CV_OVERRIDE { return state_.model.lattice; }
     double getSmoothing() const CV_OVERRIDE { return state_.smoothing; }
+    int getAsymmetricKernel() const CV_OVERRIDE { return state_.model.asymKernel; }
     double getRMS() const CV_OVERRIDE { return state_.rms; }
     double getCrossValidationError() const CV_OVERRIDE { return state_.cvError; }
     void getNodeResiduals(int view, OutputArray residuals) const CV_OVERRIDE

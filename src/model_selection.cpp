@@ -70,9 +70,11 @@ int complexity(const ModelConfig& c)
 std::string describe(const ModelConfig& c)
 {
     char buf[128];
-    std::snprintf(buf, sizeof(buf), "radii %d, quadratic %s, quartic %s, lattice %dx%d, smoothing %.1e",
+    std::snprintf(buf, sizeof(buf), "radii %d, quadratic %s, quartic %s, lattice %dx%d%s%s%s, smoothing %.1e",
                   c.numRadii, c.quadratic ? "on" : "off", c.quartic ? "on" : "off", c.lattice.width,
-                  c.lattice.height, c.smoothing);
+                  c.lattice.height, c.lattice.area() > 0 && c.asymKernel >= 0 ? " (" : "",
+                  c.lattice.area() > 0 && c.asymKernel >= 0 ? rbfKernelName(c.asymKernel) : "",
+                  c.lattice.area() > 0 && c.asymKernel >= 0 ? ")" : "", c.smoothing);
     return buf;
 }
 
@@ -209,6 +211,8 @@ public:
     {
         const std::vector<int> radii = radiiCandidates(params_);
         const std::vector<Size> lattices = latticeCandidates(params_, base_.imageSize);
+        const std::vector<int> kernels = params_.asymmetricKernel == RBF_AUTOMATIC
+            ? std::vector<int>{ RBF_QUINTIC, RBF_THIN_PLATE } : std::vector<int>{ params_.asymmetricKernel };
         // Stage 1: radial part (with the thin-prism tail when asymmetric terms are allowed) without a
         // lattice, unless the lattice is fixed; then whether the tail earns its 2 parameters.
         const Size lattice0 = lattices.size() == 1 ? lattices[0] : Size();
@@ -222,6 +226,7 @@ public:
             c.numRadii = M;
             c.quadratic = params_.useAsymmetric;
             c.lattice = lattice0;
+            c.asymKernel = kernels[0];
             consider(best, evaluate(c));
         }
         if (best.config.quadratic && lattice0.area() == 0)
@@ -240,16 +245,64 @@ public:
             }
         }
         if (lattices.size() == 1)
+        {
+            // A fixed lattice was part of stage 1 with the first kernel; the others at its radial part.
+            for (size_t k = 1; k < kernels.size() && lattice0.area() > 0; k++)
+            {
+                ModelConfig c = best.config;
+                c.asymKernel = kernels[k];
+                consider(best, refined(best, c));
+            }
             return best;
+        }
 
-        // Stage 2: the lattice (with its own smoothing) on top of the chosen radial part, whose COD
-        // it keeps. The sizes are screened at fixed (COD, H), one linear system each (a refinement
-        // costs ten or more), and only the size taken is refined. At the radial fit's parameters
-        // a finer lattice also makes up for the homography error of a field the radial part could
-        // not fit, so it screens better than it refines: the sizes are screened again at the
-        // refined parameters of the one taken, and a different winner there is refined too.
+        // Stages 2 and 3 for each lattice kernel, from the same radial part; a later kernel must
+        // beat the earlier ones by the margin that ties leave to the simpler model. A candidate
+        // whose system needs the rank-revealing solve loses to one that does not: its GCV, from
+        // normal equations near rcond 1e-14, is no longer its error (noise-free nodes, a fine
+        // quintic lattice: GCV 1.2e-4 px against a node RMS of 1.1e-3 px).
         const ScoredCandidate radial = best;
-        best = screenLattices(radial, radial.config, lattices);
+        bool bestIll = false;
+        for (size_t k = 0; k < kernels.size(); k++)
+        {
+            const ScoredCandidate cand = latticeStages(radial, radii, lattices, kernels[k]);
+            const bool ill = kernels.size() > 1 && illConditioned(cand);
+            if (k == 0 || (ill == bestIll ? cand.cvError < best.cvError * std::exp(-kSimplerWins) : bestIll))
+            {
+                best = cand;
+                bestIll = ill;
+            }
+        }
+        return best;
+    }
+
+private:
+    // Whether cand's weights at its smoothing need the rank-revealing fallback of the solve.
+    bool illConditioned(const ScoredCandidate& cand) const
+    {
+        if (cand.config.lattice.area() == 0 || !std::isfinite(cand.cvError))
+            return false;
+        const VarProProblem problem(views_, base_, cand.config, cand.theta, params_.estimateCenter, centerPrior_);
+        LinearSolveInfo info;
+        problem.solveWeights(problem.buildSystem(cand.theta), cand.config.smoothing, &info);
+        return info.usedFallback;
+    }
+
+    // Stage 2: the lattice (with its own smoothing) on top of the chosen radial part, whose COD it
+    // keeps. The sizes are screened at fixed (COD, H), one linear system each (a refinement costs
+    // ten or more), and only the size taken is refined. At the radial fit's parameters a finer
+    // lattice also makes up for the homography error of a field the radial part could not fit, so
+    // it screens better than it refines: the sizes are screened again at the refined parameters of
+    // the one taken, and a different winner there is refined too.
+    // Stage 3: the radial part again, now that the lattice takes part of the field: its neighbours
+    // and none at all, screened at the chosen model's parameters.
+    ScoredCandidate latticeStages(const ScoredCandidate& radialFit, const std::vector<int>& radii,
+                                  const std::vector<Size>& lattices, int kernel)
+    {
+        ScoredCandidate radial = radialFit;
+        radial.config.asymKernel = kernel;
+        warm_ = radial.theta;
+        ScoredCandidate best = screenLattices(radial, radial.config, lattices);
         if (best.config.lattice.area() == 0)
             return best;
         best = refined(radial, best.config);
@@ -267,8 +320,6 @@ public:
         if (best.config.lattice.area() == 0 || radii.size() == 1)
             return best;
 
-        // Stage 3: the radial part again, now that the lattice takes part of the field: its
-        // neighbours and none at all, screened at the chosen model's parameters.
         const ScoredCandidate chosen = best;
         const auto pos = std::find(radii.begin(), radii.end(), chosen.config.numRadii);
         std::vector<int> around(1, radii.front());
@@ -287,7 +338,6 @@ public:
         return best.config.numRadii == chosen.config.numRadii ? chosen : refined(chosen, best.config);
     }
 
-private:
     // The incumbent or the lattice size on top of radialConfig that beats it, screened at the
     // incumbent's parameters (its own size is not screened again); runnerUp, if given, receives the
     // best screened size. From a lattice-free incumbent finer lattices only cost more once two in a

@@ -51,11 +51,11 @@ void parseCheck(bool ok, const char* what)
         CV_Error(Error::StsParseError, cv::format("microdistort: invalid model file: %s", what));
 }
 
-/** An RBFKernel, range-checked. */
-int readKernel(const FileNode& fn, const char* key)
+/** An RBFKernel, range-checked; RBF_AUTOMATIC only where `automatic` allows it (a parameter). */
+int readKernel(const FileNode& fn, const char* key, bool automatic = false)
 {
     const int k = readValue<int>(fn, key);
-    parseCheck(k >= RBF_THIN_PLATE && k <= RBF_INVERSE_MULTIQUADRIC, "unknown RBF kernel");
+    parseCheck(k >= (automatic ? RBF_AUTOMATIC : RBF_THIN_PLATE) && k <= RBF_INVERSE_MULTIQUADRIC, "unknown RBF kernel");
     return k;
 }
 
@@ -207,7 +207,7 @@ void readParams(const FileNode& fn, GenericDistortion::Params& out)
     GenericDistortion::Params p;
     p.radialKernel = readKernel(n, "radialKernel");
     p.numControlRadii = readValue<int>(n, "numControlRadii");
-    p.asymmetricKernel = readKernel(n, "asymmetricKernel");
+    p.asymmetricKernel = readKernel(n, "asymmetricKernel", true);
     p.controlLattice = readValue<Size>(n, "controlLattice");
     p.smoothing = readValue<double>(n, "smoothing");
     p.useAsymmetric = readBool(n, "useAsymmetric");

@@ -133,6 +133,21 @@ int rbfMinTailDegree(int kernel)
     }
 }
 
+const char* rbfKernelName(int kernel)
+{
+    switch (kernel)
+    {
+    case RBF_THIN_PLATE: return "thin plate";
+    case RBF_CUBIC: return "cubic";
+    case RBF_LINEAR: return "linear";
+    case RBF_QUINTIC: return "quintic";
+    case RBF_GAUSSIAN: return "Gaussian";
+    case RBF_MULTIQUADRIC: return "multiquadric";
+    case RBF_INVERSE_MULTIQUADRIC: return "inverse multiquadric";
+    default: CV_Error_(Error::StsBadArg, ("unknown RBF kernel %d", kernel));
+    }
+}
+
 bool rbfIsShaped(int kernel)
 {
     return kernel == RBF_GAUSSIAN || kernel == RBF_MULTIQUADRIC || kernel == RBF_INVERSE_MULTIQUADRIC;

@@ -39,6 +39,9 @@ CV_EXPORTS double rbfPhiPrime(int kernel, double r, double eps);
     2 for quintic. Throws StsBadArg for an unknown kernel. */
 CV_EXPORTS int rbfMinTailDegree(int kernel);
 
+/** Short name of an RBFKernel for reports ("thin plate", "quintic", ...). */
+CV_EXPORTS const char* rbfKernelName(int kernel);
+
 /** True for kernels that need a shape parameter (Gaussian, multiquadric, inverse multiquadric). */
 CV_EXPORTS bool rbfIsShaped(int kernel);
 

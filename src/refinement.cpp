@@ -67,7 +67,7 @@ VarProProblem::VarProProblem(const std::vector<ViewData>& views, const Distortio
     base_.center = base_.origin + start.center * base_.scale;
     priorCenter_ = start.center;
     base_.setRadii(config.numRadii, base.radialKernel);
-    base_.setLattice(config.lattice, base.asymKernel);
+    base_.setLattice(config.lattice, config.asymKernel >= 0 ? config.asymKernel : base.asymKernel);
     base_.useQuadratic = config.quadratic;
     base_.quadratic = Vec2d();
     base_.useQuartic = config.quartic;

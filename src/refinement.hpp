@@ -26,6 +26,7 @@ struct ModelConfig
     bool quadratic = false;  //!< thin-prism tail
     bool quartic = false;    //!< its quartic order (OpenCV's s2, s4)
     double smoothing = 0;    //!< ridge weight relative to the diagonal of the normal matrix
+    int asymKernel = -1;     //!< RBFKernel of the lattice; -1 = the base model's
     /** Refine the COD with this candidate. A lattice field can mimic most of a COD shift, so with a
         lattice the COD stays where the lattice-free fit put it (the split is a convention). */
     bool refineCenter = true;

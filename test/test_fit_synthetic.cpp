@@ -88,6 +88,38 @@ TEST(Microdistort_FitRecovery, DISABLED_noisy_bumps_issue_target)
     EXPECT_LE(r.error.rmsInside, 0.02);
 }
 
+// The automatic lattice kernel is the quintic or the thin plate, each fitted as if it had been
+// asked for: on noisy smooth waves the quintic (better by cross-validation and by its true error),
+// on noise-free bumps the thin plate (the fine quintic lattice there is numerically rank-deficient
+// and its GCV says nothing).
+TEST(Microdistort_FitRecovery, automatic_lattice_kernel_takes_the_better_one)
+{
+    const struct { TruthKind kind; double sigma; int expected; } cases[] = {
+        { TRUTH_RADIAL_WAVES, 0.02, cv::microdistort::RBF_QUINTIC },
+        { TRUTH_RADIAL_BUMPS, 0.0, cv::microdistort::RBF_THIN_PLATE } };
+    for (const auto& c : cases)
+    {
+        const Ptr<DistortionTruth> truth = makeTruth(c.kind);
+        const Recovery automatic = fitAndScore(*truth, c.sigma, 0x1001);
+        ASSERT_EQ(cv::microdistort::RBF_AUTOMATIC, automatic.model->getParams().asymmetricKernel);
+        GenericDistortion::Params p;
+        p.asymmetricKernel = cv::microdistort::RBF_QUINTIC;
+        const Recovery quintic = fitAndScore(*truth, c.sigma, 0x1001, p);
+        p.asymmetricKernel = cv::microdistort::RBF_THIN_PLATE;
+        const Recovery thinPlate = fitAndScore(*truth, c.sigma, 0x1001, p);
+        SCOPED_TRACE(cv::format("%s, sigma %.2f: automatic %.6f px (kernel %d), quintic %.6f, thin plate %.6f", truth->name().c_str(),
+                                c.sigma, automatic.error.rmsInside, automatic.model->getAsymmetricKernel(),
+                                quintic.error.rmsInside, thinPlate.error.rmsInside));
+        ASSERT_EQ(c.expected, automatic.model->getAsymmetricKernel());
+        const Recovery& same = c.expected == cv::microdistort::RBF_QUINTIC ? quintic : thinPlate;
+        const Recovery& other = c.expected == cv::microdistort::RBF_QUINTIC ? thinPlate : quintic;
+        // The same fit as the kernel alone, and the better one.
+        EXPECT_EQ(same.model->getControlLattice(), automatic.model->getControlLattice());
+        EXPECT_NEAR(same.error.rmsInside, automatic.error.rmsInside, 1e-9);
+        EXPECT_LT(automatic.error.rmsInside, 0.9 * other.error.rmsInside);
+    }
+}
+
 TEST(Microdistort_FitRecovery, center_of_distortion)
 {
     // Pure radial fields with corner distortion >= 3 px: the COD is identifiable to < 1 px. The

@@ -22,10 +22,11 @@ normalised image units.
 */
 enum RBFKernel
 {
-    RBF_THIN_PLATE = 0,           //!< \f$r^2 \log r\f$ (default for the asymmetric part)
+    RBF_AUTOMATIC = -1,           //!< for GenericDistortion::Params::asymmetricKernel only: #RBF_QUINTIC or #RBF_THIN_PLATE, whichever cross-validates better (default)
+    RBF_THIN_PLATE = 0,           //!< \f$r^2 \log r\f$ (the paper's choice for the asymmetric part)
     RBF_CUBIC = 1,                //!< \f$r^3\f$ (default for the radial part: a natural cubic spline in 1-D)
     RBF_LINEAR = 2,               //!< \f$r\f$
-    RBF_QUINTIC = 3,              //!< \f$r^5\f$
+    RBF_QUINTIC = 3,              //!< \f$r^5\f$ (a polyharmonic spline of order 3 in 2-D)
     RBF_GAUSSIAN = 4,             //!< \f$\exp(-(\varepsilon r)^2)\f$
     RBF_MULTIQUADRIC = 5,         //!< \f$\sqrt{1 + (\varepsilon r)^2}\f$
     RBF_INVERSE_MULTIQUADRIC = 6  //!< \f$1 / \sqrt{1 + (\varepsilon r)^2}\f$
@@ -77,7 +78,14 @@ public:
         CV_PROP_RW int radialKernel;
         //! Number of control radii of the radial part; 0 = automatic (default), -1 = no radial RBF.
         CV_PROP_RW int numControlRadii;
-        //! Kernel of the asymmetric part, one of #RBFKernel (default #RBF_THIN_PLATE).
+        /** Kernel of the asymmetric part, one of #RBFKernel; #RBF_AUTOMATIC (default) takes
+        #RBF_QUINTIC or #RBF_THIN_PLATE, whichever cross-validates better with its own lattice
+        and smoothing. The lattice weights satisfy the side conditions of the kernel's order
+        (quadratic for #RBF_QUINTIC, affine for #RBF_THIN_PLATE and #RBF_CUBIC), and the
+        smoothing penalises the kernel's own energy (for the thin plate, the bending energy). On
+        the smooth non-parametric truths of the module's accuracy benchmark the quintic's
+        third-order energy leaves 5-20 % less error than the thin plate's second-order one; with
+        noise-free nodes the thin plate resolves finer detail. */
         CV_PROP_RW int asymmetricKernel;
         /** Control-point lattice of the asymmetric RBF field (columns × rows, each ≥ 2);
         Size() = automatic (default). The automatic choice includes "no lattice". */
@@ -141,7 +149,7 @@ public:
 
     Solves \f$D(u) = d\f$ by Newton iterations with the analytic Jacobian to Params::inverseCriteria,
     \f$|D(u) - d| \le\f$ epsilon px, shown for each point either by exact evaluation or, with the
-    default kernels (thin plate, cubic), by a bound on the remainder of the last Newton step of at
+    thin-plate and cubic kernels (and a quintic lattice, the default), by a bound on the remainder of the last Newton step of at
     most epsilon / 2: the second derivative of the model along the step, bounded analytically, times
     half the squared step. Inside the image the iteration starts from an interpolated inverse built
     with the model, and one step with one evaluation of the model and its Jacobian usually
@@ -231,6 +239,8 @@ public:
     CV_WRAP virtual Size getControlLattice() const = 0;
     //! Smoothing chosen.
     CV_WRAP virtual double getSmoothing() const = 0;
+    //! Kernel of the lattice field (#RBFKernel), the one chosen when Params::asymmetricKernel is #RBF_AUTOMATIC.
+    CV_WRAP virtual int getAsymmetricKernel() const = 0;
     //! RMS residual of the nodes (px) at the end of fit().
     CV_WRAP virtual double getRMS() const = 0;
     //! Cross-validation error (px, RMS over held-out nodes) of the chosen model.
