@@ -129,7 +129,18 @@ public:
         if (tooFewNodes(cfg))
             return out;
         const VarProProblem problem(views_, base_, cfg, theta, params_.estimateCenter, centerPrior_);
-        const Pick pick = pickSmoothing(problem, problem.buildSystem(theta), cfg);
+        const LinearSystem sys = problem.buildSystem(theta);
+        Pick pick = pickSmoothing(problem, sys, cfg);
+        // A fine quintic lattice can be numerically rank-deficient at its best smoothing, and its
+        // GCV then meaningless (measured: 0.00000 px for 19x16 on 500 noisy nodes, whose refined
+        // fit scores 0.071 px): such a size is not a candidate.
+        if (cfg.asymKernel == RBF_QUINTIC && cfg.lattice.area() > 0)
+        {
+            LinearSolveInfo info;
+            problem.solveWeights(sys, pick.smoothing, &info);
+            if (info.usedFallback)
+                pick.cvError = std::numeric_limits<double>::infinity();
+        }
         return scored(out, cfg, pick, ", screened at fixed (COD, H)");
     }
 

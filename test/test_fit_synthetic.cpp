@@ -100,9 +100,10 @@ TEST(Microdistort_FitRecovery, automatic_lattice_kernel_takes_the_better_one)
     for (const auto& c : cases)
     {
         const Ptr<DistortionTruth> truth = makeTruth(c.kind);
-        const Recovery automatic = fitAndScore(*truth, c.sigma, 0x1001);
-        ASSERT_EQ(cv::microdistort::RBF_AUTOMATIC, automatic.model->getParams().asymmetricKernel);
         GenericDistortion::Params p;
+        p.asymmetricKernel = cv::microdistort::RBF_AUTOMATIC;
+        const Recovery automatic = fitAndScore(*truth, c.sigma, 0x1001, p);
+        ASSERT_EQ(cv::microdistort::RBF_AUTOMATIC, automatic.model->getParams().asymmetricKernel);
         p.asymmetricKernel = cv::microdistort::RBF_QUINTIC;
         const Recovery quintic = fitAndScore(*truth, c.sigma, 0x1001, p);
         p.asymmetricKernel = cv::microdistort::RBF_THIN_PLATE;
