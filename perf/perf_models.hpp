@@ -77,6 +77,7 @@ inline cv::microdistort::GenericDistortion::Params fixedParams()
     cv::microdistort::GenericDistortion::Params p;
     p.numControlRadii = 6;
     p.controlLattice = cv::Size(6, 5);
+    p.asymmetricKernel = cv::microdistort::RBF_THIN_PLATE;
     p.smoothing = 1e-6;
     return p;
 }

@@ -37,7 +37,7 @@ ModelState fitGenericDistortion(const std::vector<ViewData>& views, Size imageSi
     base.setImageSize(imageSize);
     base.radialKernel = params.radialKernel;
     // The automatic kernel's candidates are the selection's (ModelConfig::asymKernel); the first one here.
-    base.asymKernel = params.asymmetricKernel == RBF_AUTOMATIC ? RBF_QUINTIC : params.asymmetricKernel;
+    base.asymKernel = params.asymmetricKernel == RBF_AUTOMATIC ? RBF_THIN_PLATE : params.asymmetricKernel;
     std::string& report = state.report;
 
     // Step 1 (paper): centre of distortion by Hartley-Kang, from the best-conditioned view.

@@ -13,7 +13,7 @@ namespace cv {
 namespace microdistort {
 
 GenericDistortion::Params::Params()
-    : radialKernel(RBF_CUBIC), numControlRadii(0), asymmetricKernel(RBF_THIN_PLATE), controlLattice(),
+    : radialKernel(RBF_CUBIC), numControlRadii(0), asymmetricKernel(RBF_AUTOMATIC), controlLattice(),
       smoothing(-1), useAsymmetric(true), estimateCenter(true), fixedCenter(-1, -1), numCentralNodes(25),
       cvFolds(0), criteria(TermCriteria::COUNT + TermCriteria::EPS, 50, 1e-10),
       inverseCriteria(TermCriteria::COUNT + TermCriteria::EPS, 20, 1e-9)

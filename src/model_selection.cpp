@@ -223,7 +223,7 @@ public:
         const std::vector<int> radii = radiiCandidates(params_);
         const std::vector<Size> lattices = latticeCandidates(params_, base_.imageSize);
         const std::vector<int> kernels = params_.asymmetricKernel == RBF_AUTOMATIC
-            ? std::vector<int>{ RBF_QUINTIC, RBF_THIN_PLATE } : std::vector<int>{ params_.asymmetricKernel };
+            ? std::vector<int>{ RBF_THIN_PLATE, RBF_QUINTIC } : std::vector<int>{ params_.asymmetricKernel };
         // Stage 1: radial part (with the thin-prism tail when asymmetric terms are allowed) without a
         // lattice, unless the lattice is fixed; then whether the tail earns its 2 parameters.
         const Size lattice0 = lattices.size() == 1 ? lattices[0] : Size();
@@ -267,18 +267,22 @@ public:
             return best;
         }
 
-        // Stages 2 and 3 for each lattice kernel, from the same radial part; a later kernel must
-        // beat the earlier ones by the margin that ties leave to the simpler model. A candidate
-        // whose system needs the rank-revealing solve loses to one that does not: its GCV, from
-        // normal equations near rcond 1e-14, is no longer its error (noise-free nodes, a fine
-        // quintic lattice: GCV 1.2e-4 px against a node RMS of 1.1e-3 px).
+        // Stages 2 and 3 with the first kernel; every other kernel is screened at the parameters
+        // of that choice, and its best refined once: it is taken when it beats the choice by the
+        // margin that ties leave to the simpler model. A candidate whose system needs the
+        // rank-revealing solve loses to one that does not: its GCV, from normal equations near
+        // rcond 1e-14, is no longer its error (noise-free nodes, a fine quintic lattice: GCV
+        // 1.2e-4 px against a node RMS of 1.1e-3 px).
         const ScoredCandidate radial = best;
-        bool bestIll = false;
-        for (size_t k = 0; k < kernels.size(); k++)
+        best = latticeStages(radial, radii, lattices, kernels[0]);
+        bool bestIll = kernels.size() > 1 && illConditioned(best);
+        for (size_t k = 1; k < kernels.size(); k++)
         {
-            const ScoredCandidate cand = latticeStages(radial, radii, lattices, kernels[k]);
-            const bool ill = kernels.size() > 1 && illConditioned(cand);
-            if (k == 0 || (ill == bestIll ? cand.cvError < best.cvError * std::exp(-kSimplerWins) : bestIll))
+            const ScoredCandidate cand = otherKernel(best, radial.config, radii, lattices, kernels[k]);
+            if (!std::isfinite(cand.cvError))
+                continue;
+            const bool ill = illConditioned(cand);
+            if (ill == bestIll ? cand.cvError < best.cvError * std::exp(-kSimplerWins) : bestIll)
             {
                 best = cand;
                 bestIll = ill;
@@ -328,10 +332,38 @@ private:
             else if (runnerUp.cvError < best.cvError * (1 + kScreenSlack))
                 best = refined(best, runnerUp.config);
         }
-        if (best.config.lattice.area() == 0 || radii.size() == 1)
+        if (best.config.lattice.area() == 0)
             return best;
-
         const ScoredCandidate chosen = best;
+        best = screenRadii(chosen, radii, chosen.theta);
+        return best.config.numRadii == chosen.config.numRadii ? chosen : refined(chosen, best.config);
+    }
+
+    // Stages 2 and 3 for `kernel` at the parameters of the model chosen with another kernel: the
+    // sizes and then the radii screened there, the best refined once from them (a quarter of the
+    // refinements of latticeStages). Infinite cvError when no lattice size is a candidate.
+    ScoredCandidate otherKernel(const ScoredCandidate& chosen, const ModelConfig& radialConfig,
+                                const std::vector<int>& radii, const std::vector<Size>& lattices, int kernel)
+    {
+        ScoredCandidate none;
+        none.config = radialConfig;
+        none.config.asymKernel = kernel;
+        none.theta = chosen.theta;
+        ScoredCandidate best = screenLattices(none, none.config, lattices);
+        if (best.config.lattice.area() == 0)
+            return best;
+        best = screenRadii(best, radii, chosen.theta);
+        warm_ = chosen.theta;
+        return evaluate(best.config);
+    }
+
+    // Stage 3's candidates around `chosen` (the neighbouring numbers of radii and none at all)
+    // screened at theta: the best of them and chosen.
+    ScoredCandidate screenRadii(const ScoredCandidate& chosen, const std::vector<int>& radii, const Theta& theta)
+    {
+        ScoredCandidate best = chosen;
+        if (radii.size() == 1)
+            return best;
         const auto pos = std::find(radii.begin(), radii.end(), chosen.config.numRadii);
         std::vector<int> around(1, radii.front());
         if (pos != radii.begin())
@@ -344,9 +376,9 @@ private:
                 continue;
             ModelConfig c = chosen.config;
             c.numRadii = M;
-            consider(best, screen(c, chosen.theta));
+            consider(best, screen(c, theta));
         }
-        return best.config.numRadii == chosen.config.numRadii ? chosen : refined(chosen, best.config);
+        return best;
     }
 
     // The incumbent or the lattice size on top of radialConfig that beats it, screened at the

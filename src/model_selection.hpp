@@ -24,8 +24,9 @@ struct ScoredCandidate
 
 /** Searches the candidates that `params` leaves open (every fixed knob stays fixed): first the
     radial part (number of radii, quadratic and quartic tail), then the lattice with its smoothing,
-    then the radii again with the chosen lattice; with the automatic lattice kernel the last two
-    stages once per kernel (quintic, thin plate), from the same radial part. Every radial candidate refits the COD and the
+    then the radii again with the chosen lattice; with the automatic lattice kernel these two
+    stages with the thin plate, then the quintic's lattices and radii screened at that choice's
+    parameters and its best refined. Every radial candidate refits the COD and the
     homographies from `start`, so rich models are not favoured by a start taken from a rich model;
     its smoothing is chosen on a log grid at its parameters, which are then refined at that
     smoothing until the choice settles. Lattice sizes, and then the radii next to the chosen ones,

@@ -88,8 +88,8 @@ TEST(Microdistort_FitRecovery, DISABLED_noisy_bumps_issue_target)
     EXPECT_LE(r.error.rmsInside, 0.02);
 }
 
-// The automatic lattice kernel is the quintic or the thin plate, each fitted as if it had been
-// asked for: on noisy smooth waves the quintic (better by cross-validation and by its true error),
+// The automatic lattice kernel is the quintic or the thin plate, whichever cross-validates better:
+// on noisy smooth waves the quintic (better by cross-validation and by its true error),
 // on noise-free bumps the thin plate (the fine quintic lattice there is numerically rank-deficient
 // and its GCV says nothing).
 TEST(Microdistort_FitRecovery, automatic_lattice_kernel_takes_the_better_one)
@@ -114,9 +114,9 @@ TEST(Microdistort_FitRecovery, automatic_lattice_kernel_takes_the_better_one)
         ASSERT_EQ(c.expected, automatic.model->getAsymmetricKernel());
         const Recovery& same = c.expected == cv::microdistort::RBF_QUINTIC ? quintic : thinPlate;
         const Recovery& other = c.expected == cv::microdistort::RBF_QUINTIC ? thinPlate : quintic;
-        // The same fit as the kernel alone, and the better one.
-        EXPECT_EQ(same.model->getControlLattice(), automatic.model->getControlLattice());
-        EXPECT_NEAR(same.error.rmsInside, automatic.error.rmsInside, 1e-9);
+        // As good as the kernel alone (the second kernel is screened at the first one's
+        // parameters, not searched from scratch), and clearly better than the other.
+        EXPECT_LE(automatic.error.rmsInside, 1.05 * same.error.rmsInside);
         EXPECT_LT(automatic.error.rmsInside, 0.9 * other.error.rmsInside);
     }
 }

@@ -22,8 +22,8 @@ normalised image units.
 */
 enum RBFKernel
 {
-    RBF_AUTOMATIC = -1,           //!< for GenericDistortion::Params::asymmetricKernel only: #RBF_QUINTIC or #RBF_THIN_PLATE, whichever cross-validates better
-    RBF_THIN_PLATE = 0,           //!< \f$r^2 \log r\f$ (default for the asymmetric part, as in the paper)
+    RBF_AUTOMATIC = -1,           //!< for GenericDistortion::Params::asymmetricKernel only (default): #RBF_THIN_PLATE or #RBF_QUINTIC, whichever cross-validates better
+    RBF_THIN_PLATE = 0,           //!< \f$r^2 \log r\f$ (the paper's kernel for the asymmetric part)
     RBF_CUBIC = 1,                //!< \f$r^3\f$ (default for the radial part: a natural cubic spline in 1-D)
     RBF_LINEAR = 2,               //!< \f$r\f$
     RBF_QUINTIC = 3,              //!< \f$r^5\f$ (a polyharmonic spline of order 3 in 2-D)
@@ -78,14 +78,15 @@ public:
         CV_PROP_RW int radialKernel;
         //! Number of control radii of the radial part; 0 = automatic (default), -1 = no radial RBF.
         CV_PROP_RW int numControlRadii;
-        /** Kernel of the asymmetric part, one of #RBFKernel (default #RBF_THIN_PLATE). The
-        lattice weights satisfy the side conditions of the kernel's order (quadratic for
-        #RBF_QUINTIC, affine for #RBF_THIN_PLATE and #RBF_CUBIC), and the smoothing penalises the
-        kernel's own energy (for the thin plate, the bending energy). #RBF_AUTOMATIC fits the
-        lattice with #RBF_QUINTIC and with #RBF_THIN_PLATE and keeps the one that cross-validates
-        better: on the smooth non-parametric truths of the module's accuracy benchmark the
-        quintic's third-order energy leaves 5-20 % less error, at about twice the fit time; with
-        noise-free nodes the thin plate resolves finer detail. */
+        /** Kernel of the asymmetric part, one of #RBFKernel; #RBF_AUTOMATIC (default) takes
+        #RBF_THIN_PLATE or #RBF_QUINTIC, whichever cross-validates better. The lattice weights
+        satisfy the side conditions of the kernel's order (quadratic for #RBF_QUINTIC, affine for
+        #RBF_THIN_PLATE and #RBF_CUBIC), and the smoothing penalises the kernel's own energy (for
+        the thin plate, the bending energy). On the smooth non-parametric truths of the module's
+        accuracy benchmark the quintic's third-order energy leaves 5-20 % less error than the
+        thin plate's; with noise-free nodes the thin plate resolves finer detail. The automatic
+        choice fits the thin plate first and screens the quintic at its parameters, which costs
+        1.2-1.5 times the fit of one kernel. */
         CV_PROP_RW int asymmetricKernel;
         /** Control-point lattice of the asymmetric RBF field (columns × rows, each ≥ 2);
         Size() = automatic (default). The automatic choice includes "no lattice". */

@@ -81,7 +81,7 @@ class microdistort_test(NewOpenCVTests):
 
         p = model.getParams()
         self.assertEqual(p.radialKernel, cv.microdistort.RBF_CUBIC)
-        self.assertEqual(p.asymmetricKernel, cv.microdistort.RBF_THIN_PLATE)
+        self.assertEqual(p.asymmetricKernel, cv.microdistort.RBF_AUTOMATIC)
         self.assertEqual(p.numControlRadii, 0)
         self.assertEqual(tuple(p.controlLattice), (0, 0))
         self.assertLess(p.smoothing, 0)
