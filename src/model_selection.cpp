@@ -116,6 +116,12 @@ public:
             if (pick.smoothing == previous)
                 break;
         }
+        if (cfg.lattice.area() > 0)
+        {
+            LinearSolveInfo info;
+            problem.solveWeights(sys, pick.smoothing, &info);
+            out.illConditioned = info.usedFallback;
+        }
         return scored(out, cfg, pick, "");
     }
 
@@ -275,34 +281,16 @@ public:
         // 1.2e-4 px against a node RMS of 1.1e-3 px).
         const ScoredCandidate radial = best;
         best = latticeStages(radial, radii, lattices, kernels[0]);
-        bool bestIll = kernels.size() > 1 && illConditioned(best);
         for (size_t k = 1; k < kernels.size(); k++)
         {
             const ScoredCandidate cand = otherKernel(best, radial.config, radii, lattices, kernels[k]);
-            if (!std::isfinite(cand.cvError))
-                continue;
-            const bool ill = illConditioned(cand);
-            if (ill == bestIll ? cand.cvError < best.cvError * std::exp(-kSimplerWins) : bestIll)
-            {
+            if (cand.cvError < best.cvError * std::exp(-kSimplerWins) && (!cand.illConditioned || best.illConditioned))
                 best = cand;
-                bestIll = ill;
-            }
         }
         return best;
     }
 
 private:
-    // Whether cand's weights at its smoothing need the rank-revealing fallback of the solve.
-    bool illConditioned(const ScoredCandidate& cand) const
-    {
-        if (cand.config.lattice.area() == 0 || !std::isfinite(cand.cvError))
-            return false;
-        const VarProProblem problem(views_, base_, cand.config, cand.theta, params_.estimateCenter, centerPrior_);
-        LinearSolveInfo info;
-        problem.solveWeights(problem.buildSystem(cand.theta), cand.config.smoothing, &info);
-        return info.usedFallback;
-    }
-
     // Stage 2: the lattice (with its own smoothing) on top of the chosen radial part, whose COD it
     // keeps. The sizes are screened at fixed (COD, H), one linear system each (a refinement costs
     // ten or more), and only the size taken is refined. At the radial fit's parameters a finer
@@ -340,8 +328,10 @@ private:
     }
 
     // Stages 2 and 3 for `kernel` at the parameters of the model chosen with another kernel: the
-    // sizes and then the radii screened there, the best refined once from them (a quarter of the
-    // refinements of latticeStages). Infinite cvError when no lattice size is a candidate.
+    // sizes up to the chosen one and then the radii screened there, the best refined once from
+    // them (a quarter of the refinements of latticeStages). A smoother kernel needs no finer
+    // lattice (the quintic alone took the thin plate's size or a coarser one in every fit
+    // measured: bumps, waves, the perf grid), and the finest sizes are the costly screens. Infinite cvError when no size is a candidate.
     ScoredCandidate otherKernel(const ScoredCandidate& chosen, const ModelConfig& radialConfig,
                                 const std::vector<int>& radii, const std::vector<Size>& lattices, int kernel)
     {
@@ -349,7 +339,12 @@ private:
         none.config = radialConfig;
         none.config.asymKernel = kernel;
         none.theta = chosen.theta;
-        ScoredCandidate best = screenLattices(none, none.config, lattices);
+        const int cap = chosen.config.lattice.area() > 0 ? chosen.config.lattice.area() : std::numeric_limits<int>::max();
+        std::vector<Size> sizes;
+        for (const Size& s : lattices)
+            if (s.area() <= cap)
+                sizes.push_back(s);
+        ScoredCandidate best = screenLattices(none, none.config, sizes);
         if (best.config.lattice.area() == 0)
             return best;
         best = screenRadii(best, radii, chosen.theta);

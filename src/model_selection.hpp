@@ -20,6 +20,9 @@ struct ScoredCandidate
     ModelConfig config;
     Theta theta;
     double cvError = std::numeric_limits<double>::infinity();   //!< RMS px of held-out 2-D residuals
+    /** Its weights need the rank-revealing fallback of the solve (known for refined candidates;
+        false for screened ones). */
+    bool illConditioned = false;
 };
 
 /** Searches the candidates that `params` leaves open (every fixed knob stays fixed): first the
