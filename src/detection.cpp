@@ -110,7 +110,8 @@ int refineDotCenters(InputArray _image, InputOutputArray _centers, double radius
              "refineDotCenters: the image must be CV_8U, CV_16U or CV_32F");
     CV_Check(radius, radius >= 1 && radius < 0.5 * std::max(img.cols, img.rows),
              "refineDotCenters: the dot radius must be at least 1 px and smaller than the image");
-    CV_Check(polarity, polarity == DOTS_DARK || polarity == DOTS_BRIGHT, "refineDotCenters: polarity must be DOTS_DARK or DOTS_BRIGHT");
+    CV_Check(polarity, polarity == DOTS_DARK || polarity == DOTS_BRIGHT,
+             "refineDotCenters: polarity must be DOTS_DARK or DOTS_BRIGHT");
     CV_Check(criteria.type, (criteria.type & (TermCriteria::COUNT | TermCriteria::EPS)) != 0,
              "refineDotCenters: criteria must set COUNT and/or EPS");
     CV_Check(criteria.maxCount, !(criteria.type & TermCriteria::COUNT) || criteria.maxCount > 0,

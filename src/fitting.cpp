@@ -129,7 +129,8 @@ ModelState fitGenericDistortion(const std::vector<ViewData>& views, Size imageSi
               (best.config.quadratic ? "on" : "off") + ", quartic " + (best.config.quartic ? "on" : "off") +
               ", lattice " + std::to_string(best.config.lattice.width) + "x" +
               std::to_string(best.config.lattice.height) +
-              (best.config.lattice.area() > 0 ? std::string(" (") + rbfKernelName(state.model.asymKernel) + ")" : std::string()) + "\n";
+              (best.config.lattice.area() > 0 ? std::string(" (") + rbfKernelName(state.model.asymKernel) + ")"
+                                              : std::string()) + "\n";
     report += format("COD: refined (%.3f, %.3f) px, standard deviation (%.3f, ", state.model.center.x,
                      state.model.center.y, state.centerStdDev.x) + format("%.3f) px\n", state.centerStdDev.y);
     report += format("RMS %.5f px, cross-validation error %.5f px, smoothing %.1e\n", state.rms, state.cvError,

@@ -69,12 +69,12 @@ int complexity(const ModelConfig& c)
 
 std::string describe(const ModelConfig& c)
 {
-    char buf[128];
-    std::snprintf(buf, sizeof(buf), "radii %d, quadratic %s, quartic %s, lattice %dx%d%s%s%s, smoothing %.1e",
+    const std::string kernel = c.lattice.area() > 0 && c.asymKernel >= 0
+        ? std::string(" (") + rbfKernelName(c.asymKernel) + ")" : std::string();
+    char buf[160];
+    std::snprintf(buf, sizeof(buf), "radii %d, quadratic %s, quartic %s, lattice %dx%d%s, smoothing %.1e",
                   c.numRadii, c.quadratic ? "on" : "off", c.quartic ? "on" : "off", c.lattice.width,
-                  c.lattice.height, c.lattice.area() > 0 && c.asymKernel >= 0 ? " (" : "",
-                  c.lattice.area() > 0 && c.asymKernel >= 0 ? rbfKernelName(c.asymKernel) : "",
-                  c.lattice.area() > 0 && c.asymKernel >= 0 ? ")" : "", c.smoothing);
+                  c.lattice.height, kernel.c_str(), c.smoothing);
     return buf;
 }
 
@@ -328,10 +328,11 @@ private:
     }
 
     // Stages 2 and 3 for `kernel` at the parameters of the model chosen with another kernel: the
-    // sizes up to the chosen one and then the radii screened there, the best refined once from
-    // them (a quarter of the refinements of latticeStages). A smoother kernel needs no finer
-    // lattice (the quintic alone took the thin plate's size or a coarser one in every fit
-    // measured: bumps, waves, the perf grid), and the finest sizes are the costly screens. Infinite cvError when no size is a candidate.
+    // sizes up to the chosen one and then the radii screened there, and only the best refined
+    // (latticeStages refines up to three). A smoother kernel needs no finer lattice (the quintic
+    // alone took the thin plate's size or a coarser one in every fit measured: bumps, waves, the
+    // perf grid), and the finest sizes are the costly screens. Infinite cvError when no size is a
+    // candidate.
     ScoredCandidate otherKernel(const ScoredCandidate& chosen, const ModelConfig& radialConfig,
                                 const std::vector<int>& radii, const std::vector<Size>& lattices, int kernel)
     {
