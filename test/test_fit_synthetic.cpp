@@ -119,6 +119,23 @@ TEST(Microdistort_FitRecovery, automatic_lattice_kernel_takes_the_better_one)
         EXPECT_LE(automatic.error.rmsInside, 1.05 * same.error.rmsInside);
         EXPECT_LT(automatic.error.rmsInside, 0.9 * other.error.rmsInside);
     }
+
+    // With the lattice fixed, the choice is made at that lattice.
+    const Ptr<DistortionTruth> waves = makeTruth(TRUTH_RADIAL_WAVES);
+    GenericDistortion::Params p;
+    p.controlLattice = Size(6, 5);
+    p.asymmetricKernel = cv::microdistort::RBF_AUTOMATIC;
+    const Recovery automatic = fitAndScore(*waves, 0.02, 0x1001, p);
+    p.asymmetricKernel = cv::microdistort::RBF_QUINTIC;
+    const Recovery quintic = fitAndScore(*waves, 0.02, 0x1001, p);
+    p.asymmetricKernel = cv::microdistort::RBF_THIN_PLATE;
+    const Recovery thinPlate = fitAndScore(*waves, 0.02, 0x1001, p);
+    SCOPED_TRACE(cv::format("fixed 6x5: automatic %.6f px (kernel %d), quintic %.6f, thin plate %.6f",
+                            automatic.error.rmsInside, automatic.model->getAsymmetricKernel(),
+                            quintic.error.rmsInside, thinPlate.error.rmsInside));
+    EXPECT_EQ(Size(6, 5), automatic.model->getControlLattice());
+    EXPECT_EQ(cv::microdistort::RBF_QUINTIC, automatic.model->getAsymmetricKernel());
+    EXPECT_LE(automatic.error.rmsInside, 1.05 * quintic.error.rmsInside);
 }
 
 TEST(Microdistort_FitRecovery, center_of_distortion)
