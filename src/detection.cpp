@@ -126,9 +126,10 @@ int refineDotCenters(InputArray _image, InputOutputArray _centers, double radius
             _status.release();
         return 0;
     }
-    const Mat start = detail::pointsAsDouble(points, "centers");
-    const int n = start.rows;
-    std::vector<Point2d> refined(start.ptr<Point2d>(), start.ptr<Point2d>() + n);
+    // The caller's array itself when it is continuous CV_64F, else a double copy written back below.
+    Mat pts = detail::pointsAsDouble(points, "centers");
+    const int n = pts.rows;
+    Point2d* refined = pts.ptr<Point2d>();
     std::vector<uchar> ok(n, 0);
     const double sign = polarity == DOTS_DARK ? 1.0 : -1.0;
 
@@ -149,7 +150,8 @@ int refineDotCenters(InputArray _image, InputOutputArray _centers, double radius
         }
     });
 
-    Mat(refined).reshape(points.channels(), points.rows).convertTo(points, points.depth());
+    if (pts.data != points.data)
+        pts.reshape(points.channels(), points.rows).convertTo(points, points.depth());
     if (_status.needed())
         Mat(ok).copyTo(_status);
     return countNonZero(ok);

@@ -112,7 +112,8 @@ struct NewtonStepOut
         Hessian norms at u plus their change along the step (thin-plate and cubic kernels in either
         part, quintic in the lattice; the thin-plate Hessian grows like log r at its centres and
         knots, the radial part's like 1 / rho at the COD, so the bound holds only while the step is
-        at most 1/64 of the distance to each). +inf where it does not apply or for other kernels (BatchModel::boundable). */
+        at most 1/64 of the distance to each). +inf where it does not apply or for other kernels
+        (BatchModel::boundable). */
     double* bound;
 };
 

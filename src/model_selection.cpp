@@ -78,6 +78,15 @@ std::string describe(const ModelConfig& c)
     return buf;
 }
 
+/** Whether the weights of sys at `smoothing` need the rank-revealing fallback of the solve: its
+    GCV, from normal equations near rcond 1e-14, then no longer measures its error. */
+bool needsFallback(const VarProProblem& problem, const LinearSystem& sys, double smoothing)
+{
+    LinearSolveInfo info;
+    problem.solveWeights(sys, smoothing, &info);
+    return info.usedFallback;
+}
+
 class Selector
 {
 public:
@@ -116,12 +125,9 @@ public:
             if (pick.smoothing == previous)
                 break;
         }
-        if (cfg.lattice.area() > 0)
-        {
-            LinearSolveInfo info;
-            problem.solveWeights(sys, pick.smoothing, &info);
-            out.illConditioned = info.usedFallback;
-        }
+        // Only the choice between lattice kernels asks (search()).
+        if (params_.asymmetricKernel == RBF_AUTOMATIC && cfg.lattice.area() > 0)
+            out.illConditioned = needsFallback(problem, sys, pick.smoothing);
         return scored(out, cfg, pick, "");
     }
 
@@ -140,13 +146,8 @@ public:
         // A fine quintic lattice can be numerically rank-deficient at its best smoothing, and its
         // GCV then meaningless (measured: 0.00000 px for 19x16 on 500 noisy nodes, whose refined
         // fit scores 0.071 px): such a size is not a candidate.
-        if (cfg.asymKernel == RBF_QUINTIC && cfg.lattice.area() > 0)
-        {
-            LinearSolveInfo info;
-            problem.solveWeights(sys, pick.smoothing, &info);
-            if (info.usedFallback)
-                pick.cvError = std::numeric_limits<double>::infinity();
-        }
+        if (cfg.asymKernel == RBF_QUINTIC && cfg.lattice.area() > 0 && needsFallback(problem, sys, pick.smoothing))
+            pick.cvError = std::numeric_limits<double>::infinity();
         return scored(out, cfg, pick, ", screened at fixed (COD, H)");
     }
 

@@ -20,8 +20,8 @@ struct ScoredCandidate
     ModelConfig config;
     Theta theta;
     double cvError = std::numeric_limits<double>::infinity();   //!< RMS px of held-out 2-D residuals
-    /** Its weights need the rank-revealing fallback of the solve (known for refined candidates;
-        false for screened ones). */
+    /** Its weights need the rank-revealing fallback of the solve (known for refined lattice
+        candidates when the lattice kernel is automatic; false otherwise). */
     bool illConditioned = false;
 };
 

@@ -55,7 +55,8 @@ void parseCheck(bool ok, const char* what)
 int readKernel(const FileNode& fn, const char* key, bool automatic = false)
 {
     const int k = readValue<int>(fn, key);
-    parseCheck(k >= (automatic ? RBF_AUTOMATIC : RBF_THIN_PLATE) && k <= RBF_INVERSE_MULTIQUADRIC, "unknown RBF kernel");
+    parseCheck(k >= (automatic ? RBF_AUTOMATIC : RBF_THIN_PLATE) && k <= RBF_INVERSE_MULTIQUADRIC,
+               "unknown RBF kernel");
     return k;
 }
 
