@@ -67,6 +67,8 @@ void DistortionModel::setRadii(int M, int kernel)
     for (int j = 0; j < M; j++)
         radii[j] = rmax * (j + 1) / M;
     radialShape = M > 0 ? rbfDefaultShape(kernel, rmax / M) : 0.0;
+    if (polyDegree > 0)
+        setPolynomial(polyDegree);
 }
 
 void DistortionModel::setLattice(Size lat, int kernel)
@@ -89,6 +91,16 @@ void DistortionModel::setLattice(Size lat, int kernel)
             controlPoints.push_back(Point2d(x0 + i * dx, y0 + j * dy));
     controlWeights.assign(controlPoints.size(), Vec2d());
     asymShape = rbfDefaultShape(kernel, std::sqrt(dx * dy));
+}
+
+void DistortionModel::setPolynomial(int degree)
+{
+    CV_CheckGE(degree, 0, "polynomial field degree must be non-negative");
+    CV_CheckNE(degree, 1, "a polynomial field of degree 1 is the homography's (use 0 for none)");
+    CV_CheckLE(degree, kMaxPolynomialDegree, "polynomial field degree too high");
+    polyDegree = degree;
+    polyTerms = polynomialTerms(degree, !radii.empty());
+    polyCoeffs.assign(polyTerms.size(), 0.0);
 }
 
 Point2d DistortionModel::forward(Point2d u) const
@@ -144,6 +156,21 @@ Point2d DistortionModel::forward(Point2d u, Matx22d& J) const
         const double a = quartic[0], b = quartic[1], r2 = v.dot(v);
         d += Point2d(a, b) * (r2 * r2);
         J += Matx22d(4 * a * r2 * v.x, 4 * a * r2 * v.y, 4 * b * r2 * v.x, 4 * b * r2 * v.y);
+    }
+    if (!polyTerms.empty())
+    {
+        double Px[kMaxPolynomialDegree + 1], dPx[kMaxPolynomialDegree + 1];
+        double Py[kMaxPolynomialDegree + 1], dPy[kMaxPolynomialDegree + 1];
+        legendreSeries(un.x, polyDegree, Px, dPx, nullptr);
+        legendreSeries(un.y, polyDegree, Py, dPy, nullptr);
+        for (size_t t = 0; t < polyTerms.size(); t++)
+        {
+            const PolyTerm& p = polyTerms[t];
+            const double c = polyCoeffs[t];
+            (p.comp ? d.y : d.x) += c * Px[p.a] * Py[p.b];
+            J(p.comp, 0) += c * dPx[p.a] * Py[p.b];
+            J(p.comp, 1) += c * Px[p.a] * dPy[p.b];
+        }
     }
     return origin + d * scale;
 }
@@ -231,6 +258,18 @@ void DistortionModel::basis(Point2d u, double* bx, double* by) const
         bx[idx] = 0;
         by[idx++] = r4;
     }
+    if (!polyTerms.empty())
+    {
+        double Px[kMaxPolynomialDegree + 1], Py[kMaxPolynomialDegree + 1];
+        legendreSeries(un.x, polyDegree, Px, nullptr, nullptr);
+        legendreSeries(un.y, polyDegree, Py, nullptr, nullptr);
+        for (const PolyTerm& p : polyTerms)
+        {
+            const double f = Px[p.a] * Py[p.b] * scale;
+            bx[idx] = p.comp ? 0.0 : f;
+            by[idx++] = p.comp ? f : 0.0;
+        }
+    }
 }
 
 void DistortionModel::getLinear(double* p) const
@@ -249,6 +288,8 @@ void DistortionModel::getLinear(double* p) const
         p[idx++] = quadratic[i];
     for (int i = 0; i < numQuartic(); i++)
         p[idx++] = quartic[i];
+    for (double c : polyCoeffs)
+        p[idx++] = c;
 }
 
 void DistortionModel::setLinear(const double* p)
@@ -268,6 +309,9 @@ void DistortionModel::setLinear(const double* p)
     quartic = Vec2d();
     for (int i = 0; i < numQuartic(); i++)
         quartic[i] = p[idx++];
+    polyCoeffs.resize(polyTerms.size());
+    for (double& c : polyCoeffs)
+        c = p[idx++];
 }
 
 }}} // namespace cv::microdistort::detail

@@ -9,6 +9,7 @@
 #define OPENCV_MICRODISTORT_DISTORTION_MODEL_HPP
 
 #include "opencv2/core.hpp"
+#include "polynomial_field.hpp"
 #include <string>
 #include <vector>
 
@@ -21,7 +22,7 @@ namespace detail {
 
     Linear parameters ("full" layout, what basis() returns derivatives for):
       [ radial weights (M) | lattice weights x (K) | lattice weights y (K) | quadratic tail (0 or 2) |
-        quartic tail (0 or 2) ].
+        quartic tail (0 or 2) | polynomial field (polynomialTerms(polyDegree)) ].
     The lattice weights satisfy the side conditions sum w = 0, sum w c = 0 (no affine part: gauge),
     and for kernels of higher order (quintic) those of its order: sum w c c^T = 0.
     The quadratic tail is the thin-prism pair about the COD, P1 = (x^2 + y^2, 0), P2 = (0, x^2 + y^2);
@@ -31,7 +32,9 @@ namespace detail {
     are 2 G2 + P2 and 2 G1 + P1, where G1 = (x^2, xy), G2 = (xy, y^2) are the first-order effect of
     the homography's perspective row (gauge). A COD shift Delta of a pure rho^3 field adds exactly
     P1 Delta_x + P2 Delta_y (modulo gauge and affine terms); the higher radial orders tell the two
-    apart, weakly, so with the tail the COD is less well determined than the correction. */
+    apart, weakly, so with the tail the COD is less well determined than the correction.
+    The polynomial field (polynomial_field.hpp) is the lattice's alternative for slowly varying
+    fields; it contains the thin-prism tail, so the two are not used together. */
 struct CV_EXPORTS DistortionModel
 {
     Size imageSize;
@@ -54,6 +57,9 @@ struct CV_EXPORTS DistortionModel
     Vec2d quadratic;                      //!< coefficients of P1, P2 (normalised units)
     bool useQuartic = false;              //!< quartic thin-prism tail present
     Vec2d quartic;                        //!< coefficients of Q1, Q2 (normalised units)
+    int polyDegree = 0;                   //!< degree of the polynomial field; 0 = none
+    std::vector<PolyTerm> polyTerms;      //!< polynomialTerms(polyDegree, radial part present), set by setPolynomial()
+    std::vector<double> polyCoeffs;       //!< one per term (normalised units)
 
     Mat covariance;   //!< covariance of the full linear parameters (px^2 scaled to normalised units), may be empty
 
@@ -62,18 +68,23 @@ struct CV_EXPORTS DistortionModel
     int numControl() const { return (int)controlPoints.size(); }
     int numQuadratic() const { return useQuadratic ? 2 : 0; }
     int numQuartic() const { return useQuartic ? 2 : 0; }
-    /** Number of tail coefficients (quadratic and quartic), the last ones of the linear layout. */
-    int numTail() const { return numQuadratic() + numQuartic(); }
+    int numPolynomial() const { return (int)polyTerms.size(); }
+    /** Number of tail coefficients (quadratic, quartic and polynomial), the last ones of the linear layout. */
+    int numTail() const { return numQuadratic() + numQuartic() + numPolynomial(); }
     int numLinear() const { return numRadial() + 2 * numControl() + numTail(); }
 
     /** Sets imageSize, origin, scale (and the COD to the image centre). */
     void setImageSize(Size sz);
     /** Distance (normalised) from the COD to the farthest image corner. */
     double maxRadius() const;
-    /** Places M control radii at rho_max * j / M, j = 1..M, and sets the shape for shaped kernels. */
+    /** Places M control radii at rho_max * j / M, j = 1..M, and sets the shape for shaped kernels.
+        A polynomial field's terms follow (setPolynomial()), its coefficients reset. */
     void setRadii(int M, int kernel);
     /** Places a cols x rows lattice of control points over the image (corners included). */
     void setLattice(Size lat, int kernel);
+    /** Sets the polynomial field's degree (0 = none, else 2..kMaxPolynomialDegree) and its terms for
+        the radii present, coefficients 0. */
+    void setPolynomial(int degree);
 
     /** Forward model at a pixel. */
     Point2d forward(Point2d u) const;

@@ -82,6 +82,23 @@ BatchModelStorage::BatchModelStorage(const DistortionModel& model)
         bm_.quad[i] = model.useQuadratic ? model.quadratic[i] : 0.0;
         bm_.quart[i] = model.useQuartic ? model.quartic[i] : 0.0;
     }
+    bm_.polyDegree = model.numPolynomial() > 0 ? model.polyDegree : 0;
+    if (bm_.polyDegree > 0)
+    {
+        CV_CheckEQ(model.polyCoeffs.size(), model.polyTerms.size(), "polynomial coefficients do not match its terms");
+        const int D = bm_.polyDegree + 1;
+        pcx_.assign(D * D, 0.0);
+        pcy_.assign(D * D, 0.0);
+        for (size_t t = 0; t < model.polyTerms.size(); t++)
+        {
+            const PolyTerm& p = model.polyTerms[t];
+            (p.comp ? pcy_ : pcx_)[p.a * D + p.b] = model.polyCoeffs[t];
+        }
+        pk3_ = polynomialThirdDerivativeBound(bm_.polyDegree, model.polyTerms, model.polyCoeffs);
+        bm_.polyCX = pcx_.data();
+        bm_.polyCY = pcy_.data();
+        bm_.polyK3 = pk3_.data();
+    }
     const int rk = bm_.radialKernel, ak = bm_.asymKernel;
     bm_.boundable = (bm_.numRadial == 0 || rk == RBF_THIN_PLATE || rk == RBF_CUBIC) &&
                     (bm_.numControl == 0 || ak == RBF_THIN_PLATE || ak == RBF_CUBIC || ak == RBF_QUINTIC);

@@ -42,6 +42,12 @@ struct BatchModel
     double quad[2] = { 0, 0 };         //!< thin-prism tail: d += (quad[0], quad[1]) |v|^2
     bool useQuartic = false;
     double quart[2] = { 0, 0 };        //!< its next order: d += (quart[0], quart[1]) |v|^4
+    /** Polynomial field (polynomial_field.hpp), 0 = none: d += sum over a + b <= polyDegree of
+        (polyCX, polyCY)[a (polyDegree + 1) + b] P_a(x) P_b(y), (x, y) = un (0 where no term). */
+    int polyDegree = 0;
+    const double* polyCX = nullptr;
+    const double* polyCY = nullptr;
+    const double* polyK3 = nullptr;    //!< polynomialThirdDerivativeBound, polyDegree + 1 entries
 
     /** The Newton remainder bound's constants (see NewtonStepOut::bound): whether the kernels
         admit it, sum_k |w_k| of the lattice, sum_j |w_j| of the radii, |quad| and |quart|. */
@@ -58,7 +64,7 @@ public:
 
 private:
     BatchModel bm_;
-    std::vector<double> radii_, radialWeights_, radialSlope_, cx_, cy_, wx_, wy_, wn_;
+    std::vector<double> radii_, radialWeights_, radialSlope_, cx_, cy_, wx_, wy_, wn_, pcx_, pcy_, pk3_;
 };
 
 /** One output row of the interpolated map, as segments of whole lattice cells (sizes powers of two,
@@ -110,7 +116,7 @@ struct NewtonStepOut
     /** Upper bound on the residual at the new u, px: the second-order remainder of the step,
         |D(u - s) - D(u) + J s| <= |s|^2 / 2 sup ||D''|| along the step, with sup ||D''|| from the
         Hessian norms at u plus their change along the step (thin-plate and cubic kernels in either
-        part, quintic in the lattice; the thin-plate Hessian grows like log r at its centres and
+        part, quintic in the lattice, any polynomial field; the thin-plate Hessian grows like log r at its centres and
         knots, the radial part's like 1 / rho at the COD, so the bound holds only while the step is
         at most 1/64 of the distance to each). +inf where it does not apply or for other kernels
         (BatchModel::boundable). */

@@ -46,6 +46,7 @@ inline VD vdFma(const VD& a, const VD& b, const VD& c) { return v_fma(a, b, c); 
 inline VD vdSelect(const VD& mask, const VD& a, const VD& b) { return v_select(mask, a, b); }
 inline VD vdAbs(const VD& a) { return v_abs(a); }
 inline VD vdMin(const VD& a, const VD& b) { return v_min(a, b); }
+inline VD vdMax(const VD& a, const VD& b) { return v_max(a, b); }
 
 /** Natural logarithm for x > 0 (normal): x = m 2^e with m in [1, 2); for any c,
     log m = log c + 2 atanh(s), s = (m - c) / (m + c), and c = sqrt(2) (rounded) gives |s| < 0.172
@@ -88,6 +89,7 @@ inline VD vdFma(const VD& a, const VD& b, const VD& c) { return a * b + c; }
 inline VD vdSelect(bool mask, const VD& a, const VD& b) { return mask ? a : b; }
 inline VD vdAbs(const VD& a) { return std::abs(a); }
 inline VD vdMin(const VD& a, const VD& b) { return std::min(a, b); }
+inline VD vdMax(const VD& a, const VD& b) { return std::max(a, b); }
 inline VD vdLog(const VD& x) { return std::log(x); }
 inline VD vdExp(const VD& x) { return std::exp(x); }
 #endif
@@ -233,8 +235,74 @@ inline void kernel1D(const VD& a, double eps2, VD& phi, VD& dphi, VD* d2phi = nu
 struct Acc
 {
     VD dx, dy, j00, j01, j10, j11;
-    VD latCurv, latR2Min, latWR2, radD2, radDelta, radDDelta, radKnotMin;
+    VD latCurv, latR2Min, latWR2, radD2, radDelta, radDDelta, radKnotMin, polyCurv;
 };
+
+/** Polynomial field (BatchModel::polyDegree > 0) at the normalised (x, y); with CURV also the
+    Frobenius norm of its Hessian, sqrt(|H_x|_F^2 + |H_y|_F^2), which bounds ||A''|| at u. */
+template<bool JAC, bool CURV>
+inline void addPolynomial(const BatchModel& m, const VD& x, const VD& y, Acc& a)
+{
+    const int d = m.polyDegree, D = d + 1;
+    const VD zero = vdSet(0.0);
+    VD Px[kMaxPolynomialDegree + 1], Py[kMaxPolynomialDegree + 1];
+    VD dPx[kMaxPolynomialDegree + 1], dPy[kMaxPolynomialDegree + 1];
+    VD d2Px[kMaxPolynomialDegree + 1], d2Py[kMaxPolynomialDegree + 1];
+    Px[0] = Py[0] = vdSet(1.0);
+    Px[1] = x;
+    Py[1] = y;
+    dPx[0] = dPy[0] = d2Px[0] = d2Py[0] = d2Px[1] = d2Py[1] = zero;
+    dPx[1] = dPy[1] = vdSet(1.0);
+    for (int k = 1; k < d; k++)   // the recurrences of legendreSeries
+    {
+        const VD c1 = vdSet((2.0 * k + 1) / (k + 1)), c0 = vdSet((double)k / (k + 1)), c2 = vdSet(2.0 * k + 1);
+        Px[k + 1] = c1 * x * Px[k] - c0 * Px[k - 1];
+        Py[k + 1] = c1 * y * Py[k] - c0 * Py[k - 1];
+        if (JAC || CURV)
+        {
+            dPx[k + 1] = vdFma(c2, Px[k], dPx[k - 1]);
+            dPy[k + 1] = vdFma(c2, Py[k], dPy[k - 1]);
+        }
+        if (CURV)
+        {
+            d2Px[k + 1] = vdFma(c2, dPx[k], d2Px[k - 1]);
+            d2Py[k + 1] = vdFma(c2, dPy[k], d2Py[k - 1]);
+        }
+    }
+    VD hx0 = zero, hx1 = zero, hx2 = zero, hy0 = zero, hy1 = zero, hy2 = zero;
+    for (int i = 0; i <= d; i++)
+        for (int j = std::max(0, 2 - i); i + j <= d; j++)
+        {
+            const double cxs = m.polyCX[i * D + j], cys = m.polyCY[i * D + j];
+            if (cxs == 0 && cys == 0)
+                continue;
+            const VD cx = vdSet(cxs), cy = vdSet(cys);
+            const VD f = Px[i] * Py[j];
+            a.dx = vdFma(cx, f, a.dx);
+            a.dy = vdFma(cy, f, a.dy);
+            if (JAC)
+            {
+                const VD fx = dPx[i] * Py[j], fy = Px[i] * dPy[j];
+                a.j00 = vdFma(cx, fx, a.j00);
+                a.j01 = vdFma(cx, fy, a.j01);
+                a.j10 = vdFma(cy, fx, a.j10);
+                a.j11 = vdFma(cy, fy, a.j11);
+            }
+            if (CURV)
+            {
+                const VD fxx = d2Px[i] * Py[j], fxy = dPx[i] * dPy[j], fyy = Px[i] * d2Py[j];
+                hx0 = vdFma(cx, fxx, hx0); hx1 = vdFma(cx, fxy, hx1); hx2 = vdFma(cx, fyy, hx2);
+                hy0 = vdFma(cy, fxx, hy0); hy1 = vdFma(cy, fxy, hy1); hy2 = vdFma(cy, fyy, hy2);
+            }
+        }
+    if (CURV)
+    {
+        const VD two = vdSet(2.0);
+        VD f2 = vdFma(hx0, hx0, vdFma(two * hx1, hx1, hx2 * hx2));
+        f2 = f2 + vdFma(hy0, hy0, vdFma(two * hy1, hy1, hy2 * hy2));
+        a.polyCurv = vdSqrt(f2);
+    }
+}
 
 /** Radial term n delta(rho) (and its Jacobian) about the COD, v = un - cod. */
 template<int KERNEL, bool JAC, bool CURV>
@@ -355,6 +423,7 @@ inline void evalLanes(const BatchModel& m, const double* px, const double* py, A
         {
             a[g].latCurv = zero; a[g].latR2Min = vdSet(DBL_MAX); a[g].latWR2 = zero;
             a[g].radD2 = zero; a[g].radDelta = zero; a[g].radDDelta = zero; a[g].radKnotMin = vdSet(DBL_MAX);
+            a[g].polyCurv = zero;
         }
         const VD vx = ux[g] - vdSet(m.codX), vy = uy[g] - vdSet(m.codY);
         if (m.numRadial > 0)
@@ -393,6 +462,8 @@ inline void evalLanes(const BatchModel& m, const double* px, const double* py, A
                 a[g].j11 = vdFma(qb * f, vy, a[g].j11);
             }
         }
+        if (m.polyDegree > 0)
+            addPolynomial<JAC, CURV>(m, ux[g], uy[g], a[g]);
     }
     if (m.numControl > 0)
     {
@@ -527,6 +598,20 @@ inline VD radialCurvature(const BatchModel& m, const Acc& a, const VD& rho, cons
     return A + vdSet(5.0) * B;
 }
 
+/** The polynomial field's contribution: its Hessian norm at u plus l sup ||A'''|| over the step,
+    bounded by polyK3 at R = max(1, |x| + l, |y| + l). */
+inline VD polynomialCurvature(const BatchModel& m, const Acc& a, const VD& ux, const VD& uy, const VD& l)
+{
+    if (m.polyDegree < 3)
+        return a.polyCurv;
+    const VD x = (ux - vdSet(m.originX)) * vdSet(m.invScale), y = (uy - vdSet(m.originY)) * vdSet(m.invScale);
+    const VD R = vdMax(vdSet(1.0), vdMax(vdAbs(x), vdAbs(y)) + l);
+    VD K = vdSet(m.polyK3[m.polyDegree]);
+    for (int n = m.polyDegree - 1; n >= 3; n--)   // Horner in R
+        K = vdFma(K, R, vdSet(m.polyK3[n]));
+    return vdFma(K, l, a.polyCurv);
+}
+
 /** The Newton step of one lane group from its evaluation a at (px, py), stored as points i.. */
 template<bool BOUND>
 inline void finishStep(const BatchModel& m, const Acc& a, const double* px, const double* py, const double* dx,
@@ -564,6 +649,7 @@ inline void finishStep(const BatchModel& m, const Acc& a, const double* px, cons
         M = M + radialCurvature(m, a, rho, l, valid);
         const VD r = rho + l;
         M = vdFma(vdSet(12 * m.quartNorm) * r, r, M);   // (a, b) |v|^4: Hessian (a, b) (4 |v|^2 I + 8 v v^T)
+        M = M + polynomialCurvature(m, a, ux, uy, l);
         bound = vdSet(0.5 * m.scale) * M * l * l + valid;   // NaN steps stay NaN
     }
     vdStore(res[4], bound);

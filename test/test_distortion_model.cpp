@@ -76,4 +76,104 @@ TEST(Microdistort_DistortionModel, quartic_tail_jacobian_and_inverse)
     }
 }
 
+/** The polynomial field (degree 6, 1 px or so) on the radial part of makeQuarticModel, without
+    the thin-prism tail it contains; `radii` = false drops the radial part. */
+DistortionModel makePolynomialModel(RNG& rng, bool radii)
+{
+    DistortionModel m = makeQuarticModel(rng);
+    m.useQuadratic = m.useQuartic = false;
+    if (!radii)
+        m.setRadii(0, cv::microdistort::RBF_CUBIC);
+    m.setPolynomial(6);
+    for (double& c : m.polyCoeffs)
+        c = rng.uniform(-2e-3, 2e-3);
+    return m;
+}
+
+TEST(Microdistort_PolynomialField, terms_leave_out_what_other_parts_own)
+{
+    using cv::microdistort::detail::polynomialTerms;
+    using cv::microdistort::detail::PolyTerm;
+    for (int degree : { 2, 3, 6, 10 })
+        for (bool radial : { false, true })
+        {
+            const std::vector<PolyTerm> terms = polynomialTerms(degree, radial);
+            // Both coordinates of every product of total degree 2..d but three (two) directions.
+            const int all = (degree + 1) * (degree + 2) - 6;
+            EXPECT_EQ(all - 2 - (radial && degree >= 3 ? 1 : 0), (int)terms.size()) << degree;
+            int cubicY = 0;
+            for (const PolyTerm& t : terms)
+            {
+                EXPECT_GE(t.a + t.b, 2);
+                EXPECT_LE(t.a + t.b, degree);
+                EXPECT_FALSE(t.comp == 1 && t.a == 1 && t.b == 1);   // (xy, y^2) ~ homography
+                EXPECT_FALSE(t.comp == 1 && t.a == 0 && t.b == 2);   // (x^2, xy) ~ homography
+                cubicY += t.comp == 1 && t.a == 0 && t.b == 3;
+            }
+            EXPECT_EQ(radial || degree < 3 ? 0 : 1, cubicY);
+        }
+    EXPECT_TRUE(polynomialTerms(1, true).empty());
+}
+
+TEST(Microdistort_PolynomialField, legendre_series)
+{
+    double P[11], dP[11], d2P[11];
+    for (double x : { -1.0, -0.37, 0.0, 0.81, 1.0, 1.6 })
+    {
+        cv::microdistort::detail::legendreSeries(x, 10, P, dP, d2P);
+        EXPECT_NEAR(0.5 * (3 * x * x - 1), P[2], 1e-15);
+        EXPECT_NEAR(0.5 * (5 * x * x * x - 3 * x), P[3], 1e-15);
+        EXPECT_NEAR(0.125 * (35 * std::pow(x, 4) - 30 * x * x + 3), P[4], 1e-14);
+        EXPECT_NEAR(1.0, std::abs(x) == 1 ? std::abs(P[10]) : 1.0, 1e-14);   // |P_k(+-1)| = 1
+        const double h = 1e-5;
+        double Pp[11], Pm[11], dPp[11], dPm[11];
+        cv::microdistort::detail::legendreSeries(x + h, 10, Pp, dPp, nullptr);
+        cv::microdistort::detail::legendreSeries(x - h, 10, Pm, dPm, nullptr);
+        for (int k = 0; k <= 10; k++)
+        {
+            EXPECT_NEAR((Pp[k] - Pm[k]) / (2 * h), dP[k], 1e-6 * (1 + std::abs(dP[k]))) << k << " at " << x;
+            EXPECT_NEAR((dPp[k] - dPm[k]) / (2 * h), d2P[k], 1e-6 * (1 + std::abs(d2P[k]))) << k << " at " << x;
+        }
+    }
+}
+
+TEST(Microdistort_PolynomialField, linear_in_its_basis_with_its_jacobian_and_inverse)
+{
+    RNG rng(0x9a49);
+    for (bool radii : { true, false })
+    {
+        SCOPED_TRACE(radii ? "with radii" : "without radii");
+        const DistortionModel m = makePolynomialModel(rng, radii);
+        ASSERT_EQ((radii ? 3 : 0) + m.numPolynomial(), m.numLinear());
+        ASSERT_EQ(m.numPolynomial(), m.numTail());
+        ASSERT_EQ(radii ? 47 : 48, m.numPolynomial());
+        std::vector<double> p(m.numLinear()), bx(m.numLinear()), by(m.numLinear());
+        m.getLinear(p.data());
+        EXPECT_EQ(m.polyCoeffs.back(), p.back());   // the field is last
+        const double h = 1e-4;   // px
+        double maxField = 0;
+        for (int i = 0; i < 50; i++)
+        {
+            const Point2d u(rng.uniform(0., 799.), rng.uniform(0., 599.));
+            m.basis(u, bx.data(), by.data());
+            Point2d d = u;
+            for (int j = 0; j < m.numLinear(); j++)
+                d += Point2d(bx[j], by[j]) * p[j];
+            EXPECT_LE(cv::norm(m.forward(u) - d), 1e-9) << u;   // px
+            Matx22d J;
+            m.forward(u, J);
+            const Point2d jx = (m.forward(u + Point2d(h, 0)) - m.forward(u - Point2d(h, 0))) * (0.5 / h);
+            const Point2d jy = (m.forward(u + Point2d(0, h)) - m.forward(u - Point2d(0, h))) * (0.5 / h);
+            EXPECT_LE(cvtest::norm(J, Matx22d(jx.x, jy.x, jx.y, jy.y), NORM_INF), 1e-7) << u;
+            Point2d back;
+            ASSERT_TRUE(m.inverse(m.forward(u), back, 20, 1e-9)) << u;
+            EXPECT_LE(cv::norm(back - u), 1e-6) << u;   // px
+            DistortionModel field = m;
+            std::fill(field.radialWeights.begin(), field.radialWeights.end(), 0.0);
+            maxField = std::max(maxField, cv::norm(field.forward(u) - u));
+        }
+        EXPECT_GT(maxField, 0.1);   // px: the field is not negligible
+    }
+}
+
 }} // namespace

@@ -147,6 +147,14 @@ DistortionModel makeKernelMixModel(RNG& rng, int radialKernel, int asymKernel)
     return makeRandomModel(rng, Size(640, 480), Point2d(333.3, 222.2), 5, radialKernel, Size(5, 4), asymKernel, 3e-3);
 }
 
+/** A polynomial field of `degree` with coefficients of about 1 px at the image corners in all. */
+void setRandomPolynomial(RNG& rng, DistortionModel& m, int degree)
+{
+    m.setPolynomial(degree);
+    for (double& c : m.polyCoeffs)
+        c = rng.uniform(-1.0, 1.0) / m.scale / std::sqrt((double)m.polyCoeffs.size());
+}
+
 TEST(Microdistort_MapAccuracy, odd_sizes_and_threads)
 {
     RNG rng(0x0dd5);
@@ -231,6 +239,8 @@ TEST(Microdistort_BatchEval, matches_forward)
             DistortionModel model = makeKernelMixModel(rng, rk, ak);
             model.useQuartic = (rk + ak) % 2 == 0;   // the quartic tail in half of the pairs
             model.quartic = Vec2d(rng.uniform(-3e-3, 3e-3), rng.uniform(-3e-3, 3e-3));
+            if ((rk + 2 * ak) % 3 == 0)   // and a polynomial field in a third, of several degrees
+                setRandomPolynomial(rng, model, 2 + (rk + ak) % 7);
             const BatchModelStorage storage(model);
             // An odd count (SIMD tail), points over and beyond the image, one exactly on a
             // control point (r = 0) and one on the COD (rho = 0).
@@ -375,12 +385,13 @@ TEST(Microdistort_NewtonStep, remainder_bound_holds)
     const int radialKernels[] = { cv::microdistort::RBF_CUBIC, cv::microdistort::RBF_THIN_PLATE };
     const int latticeKernels[] = { cv::microdistort::RBF_CUBIC, cv::microdistort::RBF_THIN_PLATE,
                                    cv::microdistort::RBF_QUINTIC };
-    enum { RADIAL, LATTICE, QUADRATIC, QUARTIC, ALL };
-    for (int part : { RADIAL, LATTICE, QUADRATIC, QUARTIC, ALL })
+    enum { RADIAL, LATTICE, QUADRATIC, QUARTIC, POLYNOMIAL, ALL };
+    for (int part : { RADIAL, LATTICE, QUADRATIC, QUARTIC, POLYNOMIAL, ALL })
         for (int rk : radialKernels)
             for (int ak : latticeKernels)
             {
-                if ((part == QUADRATIC || part == QUARTIC) && (rk != radialKernels[0] || ak != latticeKernels[0]))
+                if ((part == QUADRATIC || part == QUARTIC || part == POLYNOMIAL) &&
+                    (rk != radialKernels[0] || ak != latticeKernels[0]))
                     continue;   // no kernel involved
                 if (part == RADIAL && ak != latticeKernels[0])
                     continue;   // the lattice is cleared
@@ -399,6 +410,8 @@ TEST(Microdistort_NewtonStep, remainder_bound_holds)
                 }
                 m.useQuadratic = part == QUADRATIC || part == ALL;
                 m.useQuartic = part == QUARTIC || part == ALL;
+                if (part == POLYNOMIAL || part == ALL)
+                    setRandomPolynomial(rng, m, 8);
                 checkRemainderBound(rng, m, part == ALL ? 20.0 : 3.0);   // parts together: the triangle inequality
             }
 }
