@@ -280,8 +280,9 @@ int main(int argc, char** argv)
     //! [fit]
     const Size lattice = model->getControlLattice();
     std::printf("fit: RMS %.4f px, cross-validation error %.4f px\n", rms, model->getCrossValidationError());
-    std::printf("chosen: %d control radii, control lattice %dx%d, smoothing %.3g\n",
-                model->getNumControlRadii(), lattice.width, lattice.height, model->getSmoothing());
+    std::printf("chosen: %d control radii, control lattice %dx%d, polynomial field degree %d, smoothing %.3g\n",
+                model->getNumControlRadii(), lattice.width, lattice.height, model->getPolynomialDegree(),
+                model->getSmoothing());
     std::printf("centre of distortion: (%.1f, %.1f) px%s; true (%.1f, %.1f) px\n",
                 model->getCenter().x, model->getCenter().y, model->isCenterFallback() ? " (fallback)" : "",
                 truth.cod.x, truth.cod.y);

@@ -125,8 +125,9 @@ def main():
     rms = model.fit([object_points.astype(np.float32)], [corners.astype(np.float32)], (w, h))
     print("detected %d corners; fit RMS %.4f px, cross-validation %.4f px" % (len(corners), rms,
                                                                               model.getCrossValidationError()))
-    print("chosen: %d control radii, control lattice %s, smoothing %.3g, COD %s px"
-          % (model.getNumControlRadii(), model.getControlLattice(), model.getSmoothing(), model.getCenter()))
+    print("chosen: %d control radii, control lattice %s, polynomial field degree %d, smoothing %.3g, COD %s px"
+          % (model.getNumControlRadii(), model.getControlLattice(), model.getPolynomialDegree(), model.getSmoothing(),
+             model.getCenter()))
     print(model.getFitReport())
 
     model.save(os.path.join(args.out, "model.yml"))

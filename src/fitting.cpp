@@ -104,6 +104,8 @@ ModelState fitGenericDistortion(const std::vector<ViewData>& views, Size imageSi
     // With a lattice the COD stays where the lattice-free fit put it: report that fit's deviation.
     ModelConfig codConfig = best.config;
     codConfig.lattice = Size();
+    codConfig.quadratic = best.config.quadratic || best.config.polyDegree > 0;   // the field's lattice-free relative
+    codConfig.polyDegree = 0;
     codConfig.refineCenter = true;
     const Matx22d cc = best.config.refineCenter
         ? problem.centerCovariance(theta)
@@ -130,7 +132,9 @@ ModelState fitGenericDistortion(const std::vector<ViewData>& views, Size imageSi
               ", lattice " + std::to_string(best.config.lattice.width) + "x" +
               std::to_string(best.config.lattice.height) +
               (best.config.lattice.area() > 0 ? std::string(" (") + rbfKernelName(state.model.asymKernel) + ")"
-                                              : std::string()) + "\n";
+                                              : std::string()) +
+              (best.config.polyDegree > 0 ? ", polynomial field degree " + std::to_string(best.config.polyDegree)
+                                          : std::string()) + "\n";
     report += format("COD: refined (%.3f, %.3f) px, standard deviation (%.3f, ", state.model.center.x,
                      state.model.center.y, state.centerStdDev.x) + format("%.3f) px\n", state.centerStdDev.y);
     report += format("RMS %.5f px, cross-validation error %.5f px, smoothing %.1e\n", state.rms, state.cvError,

@@ -14,7 +14,7 @@ namespace microdistort {
 
 GenericDistortion::Params::Params()
     : radialKernel(RBF_CUBIC), numControlRadii(0), asymmetricKernel(RBF_AUTOMATIC), controlLattice(),
-      smoothing(-1), useAsymmetric(true), estimateCenter(true), fixedCenter(-1, -1), numCentralNodes(25),
+      polynomialDegree(-1), smoothing(-1), useAsymmetric(true), estimateCenter(true), fixedCenter(-1, -1), numCentralNodes(25),
       cvFolds(0), criteria(TermCriteria::COUNT + TermCriteria::EPS, 50, 1e-10),
       inverseCriteria(TermCriteria::COUNT + TermCriteria::EPS, 20, 1e-9)
 {}
@@ -39,6 +39,15 @@ void checkParams(const GenericDistortion::Params& p)
     {
         CV_CheckGE(p.controlLattice.width, 2, "controlLattice needs at least 2 columns");
         CV_CheckGE(p.controlLattice.height, 2, "controlLattice needs at least 2 rows");
+    }
+    CV_CheckGE(p.polynomialDegree, -1, "polynomialDegree must be -1 (automatic), 0 (none) or 2..10");
+    CV_CheckLE(p.polynomialDegree, (int)kMaxPolynomialDegree, "polynomialDegree must be at most 10");
+    CV_CheckNE(p.polynomialDegree, 1, "polynomialDegree 1 is the homography's: use 0 for no polynomial field");
+    if (p.polynomialDegree > 0)
+    {
+        CV_Check(p.polynomialDegree, p.useAsymmetric, "a polynomial field needs useAsymmetric");
+        CV_Check(p.polynomialDegree, p.controlLattice.area() == 0,
+                 "a polynomial field of fixed degree replaces the lattice: controlLattice must be automatic");
     }
     CV_CheckGE(p.numCentralNodes, 4, "numCentralNodes must be at least 4");
     CV_Check(p.cvFolds, p.cvFolds == 0 || p.cvFolds >= 2, "cvFolds must be 0 (GCV) or at least 2");
@@ -180,6 +189,7 @@ public:
     Size getImageSize() const CV_OVERRIDE { return state_.model.imageSize; }
     int getNumControlRadii() const CV_OVERRIDE { return state_.model.numRadial(); }
     Size getControlLattice() const CV_OVERRIDE { return state_.model.lattice; }
+    int getPolynomialDegree() const CV_OVERRIDE { return state_.model.polyDegree; }
     double getSmoothing() const CV_OVERRIDE { return state_.smoothing; }
     int getAsymmetricKernel() const CV_OVERRIDE { return state_.model.asymKernel; }
     double getRMS() const CV_OVERRIDE { return state_.rms; }

@@ -22,6 +22,13 @@ const double kSimplerWins = 2e-3;
 // score of a screened size by up to a few per cent.
 const double kScreenSlack = 1e-2;
 
+// The polynomial field must beat the lattice chosen by this fraction to replace it. All of its
+// parameters are free where the lattice's are smoothed, and between the two GCV differs by up to
+// about 0.7 % by chance (measured on waves at sigma 0.1, 500 nodes: the field won by 0.3 % and
+// 0.7 % with 1.18-1.21 times the lattice's error); where the field is the better model it wins
+// by 2-2.7 % (sigma 0.008: 0.83-0.97 times the lattice's error).
+const double kFieldWins = 1e-2;
+
 // Smoothing grid (relative to each column's energy): from "interpolate" to "heavily smoothed".
 std::vector<double> smoothingGrid(const GenericDistortion::Params& p)
 {
@@ -48,7 +55,7 @@ std::vector<int> radiiCandidates(const GenericDistortion::Params& p)
 
 std::vector<Size> latticeCandidates(const GenericDistortion::Params& p, Size imageSize)
 {
-    if (!p.useAsymmetric)
+    if (!p.useAsymmetric || p.polynomialDegree > 0)
         return std::vector<Size>(1, Size());
     if (p.controlLattice.area() > 0)
         return std::vector<Size>(1, p.controlLattice);
@@ -62,19 +69,32 @@ std::vector<Size> latticeCandidates(const GenericDistortion::Params& p, Size ima
     return c;
 }
 
+// Degrees of the polynomial field tried in place of the lattice: below 3 it is the thin-prism
+// tail, and beyond 8 it has more terms (81) than a coarse lattice for the same smooth field.
+std::vector<int> polynomialCandidates(const GenericDistortion::Params& p)
+{
+    if (!p.useAsymmetric || p.polynomialDegree == 0 || (p.polynomialDegree < 0 && p.controlLattice.area() > 0))
+        return std::vector<int>();
+    if (p.polynomialDegree > 0)
+        return std::vector<int>(1, p.polynomialDegree);
+    return std::vector<int>{ 3, 4, 5, 6, 7, 8 };
+}
+
 int complexity(const ModelConfig& c)
 {
-    return c.numRadii + (c.quadratic ? 2 : 0) + (c.quartic ? 2 : 0) + 2 * c.lattice.area();
+    return c.numRadii + (c.quadratic ? 2 : 0) + (c.quartic ? 2 : 0) + 2 * c.lattice.area() +
+           numPolynomialTerms(c.polyDegree, c.numRadii > 0);
 }
 
 std::string describe(const ModelConfig& c)
 {
     const std::string kernel = c.lattice.area() > 0 && c.asymKernel >= 0
         ? std::string(" (") + rbfKernelName(c.asymKernel) + ")" : std::string();
-    char buf[160];
-    std::snprintf(buf, sizeof(buf), "radii %d, quadratic %s, quartic %s, lattice %dx%d%s, smoothing %.1e",
+    const std::string poly = c.polyDegree > 0 ? ", polynomial field degree " + std::to_string(c.polyDegree) : std::string();
+    char buf[200];
+    std::snprintf(buf, sizeof(buf), "radii %d, quadratic %s, quartic %s, lattice %dx%d%s%s, smoothing %.1e",
                   c.numRadii, c.quadratic ? "on" : "off", c.quartic ? "on" : "off", c.lattice.width,
-                  c.lattice.height, kernel.c_str(), c.smoothing);
+                  c.lattice.height, kernel.c_str(), poly.c_str(), c.smoothing);
     return buf;
 }
 
@@ -125,8 +145,9 @@ public:
             if (pick.smoothing == previous)
                 break;
         }
-        // Only the choice between lattice kernels asks (search()).
-        if (params_.asymmetricKernel == RBF_AUTOMATIC && cfg.lattice.area() > 0)
+        // Only the choices between lattice kernels and between a lattice and the polynomial field
+        // ask (search()).
+        if ((params_.asymmetricKernel == RBF_AUTOMATIC && cfg.lattice.area() > 0) || cfg.polyDegree > 0)
             out.illConditioned = needsFallback(problem, sys, pick.smoothing);
         return scored(out, cfg, pick, "");
     }
@@ -145,8 +166,10 @@ public:
         Pick pick = pickSmoothing(problem, sys, cfg);
         // A fine quintic lattice can be numerically rank-deficient at its best smoothing, and its
         // GCV then meaningless (measured: 0.00000 px for 19x16 on 500 noisy nodes, whose refined
-        // fit scores 0.071 px): such a size is not a candidate.
-        if (cfg.asymKernel == RBF_QUINTIC && cfg.lattice.area() > 0 && needsFallback(problem, sys, pick.smoothing))
+        // fit scores 0.071 px): such a size is not a candidate. So for a polynomial field that the
+        // radial part's many radii make degenerate.
+        const bool mayDegenerate = (cfg.asymKernel == RBF_QUINTIC && cfg.lattice.area() > 0) || cfg.polyDegree > 0;
+        if (mayDegenerate && needsFallback(problem, sys, pick.smoothing))
             pick.cvError = std::numeric_limits<double>::infinity();
         return scored(out, cfg, pick, ", screened at fixed (COD, H)");
     }
@@ -213,16 +236,22 @@ public:
     void consider(ScoredCandidate& best, const ScoredCandidate& cand)
     {
         const int extra = complexity(cand.config) - complexity(best.config);
-        double margin = kSimplerWins;
-        if (cand.config.lattice.area() == 0 && best.config.lattice.area() == 0 && std::isfinite(best.cvError))
-            margin = std::max(margin, std::abs(extra) * (0.5 * std::log((double)residuals_) - 1) /
-                                          residuals_);
+        const double margin = requiredMargin(best, cand);
         const double bar = best.cvError * std::exp(extra > 0 ? -margin : margin);
         if (cand.cvError < bar)
         {
             best = cand;
             warm_ = cand.theta;
         }
+    }
+
+    // The margin in log score between best and cand that decides for the simpler one (consider()).
+    double requiredMargin(const ScoredCandidate& best, const ScoredCandidate& cand) const
+    {
+        const int extra = complexity(cand.config) - complexity(best.config);
+        if (cand.config.lattice.area() == 0 && best.config.lattice.area() == 0 && std::isfinite(best.cvError))
+            return std::max(kSimplerWins, std::abs(extra) * (0.5 * std::log((double)residuals_) - 1) / residuals_);
+        return kSimplerWins;
     }
 
     ScoredCandidate search()
@@ -262,6 +291,12 @@ public:
                 consider(best, evaluate(c));
             }
         }
+        const std::vector<int> degrees = polynomialCandidates(params_);
+        if (params_.polynomialDegree > 0)   // the field the user asked for, on the chosen radial part
+        {
+            warm_ = best.theta;
+            return evaluate(polynomialConfig(best.config, params_.polynomialDegree));
+        }
         if (lattices.size() == 1)
         {
             // A fixed lattice was part of stage 1 with the first kernel; the others at its radial part.
@@ -280,18 +315,70 @@ public:
         // rank-revealing solve loses to one that does not: its GCV, from normal equations near
         // rcond 1e-14, is no longer its error (noise-free nodes, a fine quintic lattice: GCV
         // 1.2e-4 px against a node RMS of 1.1e-3 px).
+        // The polynomial field is screened at the radial fit's parameters: its homographies are
+        // in the field's gauge, where the lattice's are not (a lattice also takes the first-order
+        // perspective fields that the field leaves to them).
         const ScoredCandidate radial = best;
         best = latticeStages(radial, radii, lattices, kernels[0]);
         for (size_t k = 1; k < kernels.size(); k++)
-        {
-            const ScoredCandidate cand = otherKernel(best, radial.config, radii, lattices, kernels[k]);
-            if (cand.cvError < best.cvError * std::exp(-kSimplerWins) && (!cand.illConditioned || best.illConditioned))
-                best = cand;
-        }
+            takeIfClearlyBetter(best, otherKernel(best, radial.config, radii, lattices, kernels[k]));
+        if (!degrees.empty())
+            takeIfClearlyBetter(best, polynomialStage(radial, radii, degrees), kFieldWins);
         return best;
     }
 
 private:
+    // The polynomial field of `degree` on the radial part of radialConfig (the field contains the
+    // thin-prism tail). It keeps the COD, as a lattice does: it can mimic most of a COD shift.
+    static ModelConfig polynomialConfig(const ModelConfig& radialConfig, int degree)
+    {
+        ModelConfig c = radialConfig;
+        c.quadratic = c.quartic = false;
+        c.lattice = Size();
+        c.polyDegree = degree;
+        c.refineCenter = false;
+        return c;
+    }
+
+    // An alternative to the chosen model's asymmetric part, refined on its own: taken when it beats
+    // the choice by the margin that ties leave to the simpler model (whichever of the two is
+    // simpler), and at least by minMargin, and is not ill-conditioned.
+    void takeIfClearlyBetter(ScoredCandidate& best, const ScoredCandidate& cand, double minMargin = 0) const
+    {
+        const double bar = best.cvError * std::exp(-std::max(minMargin, requiredMargin(best, cand)));
+        if (cand.cvError < bar && (!cand.illConditioned || best.illConditioned))
+            best = cand;
+    }
+
+    // The polynomial field in place of the lattice on the radial part of `radial`: its degrees
+    // refined from its parameters (the richer only once two in a row have not helped; every
+    // parameter of the field is unsmoothed, so between degrees the lattice-free margin of
+    // consider() applies), then the radii next to the best screened at its parameters. Unlike a
+    // lattice, the field cannot be screened at the radial fit's parameters: it leaves the
+    // first-order perspective to the homographies, so their error there is not fitted (measured,
+    // waves at sigma 0.008: 0.10-0.61 px screened, 0.012 px refined).
+    ScoredCandidate polynomialStage(const ScoredCandidate& radial, const std::vector<int>& radii,
+                                    const std::vector<int>& degrees)
+    {
+        ScoredCandidate best;
+        int worse = 0;
+        for (size_t i = 0; i < degrees.size() && worse < 2; i++)
+        {
+            warm_ = radial.theta;
+            const ScoredCandidate cand = evaluate(polynomialConfig(radial.config, degrees[i]));
+            worse = cand.cvError < best.cvError ? 0 : worse + 1;
+            if (!std::isfinite(best.cvError))
+                best = cand;
+            else
+                consider(best, cand);
+        }
+        if (!std::isfinite(best.cvError))
+            return best;
+        const ScoredCandidate chosen = best;
+        best = screenRadii(chosen, radii, chosen.theta);
+        return best.config.numRadii == chosen.config.numRadii ? chosen : refined(chosen, best.config);
+    }
+
     // Stage 2: the lattice (with its own smoothing) on top of the chosen radial part, whose COD it
     // keeps. The sizes are screened at fixed (COD, H), one linear system each (a refinement costs
     // ten or more), and only the size taken is refined. At the radial fit's parameters a finer

@@ -29,7 +29,9 @@ struct ScoredCandidate
     radial part (number of radii, quadratic and quartic tail), then the lattice with its smoothing,
     then the radii again with the chosen lattice; with the automatic lattice kernel these two
     stages with the thin plate, then the quintic's lattices and radii screened at that choice's
-    parameters and its best refined. Every radial candidate refits the COD and the
+    parameters and its best refined; then (Params::polynomialDegree automatic) the polynomial
+    field in place of the lattice, its degrees refined from the radial fit's parameters, taken when
+    it beats the lattice by 1 %. Every radial candidate refits the COD and the
     homographies from `start`, so rich models are not favoured by a start taken from a rich model;
     its smoothing is chosen on a log grid at its parameters, which are then refined at that
     smoothing until the choice settles. Lattice sizes, and then the radii next to the chosen ones,

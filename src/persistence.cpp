@@ -144,12 +144,13 @@ void writeModel(FileStorage& fs, const DistortionModel& m)
     fs << "controlPoints" << m.controlPoints << "controlWeights" << m.controlWeights;
     fs << "useQuadratic" << (int)m.useQuadratic << "quadratic" << m.quadratic;
     fs << "useQuartic" << (int)m.useQuartic << "quartic" << m.quartic;
+    fs << "polyDegree" << m.polyDegree << "polyCoeffs" << m.polyCoeffs;
     fs << "covariance" << m.covariance;
     fs << "}";
 }
 
 /** Reads what writeModel wrote and checks its consistency; `version` is the file's format version
-    (version 1 had no quartic tail). */
+    (version 1 had no quartic tail, versions 1-3 no polynomial field). */
 DistortionModel readModel(const FileNode& fn, int version)
 {
     const FileNode n = required(fn, "model");
@@ -174,6 +175,15 @@ DistortionModel readModel(const FileNode& fn, int version)
         m.useQuartic = readBool(n, "useQuartic");
         m.quartic = readValue<Vec2d>(n, "quartic");
     }
+    if (version >= 4)
+    {
+        const int degree = readValue<int>(n, "polyDegree");
+        parseCheck(degree == 0 || (degree >= 2 && degree <= kMaxPolynomialDegree), "invalid polynomial field degree");
+        m.setPolynomial(degree);
+        const std::vector<double> c = readValue<std::vector<double> >(n, "polyCoeffs");
+        parseCheck(c.size() == m.polyTerms.size(), "the polynomial field's coefficients do not match its degree");
+        m.polyCoeffs = c;
+    }
     m.covariance = readValue<Mat>(n, "covariance");
 
     parseCheck(m.imageSize.width > 0 && m.imageSize.height > 0, "the image size is not positive");
@@ -194,6 +204,7 @@ void writeParams(FileStorage& fs, const GenericDistortion::Params& p)
     fs << "params" << "{";
     fs << "radialKernel" << p.radialKernel << "numControlRadii" << p.numControlRadii;
     fs << "asymmetricKernel" << p.asymmetricKernel << "controlLattice" << p.controlLattice;
+    fs << "polynomialDegree" << p.polynomialDegree;
     fs << "smoothing" << p.smoothing << "useAsymmetric" << (int)p.useAsymmetric;
     fs << "estimateCenter" << (int)p.estimateCenter << "fixedCenter" << p.fixedCenter;
     fs << "numCentralNodes" << p.numCentralNodes << "cvFolds" << p.cvFolds;
@@ -204,12 +215,14 @@ void writeParams(FileStorage& fs, const GenericDistortion::Params& p)
 
 void readParams(const FileNode& fn, GenericDistortion::Params& out)
 {
+    const int version = fn["version"].empty() ? (int)MODEL_FORMAT_VERSION : (int)fn["version"];
     const FileNode n = required(fn, "params");
     GenericDistortion::Params p;
     p.radialKernel = readKernel(n, "radialKernel");
     p.numControlRadii = readValue<int>(n, "numControlRadii");
     p.asymmetricKernel = readKernel(n, "asymmetricKernel", true);
     p.controlLattice = readValue<Size>(n, "controlLattice");
+    p.polynomialDegree = version >= 4 ? readValue<int>(n, "polynomialDegree") : 0;
     p.smoothing = readValue<double>(n, "smoothing");
     p.useAsymmetric = readBool(n, "useAsymmetric");
     p.estimateCenter = readBool(n, "estimateCenter");

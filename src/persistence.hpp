@@ -15,8 +15,10 @@ namespace detail {
 
 /** Version of our own schema, written as `version`. Increase on any layout change; read() migrates
     older ones. 2: the quartic thin-prism tail (`useQuartic`, `quartic`); a version 1 model has none.
-    3: Params::asymmetricKernel may be RBF_AUTOMATIC (-1). */
-enum { MODEL_FORMAT_VERSION = 3 };
+    3: Params::asymmetricKernel may be RBF_AUTOMATIC (-1).
+    4: the polynomial field (`polyDegree`, `polyCoeffs`) and Params::polynomialDegree; older models
+    have no field, and their params read as polynomialDegree 0, which refits them as they were fitted. */
+enum { MODEL_FORMAT_VERSION = 4 };
 
 /** Write params + model + fit statistics into the open map of the caller (after its writeFormat /
     name / version keys): writeParams writes the map `params`; writeState writes the maps `model`

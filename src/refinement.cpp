@@ -72,6 +72,7 @@ VarProProblem::VarProProblem(const std::vector<ViewData>& views, const Distortio
     base_.quadratic = Vec2d();
     base_.useQuartic = config.quartic;
     base_.quartic = Vec2d();
+    base_.setPolynomial(config.polyDegree);
     base_.covariance.release();
 
     for (const ViewData& v : views_)

@@ -25,6 +25,7 @@ struct ModelConfig
     Size lattice;            //!< control lattice (Size() = none)
     bool quadratic = false;  //!< thin-prism tail
     bool quartic = false;    //!< its quartic order (OpenCV's s2, s4)
+    int polyDegree = 0;      //!< polynomial field in place of a lattice (0 = none); contains the tail
     double smoothing = 0;    //!< ridge weight relative to the diagonal of the normal matrix
     int asymKernel = -1;     //!< RBFKernel of the lattice; -1 = the base model's
     /** Refine the COD with this candidate. A lattice field can mimic most of a COD shift, so with a

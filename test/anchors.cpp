@@ -405,8 +405,10 @@ ModelScore scoreGenericDistortion(const cv::microdistort::GenericDistortion::Par
     s.fitSeconds = (cv::getTickCount() - t0) / cv::getTickFrequency();
     s.error = frameFreeError(m, pts);
     const cv::Size lattice = m->getControlLattice();
-    s.summary = cv::format("radii %d, lattice %dx%d, smoothing %.1e, COD (%.1f, %.1f)%s, node rms %.4f px",
-                           m->getNumControlRadii(), lattice.width, lattice.height, m->getSmoothing(),
+    const std::string field = m->getPolynomialDegree() > 0
+        ? cv::format(", polynomial field degree %d", m->getPolynomialDegree()) : std::string();
+    s.summary = cv::format("radii %d, lattice %dx%d%s, smoothing %.1e, COD (%.1f, %.1f)%s, node rms %.4f px",
+                           m->getNumControlRadii(), lattice.width, lattice.height, field.c_str(), m->getSmoothing(),
                            m->getCenter().x, m->getCenter().y, m->isCenterFallback() ? " (fallback)" : "", m->getRMS());
     if (model)
         *model = m;

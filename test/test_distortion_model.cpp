@@ -27,16 +27,11 @@ DistortionModel makeQuarticModel(RNG& rng)
     return m;
 }
 
-TEST(Microdistort_DistortionModel, quartic_tail_is_linear_in_its_basis)
+/** forward(u) = u + sum_j basis_j(u) p_j at 50 random pixels of the 800 x 600 image. */
+void expectLinearInBasis(RNG& rng, const DistortionModel& m)
 {
-    RNG rng(0x9a47);
-    const DistortionModel m = makeQuarticModel(rng);
-    ASSERT_EQ(3 + 2 + 2, m.numLinear());
-    ASSERT_EQ(4, m.numTail());
     std::vector<double> p(m.numLinear()), bx(m.numLinear()), by(m.numLinear());
     m.getLinear(p.data());
-    EXPECT_EQ(m.quartic[0], p[5]);   // the quartic pair is last
-    EXPECT_EQ(m.quartic[1], p[6]);
     for (int i = 0; i < 50; i++)
     {
         const Point2d u(rng.uniform(0., 799.), rng.uniform(0., 599.));
@@ -46,6 +41,37 @@ TEST(Microdistort_DistortionModel, quartic_tail_is_linear_in_its_basis)
             d += Point2d(bx[j], by[j]) * p[j];
         EXPECT_LE(cv::norm(m.forward(u) - d), 1e-9) << u;   // px
     }
+}
+
+/** The analytic Jacobian against central differences, and the Newton inverse, at 50 random pixels. */
+void expectJacobianAndInverse(RNG& rng, const DistortionModel& m)
+{
+    const double h = 1e-4;   // px
+    for (int i = 0; i < 50; i++)
+    {
+        const Point2d u(rng.uniform(0., 799.), rng.uniform(0., 599.));
+        Matx22d J;
+        m.forward(u, J);
+        const Point2d jx = (m.forward(u + Point2d(h, 0)) - m.forward(u - Point2d(h, 0))) * (0.5 / h);
+        const Point2d jy = (m.forward(u + Point2d(0, h)) - m.forward(u - Point2d(0, h))) * (0.5 / h);
+        EXPECT_LE(cvtest::norm(J, Matx22d(jx.x, jy.x, jx.y, jy.y), NORM_INF), 1e-7) << u;
+        Point2d back;
+        ASSERT_TRUE(m.inverse(m.forward(u), back, 20, 1e-9)) << u;
+        EXPECT_LE(cv::norm(back - u), 1e-6) << u;   // px
+    }
+}
+
+TEST(Microdistort_DistortionModel, quartic_tail_is_linear_in_its_basis)
+{
+    RNG rng(0x9a47);
+    const DistortionModel m = makeQuarticModel(rng);
+    ASSERT_EQ(3 + 2 + 2, m.numLinear());
+    ASSERT_EQ(4, m.numTail());
+    std::vector<double> p(m.numLinear());
+    m.getLinear(p.data());
+    EXPECT_EQ(m.quartic[0], p[5]);   // the quartic pair is last
+    EXPECT_EQ(m.quartic[1], p[6]);
+    expectLinearInBasis(rng, m);
     // The quartic pair alone: (x^2 + y^2)^2 about the COD, normalised units, times the scale.
     DistortionModel q = m;
     std::vector<double> only(m.numLinear(), 0.0);
@@ -60,20 +86,7 @@ TEST(Microdistort_DistortionModel, quartic_tail_is_linear_in_its_basis)
 TEST(Microdistort_DistortionModel, quartic_tail_jacobian_and_inverse)
 {
     RNG rng(0x9a48);
-    const DistortionModel m = makeQuarticModel(rng);
-    const double h = 1e-4;   // px
-    for (int i = 0; i < 50; i++)
-    {
-        const Point2d u(rng.uniform(0., 799.), rng.uniform(0., 599.));
-        Matx22d J;
-        m.forward(u, J);
-        const Point2d jx = (m.forward(u + Point2d(h, 0)) - m.forward(u - Point2d(h, 0))) * (0.5 / h);
-        const Point2d jy = (m.forward(u + Point2d(0, h)) - m.forward(u - Point2d(0, h))) * (0.5 / h);
-        EXPECT_LE(cvtest::norm(J, Matx22d(jx.x, jy.x, jx.y, jy.y), NORM_INF), 1e-7) << u;
-        Point2d back;
-        ASSERT_TRUE(m.inverse(m.forward(u), back, 20, 1e-9)) << u;
-        EXPECT_LE(cv::norm(back - u), 1e-6) << u;   // px
-    }
+    expectJacobianAndInverse(rng, makeQuarticModel(rng));
 }
 
 /** The polynomial field (degree 6, 1 px or so) on the radial part of makeQuarticModel, without
@@ -147,32 +160,14 @@ TEST(Microdistort_PolynomialField, linear_in_its_basis_with_its_jacobian_and_inv
         ASSERT_EQ((radii ? 3 : 0) + m.numPolynomial(), m.numLinear());
         ASSERT_EQ(m.numPolynomial(), m.numTail());
         ASSERT_EQ(radii ? 47 : 48, m.numPolynomial());
-        std::vector<double> p(m.numLinear()), bx(m.numLinear()), by(m.numLinear());
+        std::vector<double> p(m.numLinear());
         m.getLinear(p.data());
         EXPECT_EQ(m.polyCoeffs.back(), p.back());   // the field is last
-        const double h = 1e-4;   // px
-        double maxField = 0;
-        for (int i = 0; i < 50; i++)
-        {
-            const Point2d u(rng.uniform(0., 799.), rng.uniform(0., 599.));
-            m.basis(u, bx.data(), by.data());
-            Point2d d = u;
-            for (int j = 0; j < m.numLinear(); j++)
-                d += Point2d(bx[j], by[j]) * p[j];
-            EXPECT_LE(cv::norm(m.forward(u) - d), 1e-9) << u;   // px
-            Matx22d J;
-            m.forward(u, J);
-            const Point2d jx = (m.forward(u + Point2d(h, 0)) - m.forward(u - Point2d(h, 0))) * (0.5 / h);
-            const Point2d jy = (m.forward(u + Point2d(0, h)) - m.forward(u - Point2d(0, h))) * (0.5 / h);
-            EXPECT_LE(cvtest::norm(J, Matx22d(jx.x, jy.x, jx.y, jy.y), NORM_INF), 1e-7) << u;
-            Point2d back;
-            ASSERT_TRUE(m.inverse(m.forward(u), back, 20, 1e-9)) << u;
-            EXPECT_LE(cv::norm(back - u), 1e-6) << u;   // px
-            DistortionModel field = m;
-            std::fill(field.radialWeights.begin(), field.radialWeights.end(), 0.0);
-            maxField = std::max(maxField, cv::norm(field.forward(u) - u));
-        }
-        EXPECT_GT(maxField, 0.1);   // px: the field is not negligible
+        expectLinearInBasis(rng, m);
+        expectJacobianAndInverse(rng, m);
+        DistortionModel field = m;   // the field alone is not negligible
+        std::fill(field.radialWeights.begin(), field.radialWeights.end(), 0.0);
+        EXPECT_GT(cv::norm(field.forward(Point2d(790, 590)) - Point2d(790, 590)), 0.1);   // px
     }
 }
 

@@ -101,6 +101,7 @@ TEST(Microdistort_FitRecovery, automatic_lattice_kernel_takes_the_better_one)
     {
         const Ptr<DistortionTruth> truth = makeTruth(c.kind);
         GenericDistortion::Params p;
+        p.polynomialDegree = 0;   // the lattice only (on waves the polynomial field is better still)
         p.asymmetricKernel = cv::microdistort::RBF_AUTOMATIC;
         const Recovery automatic = fitAndScore(*truth, c.sigma, 0x1001, p);
         ASSERT_EQ(cv::microdistort::RBF_AUTOMATIC, automatic.model->getParams().asymmetricKernel);
@@ -136,6 +137,50 @@ TEST(Microdistort_FitRecovery, automatic_lattice_kernel_takes_the_better_one)
     EXPECT_EQ(Size(6, 5), automatic.model->getControlLattice());
     EXPECT_EQ(cv::microdistort::RBF_QUINTIC, automatic.model->getAsymmetricKernel());
     EXPECT_LE(automatic.error.rmsInside, 1.05 * quintic.error.rmsInside);
+}
+
+TEST(Microdistort_FitRecovery, polynomial_field_is_taken_where_it_fits_better)
+{
+    // Waves (under 1.3 periods over the image) are a polynomial's field at low noise; bumps are a
+    // lattice's at any noise, and at sigma 0.1 on waves the field's gain is not worth its free
+    // parameters. Where it is not taken the selection is the lattice-only one.
+    const struct { TruthKind kind; double sigma; bool taken; } cases[] = {
+        { TRUTH_RADIAL_WAVES, 0.02, true }, { TRUTH_RADIAL_WAVES, 0.1, false }, { TRUTH_RADIAL_BUMPS, 0.02, false } };
+    for (const auto& c : cases)
+    {
+        const Ptr<DistortionTruth> truth = makeTruth(c.kind);
+        GenericDistortion::Params p;
+        ASSERT_EQ(-1, p.polynomialDegree);   // automatic by default
+        const Recovery automatic = fitAndScore(*truth, c.sigma, 0x1001, p);
+        p.polynomialDegree = 0;
+        const Recovery lattice = fitAndScore(*truth, c.sigma, 0x1001, p);
+        SCOPED_TRACE(cv::format("%s, sigma %.2f: automatic %.6f px (degree %d), lattice only %.6f px (%dx%d)",
+                                truth->name().c_str(), c.sigma, automatic.error.rmsInside,
+                                automatic.model->getPolynomialDegree(), lattice.error.rmsInside,
+                                lattice.model->getControlLattice().width, lattice.model->getControlLattice().height));
+        EXPECT_EQ(0, lattice.model->getPolynomialDegree());
+        if (c.taken)
+        {
+            EXPECT_GE(automatic.model->getPolynomialDegree(), 3);
+            EXPECT_EQ(Size(), automatic.model->getControlLattice());
+            EXPECT_LT(automatic.error.rmsInside, 0.95 * lattice.error.rmsInside);
+        }
+        else
+        {
+            EXPECT_EQ(0, automatic.model->getPolynomialDegree());
+            EXPECT_NEAR(lattice.error.rmsInside, automatic.error.rmsInside, 1e-12);
+        }
+    }
+
+    // A fixed degree is fitted as asked, in place of the lattice.
+    const Ptr<DistortionTruth> waves = makeTruth(TRUTH_RADIAL_WAVES);
+    GenericDistortion::Params p;
+    p.polynomialDegree = 4;
+    const Recovery fixed = fitAndScore(*waves, 0.02, 0x1001, p);
+    EXPECT_EQ(4, fixed.model->getPolynomialDegree());
+    EXPECT_EQ(Size(), fixed.model->getControlLattice());
+    EXPECT_EQ(4, fixed.model->getParams().polynomialDegree);
+    EXPECT_LT(fixed.error.rmsInside, 0.03);   // px, measured 0.017: most of the waves' 0.5 px, if not as well as degree 6
 }
 
 TEST(Microdistort_FitRecovery, center_of_distortion)

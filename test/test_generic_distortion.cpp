@@ -173,6 +173,21 @@ TEST(Microdistort_GenericDistortion, params_are_validated)
     p = GenericDistortion::Params();
     p.numCentralNodes = 3;
     EXPECT_THROW(GenericDistortion::create(p), cv::Exception);
+    for (int degree : { -2, 1, 11 })
+    {
+        p = GenericDistortion::Params();
+        p.polynomialDegree = degree;
+        EXPECT_THROW(GenericDistortion::create(p), cv::Exception) << degree;
+    }
+    p = GenericDistortion::Params();
+    p.polynomialDegree = 5;
+    EXPECT_NO_THROW(GenericDistortion::create(p));
+    p.controlLattice = Size(4, 3);   // a fixed field replaces the lattice
+    EXPECT_THROW(GenericDistortion::create(p), cv::Exception);
+    p = GenericDistortion::Params();
+    p.polynomialDegree = 5;
+    p.useAsymmetric = false;
+    EXPECT_THROW(GenericDistortion::create(p), cv::Exception);
 }
 
 TEST(Microdistort_GenericDistortion, points_keep_shape_and_depth)

@@ -28,6 +28,7 @@ GenericDistortion::Params makeParams()
     p.numControlRadii = 7;
     p.asymmetricKernel = cv::microdistort::RBF_MULTIQUADRIC;
     p.controlLattice = Size(5, 4);
+    p.polynomialDegree = 0;   // not the default (-1); a degree would need useAsymmetric and no lattice
     p.smoothing = 1.0 / 3;
     p.useAsymmetric = false;
     p.estimateCenter = false;
@@ -52,6 +53,7 @@ ModelState makeState(RNG& rng, int numViews = 2)
     m.asymShape = rng.uniform(0.5, 2.);
     m.useQuadratic = true;
     m.useQuartic = true;
+    m.setPolynomial(3);
     std::vector<double> p(m.numLinear());
     for (double& v : p)
         v = rng.gaussian(1e-3);
@@ -110,6 +112,7 @@ void expectSameParams(const GenericDistortion::Params& a, const GenericDistortio
     EXPECT_EQ(a.numControlRadii, b.numControlRadii);
     EXPECT_EQ(a.asymmetricKernel, b.asymmetricKernel);
     EXPECT_EQ(a.controlLattice, b.controlLattice);
+    EXPECT_EQ(a.polynomialDegree, b.polynomialDegree);
     EXPECT_EQ(a.smoothing, b.smoothing);
     EXPECT_EQ(a.useAsymmetric, b.useAsymmetric);
     EXPECT_EQ(a.estimateCenter, b.estimateCenter);
@@ -158,6 +161,9 @@ TEST(Microdistort_Persistence, state_round_trip_is_exact)
             EXPECT_EQ(m0.lattice, m.lattice);
             EXPECT_EQ(m0.controlPoints, m.controlPoints);
             EXPECT_EQ(m0.controlWeights, m.controlWeights);
+            EXPECT_EQ(m0.polyDegree, m.polyDegree);
+            EXPECT_EQ(m0.polyCoeffs, m.polyCoeffs);
+            EXPECT_EQ(m0.numPolynomial(), m.numPolynomial());
             EXPECT_EQ(m0.useQuadratic, m.useQuadratic);
             EXPECT_EQ(m0.quadratic, m.quadratic);
             EXPECT_EQ(m0.useQuartic, m.useQuartic);
@@ -213,7 +219,8 @@ TEST(Microdistort_Persistence, version1_has_no_quartic_tail)
     DistortionModel& m0 = s0.model;
     m0.useQuartic = false;
     m0.quartic = Vec2d();
-    // The quartic pair is last in the layout.
+    m0.setPolynomial(0);
+    // The quartic pair and the polynomial field are last in the layout.
     m0.covariance = m0.covariance(Rect(0, 0, m0.numLinear(), m0.numLinear())).clone();
     FileStorage fs(".yml", FileStorage::WRITE | FileStorage::MEMORY);
     fs << "state" << "{" << "version" << 1;
@@ -236,16 +243,48 @@ TEST(Microdistort_Persistence, version1_has_no_quartic_tail)
     CV_TEST_EXPECT_EXCEPTION_MESSAGE(readFromString(broken, p, s), "'useQuartic'");
 }
 
+TEST(Microdistort_Persistence, version3_has_no_polynomial_field)
+{
+    RNG rng(0x51a8);
+    ModelState s0 = makeState(rng);
+    DistortionModel& m0 = s0.model;
+    m0.setPolynomial(0);
+    m0.covariance = m0.covariance(Rect(0, 0, m0.numLinear(), m0.numLinear())).clone();
+    GenericDistortion::Params p0 = makeParams();
+    FileStorage fs(".yml", FileStorage::WRITE | FileStorage::MEMORY);
+    fs << "state" << "{" << "version" << 3;
+    writeParams(fs, p0);
+    writeState(fs, s0);
+    fs << "}";
+    const std::string v3 = std::regex_replace(fs.releaseAndGetString(),
+                                              std::regex("\n *(polyDegree|polyCoeffs|polynomialDegree):[^\n]*"), "");
+    ASSERT_EQ(std::string::npos, v3.find("poly"));
+
+    ModelState s;
+    GenericDistortion::Params p;
+    ASSERT_NO_THROW(readFromString(v3, p, s));
+    EXPECT_EQ(0, s.model.polyDegree);
+    EXPECT_EQ(m0.numLinear(), s.model.numLinear());
+    // A version 3 model was fitted without the field: refitting with its params does so again.
+    EXPECT_EQ(0, p.polynomialDegree);
+    p.polynomialDegree = p0.polynomialDegree;
+    expectSameParams(p0, p);
+    // As version 4 the same text lacks the field's keys.
+    const std::string broken = std::regex_replace(v3, std::regex("version: 3\n"), "version: 4\n");
+    CV_TEST_EXPECT_EXCEPTION_MESSAGE(readFromString(broken, p, s), "'polynomialDegree'");
+}
+
 TEST(Microdistort_Persistence, missing_key_throws_and_names_it)
 {
     RNG rng(0x9e53);
     const std::string yml = writeToString(".yml", makeParams(), makeState(rng));
     const std::vector<std::string> keys = {
         "params", "radialKernel", "numControlRadii", "asymmetricKernel", "controlLattice", "smoothing",
-        "useAsymmetric", "estimateCenter", "fixedCenter", "numCentralNodes", "cvFolds", "criteria",
+        "polynomialDegree", "useAsymmetric", "estimateCenter", "fixedCenter", "numCentralNodes", "cvFolds", "criteria",
         "inverseCriteria", "type", "maxCount", "epsilon", "model", "imageSize", "origin", "scale", "center",
         "radialShape", "radii", "radialWeights", "asymKernel", "asymShape", "lattice", "controlPoints",
-        "controlWeights", "useQuadratic", "quadratic", "useQuartic", "quartic", "covariance", "homographies",
+        "controlWeights", "useQuadratic", "quadratic", "useQuartic", "quartic", "polyDegree", "polyCoeffs", "covariance",
+        "homographies",
         "residuals",
         "fit", "rms", "cvError", "centerFallback", "centerStdDev", "report"};
     // Every occurrence of every key we write, renamed one at a time.
@@ -275,21 +314,22 @@ TEST(Microdistort_Persistence, missing_key_throws_and_names_it)
         EXPECT_EQ(42, s.rms);   // a failed read leaves the state alone
         tested++;
     }
-    // params: 10 keys + 2 criteria maps of 3 + the map itself; state: model map + 18, two
+    // params: 11 keys + 2 criteria maps of 3 + the map itself; state: model map + 20, two
     // sequences, fit map + 6.
-    EXPECT_EQ(19 + 28, tested);
+    EXPECT_EQ(20 + 30, tested);
 }
 
 TEST(Microdistort_Persistence, inconsistent_content_throws)
 {
     RNG rng(0x9e54);
     const ModelState good = makeState(rng);
-    std::vector<ModelState> bad(5, good);
+    std::vector<ModelState> bad(6, good);
     bad[0].model.radialWeights.pop_back();
     bad[1].model.controlPoints.pop_back();
     bad[2].model.covariance = Mat::eye(3, 3, CV_64F);
     bad[3].model.radialKernel = 99;
     bad[4].residuals.pop_back();
+    bad[5].model.polyCoeffs.pop_back();
     for (size_t i = 0; i < bad.size(); i++)
     {
         SCOPED_TRACE(cv::format("case %d", (int)i));
@@ -311,14 +351,16 @@ TEST(Microdistort_Persistence, inconsistent_content_throws)
 
 // ---- through the public API ----
 
-Ptr<GenericDistortion> fitSynthetic()
+/** A fit with a 3 x 3 lattice, or with a polynomial field of `polynomialDegree` in its place. */
+Ptr<GenericDistortion> fitSynthetic(int polynomialDegree = 0)
 {
     const Size sz(640, 480);
     RNG rng(0x9e55);
     const SyntheticView v = makeGridView(*makeBrownConradyTruth(sz), sz, 32, 0.05, rng);
     GenericDistortion::Params params;
     params.numControlRadii = 4;
-    params.controlLattice = Size(3, 3);
+    params.controlLattice = polynomialDegree > 0 ? Size() : Size(3, 3);
+    params.polynomialDegree = polynomialDegree;
     params.smoothing = 1e-6;
     Ptr<GenericDistortion> model = GenericDistortion::create(params);
     model->fit(v.objectPoints2d, v.imagePoints, sz);
@@ -341,6 +383,7 @@ void expectSameOutputs(const GenericDistortion& a, const GenericDistortion& b)
     EXPECT_EQ(a.getImageSize(), b.getImageSize());
     EXPECT_EQ(a.getNumControlRadii(), b.getNumControlRadii());
     EXPECT_EQ(a.getControlLattice(), b.getControlLattice());
+    EXPECT_EQ(a.getPolynomialDegree(), b.getPolynomialDegree());
     EXPECT_EQ(a.getSmoothing(), b.getSmoothing());
     EXPECT_EQ(a.getRMS(), b.getRMS());
     EXPECT_EQ(a.getCrossValidationError(), b.getCrossValidationError());
@@ -373,14 +416,18 @@ void expectSameOutputs(const GenericDistortion& a, const GenericDistortion& b)
 
 TEST(Microdistort_GenericDistortion, persistence_round_trip_in_memory)
 {
-    const Ptr<GenericDistortion> model = fitSynthetic();
-    ASSERT_FALSE(model->empty());
-    for (const char* ext : kFormats)
+    for (int degree : { 0, 5 })
     {
-        SCOPED_TRACE(ext);
-        const Ptr<GenericDistortion> loaded = Algorithm::loadFromString<GenericDistortion>(saveToString(*model, ext));
-        ASSERT_FALSE(loaded.empty());
-        expectSameOutputs(*model, *loaded);
+        const Ptr<GenericDistortion> model = fitSynthetic(degree);
+        ASSERT_FALSE(model->empty());
+        ASSERT_EQ(degree, model->getPolynomialDegree());
+        for (const char* ext : kFormats)
+        {
+            SCOPED_TRACE(cv::format("%s, polynomial degree %d", ext, degree));
+            const Ptr<GenericDistortion> loaded = Algorithm::loadFromString<GenericDistortion>(saveToString(*model, ext));
+            ASSERT_FALSE(loaded.empty());
+            expectSameOutputs(*model, *loaded);
+        }
     }
 }
 

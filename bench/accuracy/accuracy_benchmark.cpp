@@ -336,10 +336,14 @@ std::string csvMetrics(const ModelScore& s)
     return cv::format("%.6g,%.6g,%.2f,", s.error.rmsInside, s.error.rmsAll, s.fitSeconds) + csvQuote(s.summary);
 }
 
-//! "lattice WxH" or "no lattice".
-std::string latticeName(cv::Size lattice)
+//! "lattice WxH", "polynomial field degree D" or "no lattice".
+std::string latticeName(const cv::microdistort::GenericDistortion& model)
 {
-    return lattice.area() > 0 ? cv::format("lattice %dx%d", lattice.width, lattice.height) : std::string("no lattice");
+    const cv::Size lattice = model.getControlLattice();
+    if (lattice.area() > 0)
+        return cv::format("lattice %dx%d", lattice.width, lattice.height);
+    return model.getPolynomialDegree() > 0 ? cv::format("polynomial field degree %d", model.getPolynomialDegree())
+                                           : std::string("no lattice");
 }
 
 //! Error vs number of control radii, without and with the asymmetric part; the automatic model marked.
@@ -366,14 +370,13 @@ void sweepRadii(const Config& c, std::ofstream& csv, TruthKind kind, const Scena
         std::fflush(stdout);
     }
     const PlotSeries anchor = bestAnchorLine(ref.scores[bestScore(ref.scores, ANCHOR_FAMILY_ANY)], 1.0, 10.0);
-    const cv::Size lat = autoModel->getControlLattice();
     csv << ref.label << ",automatic," << autoModel->getNumControlRadii() << "," << csvMetrics(ref.scores[0]) << "\n";
     PlotSpec spec;
     spec.title = cv::format("%s: error vs control radii (sigma %g px, pitch %g px)", ref.label.c_str(), c.sigma, c.pitch);
     spec.xLabel = "number of control radii";
     spec.yLabel = "frame-free RMS inside hull, px";
     const PlotMarker mark = { (double)autoModel->getNumControlRadii(), ref.scores[0].error.rmsInside,
-                              cv::format("automatic: %d radii, %s", autoModel->getNumControlRadii(), latticeName(lat).c_str()),
+                              cv::format("automatic: %d radii, %s", autoModel->getNumControlRadii(), latticeName(*autoModel).c_str()),
                               cv::Scalar(0, 0, 220) };
     mdbench::writeLinePlot(join(c, "radii_" + ref.label + ".png"), spec, { radialOnly, withAsym, anchor }, { mark });
 }
@@ -414,7 +417,7 @@ void sweepLattice(const Config& c, std::ofstream& csv, TruthKind kind, const Sce
     spec.xLabel = "number of control points (lattice columns x rows)";
     spec.yLabel = "frame-free RMS inside hull, px";
     const PlotMarker mark = { (double)lat.area(), ref.scores[0].error.rmsInside,
-                              cv::format("automatic: %s, %d radii", latticeName(lat).c_str(), autoModel->getNumControlRadii()),
+                              cv::format("automatic: %s, %d radii", latticeName(*autoModel).c_str(), autoModel->getNumControlRadii()),
                               cv::Scalar(0, 0, 220) };
     mdbench::writeLinePlot(join(c, "lattice_" + ref.label + ".png"), spec, { none, fixed, anchor }, { mark });
 }

@@ -91,6 +91,15 @@ public:
         /** Control-point lattice of the asymmetric RBF field (columns × rows, each ≥ 2);
         Size() = automatic (default). The automatic choice includes "no lattice". */
         CV_PROP_RW Size controlLattice;
+        /** Degree of the global polynomial field that may stand in for the lattice: -1 = automatic
+        (default): degrees 3 to 8 are candidates next to the lattice sizes, and the field is taken
+        when it cross-validates better; 0 = never; 2 to 10 = the asymmetric part is this field
+        (with no lattice, so #controlLattice must be automatic). The field is a sum of Legendre
+        products in normalised image coordinates, unsmoothed, without the directions the
+        homography and the radial part own. For fields that vary slowly over the whole image (under
+        about one period) and nodes of low noise, it needs fewer parameters than a lattice for the
+        same fit. */
+        CV_PROP_RW int polynomialDegree;
         //! Ridge smoothing of the RBF weights (relative to the data term); negative = automatic (default).
         CV_PROP_RW double smoothing;
         //! Use the asymmetric part (lattice field and thin-prism tail). Default true.
@@ -140,7 +149,8 @@ public:
     generalised cross-validation of the whole smoothing grid one O(P^3) decomposition. The automatic
     selection refines the lattice-free candidates (about 8, P <= 12); the lattice sizes (K up to
     16 x 13) and the radii next to the chosen ones are screened at fixed COD and homographies, one
-    system each, and only the one to three candidates taken are refined. So the fit grows about
+    system each, and only the one to three candidates taken are refined; the polynomial field's
+    degrees (up to 81 terms) are refined each, until two in a row have not helped. So the fit grows about
     linearly with N: single-threaded, when a lattice is selected, about 0.4-0.7 s for 500 nodes,
     1.4 s for 5 000 and 5-7 s for 20 000 on the 2-core machines this module is developed on.
     */
@@ -242,6 +252,8 @@ public:
     CV_WRAP virtual double getSmoothing() const = 0;
     //! Kernel of the lattice field (#RBFKernel), the one chosen when Params::asymmetricKernel is #RBF_AUTOMATIC.
     CV_WRAP virtual int getAsymmetricKernel() const = 0;
+    //! Degree of the polynomial field chosen (0 = none).
+    CV_WRAP virtual int getPolynomialDegree() const = 0;
     //! RMS residual of the nodes (px) at the end of fit().
     CV_WRAP virtual double getRMS() const = 0;
     //! Cross-validation error (px, RMS over held-out nodes) of the chosen model.

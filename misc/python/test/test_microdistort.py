@@ -84,6 +84,7 @@ class microdistort_test(NewOpenCVTests):
         self.assertEqual(p.asymmetricKernel, cv.microdistort.RBF_AUTOMATIC)
         self.assertEqual(p.numControlRadii, 0)
         self.assertEqual(tuple(p.controlLattice), (0, 0))
+        self.assertEqual(p.polynomialDegree, -1)  # automatic
         self.assertLess(p.smoothing, 0)
         self.assertTrue(p.useAsymmetric)
         self.assertTrue(p.estimateCenter)
@@ -155,7 +156,19 @@ class microdistort_test(NewOpenCVTests):
         self.assertEqual(tuple(model.getCenterStdDev()), (0.0, 0.0))  # fixed, not refined
         self.assertEqual(model.getNumControlRadii(), 6)
         self.assertEqual(tuple(model.getControlLattice()), (0, 0))
+        self.assertEqual(model.getPolynomialDegree(), 0)
         self.assertFalse(model.isCenterFallback())
+
+    def test_fit_polynomial_field(self):
+        obj, img = make_target()
+        p = cv.microdistort.GenericDistortion.Params()
+        p.polynomialDegree = 5
+        model = cv.microdistort.GenericDistortion_create(p)
+        model.fit([obj], [img], IMAGE_SIZE)
+        self.assertEqual(model.getParams().polynomialDegree, 5)
+        self.assertEqual(model.getPolynomialDegree(), 5)
+        self.assertEqual(tuple(model.getControlLattice()), (0, 0))
+        self.assertLess(homography_rms(obj, model.undistortPoints(img)), 0.05)
 
     def test_fit_bad_input(self):
         obj, img = make_target()
