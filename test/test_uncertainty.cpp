@@ -113,57 +113,71 @@ TEST_P(Microdistort_UncertaintyMap, matches_reference)
 {
     const Matx33d Pinv = GetParam() ? perspectivePinv() : Matx33d::eye();
     RNG rng(0x0c3);
-    DistortionModel model = makeUncertaintyTestModel(rng, false);
-    const int P = model.numLinear(), K = model.numControl(), M = model.numRadial();
-    const Size size(203, 157);   // last grid cell shorter than the step on both axes
-
-    // One parameter at a time (a radial weight, a lattice y weight, a tail coefficient), then a full
-    // random covariance, as S = A A^T scaled to ~0.01 px.
-    std::vector<Mat> covs;
-    for (int k : {1, M + K + 4, M + 2 * K + 1})
+    for (bool polynomial : { false, true })
     {
-        Mat S = Mat::zeros(P, P, CV_64F);
-        S.at<double>(k, k) = 1e-6;
-        covs.push_back(S);
-    }
-    Mat A(P, P, CV_64F);
-    rng.fill(A, RNG::NORMAL, 0, 1e-4);
-    covs.push_back(A * A.t());
-
-    for (size_t c = 0; c < covs.size(); c++)
-    {
-        SCOPED_TRACE(cv::format("covariance #%d", (int)c));
-        model.covariance = covs[c];
-        Mat sd;
-        computeUncertainty(model, size, Pinv, sd);
-        double maxVal = 0;
-        cv::minMaxLoc(sd, nullptr, &maxVal);
-        ASSERT_GT(maxVal, 1e-4);
-
-        // Grid nodes are exact (up to the reference's finite differences, ~1e-7 relative).
-        double nodeErr = 0;
-        std::vector<int> xs, ys;
-        for (int x = 0; x < size.width - 1; x += UNCERTAINTY_GRID_STEP)
-            xs.push_back(x);
-        xs.push_back(size.width - 1);
-        for (int y = 0; y < size.height - 1; y += UNCERTAINTY_GRID_STEP)
-            ys.push_back(y);
-        ys.push_back(size.height - 1);
-        for (int y : ys)
-            for (int x : xs)
-                nodeErr = std::max(nodeErr, std::abs(sd.at<float>(y, x) - referenceStddev(model, Pinv, Point2d(x, y))));
-        EXPECT_LE(nodeErr, 1e-5 * maxVal);
-
-        // In between, bilinear: for the full covariance the stddev is smooth and varies over the
-        // ~100 px lattice spacing, so the error is ~(8 / 100)^2 / 8 ~ 1e-3 of the value. (A single
-        // parameter gives |linear function|, whose kinks at its zeros bilinear cannot follow.)
-        if (c + 1 == covs.size())
+        SCOPED_TRACE(polynomial ? "polynomial field" : "lattice");
+        DistortionModel model = makeUncertaintyTestModel(rng, false);
+        if (polynomial)   // the field of degree 4 in place of the lattice and the tail
         {
-            double cellErr = 0;
-            for (int y = 3; y < size.height; y += 11)
-                for (int x = 5; x < size.width; x += 13)
-                    cellErr = std::max(cellErr, std::abs(sd.at<float>(y, x) - referenceStddev(model, Pinv, Point2d(x, y))));
-            EXPECT_LE(cellErr, 5e-3 * maxVal);
+            model.setLattice(Size(), model.asymKernel);
+            model.useQuadratic = false;
+            model.setPolynomial(4);
+            for (double& c : model.polyCoeffs)
+                c = rng.uniform(-3e-3, 3e-3);
+        }
+        const int P = model.numLinear(), K = model.numControl(), M = model.numRadial();
+        const Size size(203, 157);   // last grid cell shorter than the step on both axes
+
+        // One parameter at a time (a radial weight, a lattice y weight or a y term of the field, a
+        // tail coefficient), then a full random covariance, as S = A A^T scaled to ~0.01 px.
+        std::vector<Mat> covs;
+        for (int k : {1, polynomial ? M + 3 : M + K + 4, polynomial ? P - 1 : M + 2 * K + 1})
+        {
+            Mat S = Mat::zeros(P, P, CV_64F);
+            S.at<double>(k, k) = 1e-6;
+            covs.push_back(S);
+        }
+        Mat A(P, P, CV_64F);
+        rng.fill(A, RNG::NORMAL, 0, 1e-4);
+        covs.push_back(A * A.t());
+
+        for (size_t c = 0; c < covs.size(); c++)
+        {
+            SCOPED_TRACE(cv::format("covariance #%d", (int)c));
+            model.covariance = covs[c];
+            Mat sd;
+            computeUncertainty(model, size, Pinv, sd);
+            double maxVal = 0;
+            cv::minMaxLoc(sd, nullptr, &maxVal);
+            ASSERT_GT(maxVal, 1e-4);
+
+            // Grid nodes are exact (up to the reference's finite differences, ~1e-7 relative).
+            double nodeErr = 0;
+            std::vector<int> xs, ys;
+            for (int x = 0; x < size.width - 1; x += UNCERTAINTY_GRID_STEP)
+                xs.push_back(x);
+            xs.push_back(size.width - 1);
+            for (int y = 0; y < size.height - 1; y += UNCERTAINTY_GRID_STEP)
+                ys.push_back(y);
+            ys.push_back(size.height - 1);
+            for (int y : ys)
+                for (int x : xs)
+                    nodeErr = std::max(nodeErr,
+                                       std::abs(sd.at<float>(y, x) - referenceStddev(model, Pinv, Point2d(x, y))));
+            EXPECT_LE(nodeErr, 1e-5 * maxVal);
+
+            // In between, bilinear: for the full covariance the stddev is smooth and varies over the
+            // ~100 px lattice spacing, so the error is ~(8 / 100)^2 / 8 ~ 1e-3 of the value. (A single
+            // parameter gives |linear function|, whose kinks at its zeros bilinear cannot follow.)
+            if (c + 1 == covs.size())
+            {
+                double cellErr = 0;
+                for (int y = 3; y < size.height; y += 11)
+                    for (int x = 5; x < size.width; x += 13)
+                        cellErr = std::max(cellErr,
+                                           std::abs(sd.at<float>(y, x) - referenceStddev(model, Pinv, Point2d(x, y))));
+                EXPECT_LE(cellErr, 5e-3 * maxVal);
+            }
         }
     }
 }
