@@ -33,6 +33,24 @@ PERF_TEST_P(Microdistort_InitUndistortRectifyMap, generic, MD_PERF_MAP_PARAMS)
     SANITY_CHECK_NOTHING();
 }
 
+// The same model with a polynomial field of degree 6 in place of the lattice.
+PERF_TEST_P(Microdistort_InitUndistortRectifyMap, generic_polynomial_field,
+            Combine(Values(Size(2448, 2048)), MapType::all()))
+{
+    const Size size = get<0>(GetParam());
+    const int m1type = get<1>(GetParam());
+    const Ptr<GenericDistortion> model = fittedModel(size, true);
+    ASSERT_EQ(6, model->getPolynomialDegree());
+
+    Mat map1, map2;
+    allocateMaps(size, m1type, map1, map2);
+    declareMaps(declare, map1, map2);
+
+    TEST_CYCLE() model->initUndistortRectifyMap(size, m1type, map1, map2);
+
+    SANITY_CHECK_NOTHING();
+}
+
 // The same call with a newProjection that has a perspective row (exact projective step per pixel).
 PERF_TEST_P(Microdistort_InitUndistortRectifyMap, generic_perspective,
             Combine(Values(Size(2448, 2048)), MapType::all()))

@@ -82,15 +82,26 @@ inline cv::microdistort::GenericDistortion::Params fixedParams()
     return p;
 }
 
-/** The fitted model for `size`, fitted once per size (outside every timed loop). */
-inline cv::Ptr<cv::microdistort::GenericDistortion> fittedModel(cv::Size size)
+/** fixedParams() with a polynomial field of degree 6 (47 terms) in place of the lattice. */
+inline cv::microdistort::GenericDistortion::Params fixedPolynomialParams()
 {
-    static std::map<std::pair<int, int>, cv::Ptr<cv::microdistort::GenericDistortion> > cache;
-    cv::Ptr<cv::microdistort::GenericDistortion>& model = cache[std::make_pair(size.width, size.height)];
+    cv::microdistort::GenericDistortion::Params p = fixedParams();
+    p.controlLattice = cv::Size();
+    p.polynomialDegree = 6;
+    return p;
+}
+
+/** The fitted model for `size` (fixedParams(), or with `polynomialField` fixedPolynomialParams()),
+    fitted once per size (outside every timed loop). */
+inline cv::Ptr<cv::microdistort::GenericDistortion> fittedModel(cv::Size size, bool polynomialField = false)
+{
+    static std::map<std::pair<std::pair<int, int>, bool>, cv::Ptr<cv::microdistort::GenericDistortion> > cache;
+    cv::Ptr<cv::microdistort::GenericDistortion>& model = cache[std::make_pair(std::make_pair(size.width, size.height),
+                                                                               polynomialField)];
     if (!model)
     {
         const SyntheticGrid g = makeSyntheticGrid(size);
-        model = cv::microdistort::GenericDistortion::create(fixedParams());
+        model = cv::microdistort::GenericDistortion::create(polynomialField ? fixedPolynomialParams() : fixedParams());
         model->fit(g.target, g.image, size);
     }
     return model;

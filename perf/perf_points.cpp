@@ -29,6 +29,22 @@ PERF_TEST_P(Microdistort_UndistortPoints, generic, MD_PERF_POINT_COUNTS)
     SANITY_CHECK_NOTHING();
 }
 
+// The same with a polynomial field of degree 6 in place of the lattice.
+PERF_TEST_P(Microdistort_UndistortPoints, generic_polynomial_field, MD_PERF_POINT_COUNTS)
+{
+    const int n = GetParam();
+    const Size size(2448, 2048);
+    const Ptr<GenericDistortion> model = fittedModel(size, true);
+    ASSERT_EQ(6, model->getPolynomialDegree());
+    const Mat src = randomImagePoints(size, n);
+    Mat dst(src.size(), src.type());
+    declare.in(src).out(dst);
+
+    TEST_CYCLE() model->undistortPoints(src, dst);
+
+    SANITY_CHECK_NOTHING();
+}
+
 // Baseline: calib3d with its default criteria (5 fixed-point iterations, not converged), the
 // 5-coefficient model, P = K so that both return pixels.
 PERF_TEST_P(Microdistort_UndistortPoints, calib3d_5coeffs, MD_PERF_POINT_COUNTS)

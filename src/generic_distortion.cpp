@@ -14,8 +14,8 @@ namespace microdistort {
 
 GenericDistortion::Params::Params()
     : radialKernel(RBF_CUBIC), numControlRadii(0), asymmetricKernel(RBF_AUTOMATIC), controlLattice(),
-      polynomialDegree(-1), smoothing(-1), useAsymmetric(true), estimateCenter(true), fixedCenter(-1, -1), numCentralNodes(25),
-      cvFolds(0), criteria(TermCriteria::COUNT + TermCriteria::EPS, 50, 1e-10),
+      polynomialDegree(-1), smoothing(-1), useAsymmetric(true), estimateCenter(true), fixedCenter(-1, -1),
+      numCentralNodes(25), cvFolds(0), criteria(TermCriteria::COUNT + TermCriteria::EPS, 50, 1e-10),
       inverseCriteria(TermCriteria::COUNT + TermCriteria::EPS, 20, 1e-9)
 {}
 
