@@ -315,9 +315,8 @@ public:
         // rank-revealing solve loses to one that does not: its GCV, from normal equations near
         // rcond 1e-14, is no longer its error (noise-free nodes, a fine quintic lattice: GCV
         // 1.2e-4 px against a node RMS of 1.1e-3 px).
-        // The polynomial field is screened at the radial fit's parameters: its homographies are
-        // in the field's gauge, where the lattice's are not (a lattice also takes the first-order
-        // perspective fields that the field leaves to them).
+        // The polynomial field, last, is refined from the radial fit's parameters (polynomialStage()),
+        // and must beat the choice by kFieldWins.
         const ScoredCandidate radial = best;
         best = latticeStages(radial, radii, lattices, kernels[0]);
         for (size_t k = 1; k < kernels.size(); k++)
@@ -351,7 +350,7 @@ private:
     }
 
     // The polynomial field in place of the lattice on the radial part of `radial`: its degrees
-    // refined from its parameters (the richer only once two in a row have not helped; every
+    // refined from its parameters, in increasing order until two in a row have not helped (every
     // parameter of the field is unsmoothed, so between degrees the lattice-free margin of
     // consider() applies), then the radii next to the best screened at its parameters. Unlike a
     // lattice, the field cannot be screened at the radial fit's parameters: it leaves the
