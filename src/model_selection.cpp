@@ -361,10 +361,12 @@ private:
     {
         ScoredCandidate best;
         int worse = 0;
+        warm_ = radial.theta;
         for (size_t i = 0; i < degrees.size() && worse < 2; i++)
         {
-            warm_ = radial.theta;
             const ScoredCandidate cand = evaluate(polynomialConfig(radial.config, degrees[i]));
+            if (std::isfinite(cand.cvError))
+                warm_ = cand.theta;   // the next degree contains this field: start there
             worse = cand.cvError < best.cvError ? 0 : worse + 1;
             if (!std::isfinite(best.cvError))
                 best = cand;
