@@ -18,11 +18,13 @@ target without assuming a parametric form @cite li2018generic. The model is the 
 - an asymmetric part: a 2-D vector RBF field over a lattice of control points, plus the
   thin-prism pair \f$(\rho^2, 0), (0, \rho^2)\f$ and, when selected, its quartic order
   \f$(\rho^4, 0), (0, \rho^4)\f$ (OpenCV's s1..s4); decentring is a COD shift plus the
-  homography's perspective, so it needs no terms of its own.
+  homography's perspective, so it needs no terms of its own. For fields that vary slowly over the
+  whole image, a global polynomial field (Legendre products in the image coordinates) may take the
+  lattice's place.
 
 The COD and the target-to-image homographies are refined jointly with all RBF weights solved
-linearly inside (variable projection), and the number of control radii, the control lattice and
-the smoothing are chosen by cross-validation on the nodes. The fitted model corrects points
+linearly inside (variable projection), and the number of control radii, the control lattice (or
+the polynomial field's degree) and the smoothing are chosen by cross-validation on the nodes. The fitted model corrects points
 (cv::microdistort::GenericDistortion::undistortPoints), applies the distortion
 (cv::microdistort::GenericDistortion::distortPoints) and builds maps for cv::remap
 (cv::microdistort::GenericDistortion::initUndistortRectifyMap). cv::microdistort::refineDotCenters
