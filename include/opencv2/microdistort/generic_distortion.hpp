@@ -150,9 +150,10 @@ public:
     selection refines the lattice-free candidates (about 8, P <= 12); the lattice sizes (K up to
     16 x 13) and the radii next to the chosen ones are screened at fixed COD and homographies, one
     system each, and only the one to three candidates taken are refined; the polynomial field's
-    degrees (up to 81 terms) are refined each, until two in a row have not helped. So the fit grows about
-    linearly with N: single-threaded, when a lattice is selected, about 0.4-0.7 s for 500 nodes,
-    1.4 s for 5 000 and 5-7 s for 20 000 on the 2-core machines this module is developed on.
+    degrees (up to 81 terms) are refined each, until two in a row have not helped. So the fit
+    grows about linearly with N: single-threaded, when a lattice is selected, about 0.5-0.8 s for
+    500 nodes, 2 s for 5 000 and 7-9 s for 20 000 on the 2-core machines this module is developed on
+    (the polynomial field's degrees take 10-20 % of it).
     */
     CV_WRAP virtual double fit(InputArrayOfArrays objectPoints, InputArrayOfArrays imagePoints, Size imageSize) = 0;
 
