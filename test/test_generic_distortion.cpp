@@ -28,11 +28,12 @@ struct Fixture
     SyntheticView view;
     Ptr<GenericDistortion> model;
 
-    explicit Fixture(TruthKind kind = TRUTH_RADIAL_BUMPS, double sigma = 0.05)
+    explicit Fixture(TruthKind kind = TRUTH_RADIAL_BUMPS, double sigma = 0.05,
+                     const GenericDistortion::Params& params = fixedParams())
     {
         RNG rng(0xa11);
         view = makeGridView(*makeTruth(kind, size), size, 100, sigma, rng);
-        model = GenericDistortion::create(fixedParams());
+        model = GenericDistortion::create(params);
         model->fit(view.objectPoints, view.imagePoints, size);
     }
 };
@@ -40,6 +41,18 @@ struct Fixture
 Fixture& sharedFit()
 {
     static Fixture f;
+    return f;
+}
+
+/** A fit with a polynomial field of degree 6 in place of the lattice, on waves. */
+Fixture& sharedPolynomialFit()
+{
+    static Fixture f(TRUTH_RADIAL_WAVES, 0.02, [] {
+        GenericDistortion::Params p = fixedParams();
+        p.controlLattice = Size();
+        p.polynomialDegree = 6;
+        return p;
+    }());
     return f;
 }
 
@@ -322,18 +335,22 @@ TEST(Microdistort_GenericDistortion, point_results_do_not_depend_on_the_call)
 
 TEST(Microdistort_GenericDistortion, inverse_is_exact_over_the_whole_image)
 {
-    Fixture& f = sharedFit();
-    const std::vector<Point2d> grid = imageGrid(f.size, 16);
-    std::vector<Point2d> u, d, uu;
-    Mat status;
-    EXPECT_EQ(0, f.model->undistortPointsWithStatus(grid, u, status));
-    EXPECT_EQ((int)grid.size(), countNonZero(status));
-    f.model->distortPoints(u, d);
-    EXPECT_LE(maxDistance(d, grid), 1e-6);   // px: D(D^-1(p)) = p, corners included
+    for (Fixture* f : { &sharedFit(), &sharedPolynomialFit() })
+    {
+        SCOPED_TRACE(f->model->getPolynomialDegree() > 0 ? "polynomial field" : "lattice");
+        ASSERT_EQ(f == &sharedFit() ? 0 : 6, f->model->getPolynomialDegree());
+        const std::vector<Point2d> grid = imageGrid(f->size, 16);
+        std::vector<Point2d> u, d, uu;
+        Mat status;
+        EXPECT_EQ(0, f->model->undistortPointsWithStatus(grid, u, status));
+        EXPECT_EQ((int)grid.size(), countNonZero(status));
+        f->model->distortPoints(u, d);
+        EXPECT_LE(maxDistance(d, grid), 1e-6);   // px: D(D^-1(p)) = p, corners included
 
-    f.model->distortPoints(grid, d);          // the other order: the grid as ideal points
-    f.model->undistortPoints(d, uu);
-    EXPECT_LE(maxDistance(uu, grid), 1e-6);   // px
+        f->model->distortPoints(grid, d);          // the other order: the grid as ideal points
+        f->model->undistortPoints(d, uu);
+        EXPECT_LE(maxDistance(uu, grid), 1e-6);   // px
+    }
 }
 
 TEST(Microdistort_GenericDistortion, unconverged_points_are_nan_and_counted)
@@ -384,23 +401,27 @@ TEST(Microdistort_GenericDistortion, maps_agree_with_distortPoints)
     const Size small(f.size.width / 4 + 3, f.size.height / 4 + 1);   // odd sizes exercise the tails
     // Maps of a scaled-down output: newProjection = scale by 1/4.
     const Matx33d P(0.25, 0, 0, 0, 0.25, 0, 0, 0, 1);
-    Mat mapx, mapy;
-    f.model->initUndistortRectifyMap(small, CV_32FC1, mapx, mapy, Mat(P));
-    ASSERT_EQ(CV_32FC1, mapx.type());
-    ASSERT_EQ(small, mapx.size());
-    std::vector<Point2d> ideal;
-    for (int y = 0; y < small.height; y += 7)
-        for (int x = 0; x < small.width; x += 5)
-            ideal.push_back(Point2d(x * 4.0, y * 4.0));
-    std::vector<Point2d> expected;
-    f.model->distortPoints(ideal, expected);
-    double err = 0;
-    for (size_t i = 0; i < ideal.size(); i++)
+    for (Fixture* g : { &sharedFit(), &sharedPolynomialFit() })
     {
-        const int x = cvRound(ideal[i].x / 4), y = cvRound(ideal[i].y / 4);
-        err = std::max(err, cv::norm(Point2d(mapx.at<float>(y, x), mapy.at<float>(y, x)) - expected[i]));
+        SCOPED_TRACE(g->model->getPolynomialDegree() > 0 ? "polynomial field" : "lattice");
+        Mat mapx, mapy;
+        g->model->initUndistortRectifyMap(small, CV_32FC1, mapx, mapy, Mat(P));
+        ASSERT_EQ(CV_32FC1, mapx.type());
+        ASSERT_EQ(small, mapx.size());
+        std::vector<Point2d> ideal;
+        for (int y = 0; y < small.height; y += 7)
+            for (int x = 0; x < small.width; x += 5)
+                ideal.push_back(Point2d(x * 4.0, y * 4.0));
+        std::vector<Point2d> expected;
+        g->model->distortPoints(ideal, expected);
+        double err = 0;
+        for (size_t i = 0; i < ideal.size(); i++)
+        {
+            const int x = cvRound(ideal[i].x / 4), y = cvRound(ideal[i].y / 4);
+            err = std::max(err, cv::norm(Point2d(mapx.at<float>(y, x), mapy.at<float>(y, x)) - expected[i]));
+        }
+        EXPECT_LE(err, 1e-3);   // px: float storage of ~2000 px coordinates is ~1e-4, plus the map's bound
     }
-    EXPECT_LE(err, 1e-3);   // px: float storage of ~2000 px coordinates is ~1e-4, plus the map's bound
 
     Mat m1, m2;
     EXPECT_THROW(f.model->initUndistortRectifyMap(small, CV_64FC1, m1, m2), cv::Exception);   // (<= 0 means CV_16SC2)
