@@ -127,14 +127,7 @@ ModelState fitGenericDistortion(const std::vector<ViewData>& views, Size imageSi
     }
     state.rms = std::sqrt(rss / problem.numNodes());
 
-    report += "Chosen: radii " + std::to_string(best.config.numRadii) + ", quadratic " +
-              (best.config.quadratic ? "on" : "off") + ", quartic " + (best.config.quartic ? "on" : "off") +
-              ", lattice " + std::to_string(best.config.lattice.width) + "x" +
-              std::to_string(best.config.lattice.height) +
-              (best.config.lattice.area() > 0 ? std::string(" (") + rbfKernelName(state.model.asymKernel) + ")"
-                                              : std::string()) +
-              (best.config.polyDegree > 0 ? ", polynomial field degree " + std::to_string(best.config.polyDegree)
-                                          : std::string()) + "\n";
+    report += "Chosen: " + describeStructure(best.config) + "\n";
     report += format("COD: refined (%.3f, %.3f) px, standard deviation (%.3f, ", state.model.center.x,
                      state.model.center.y, state.centerStdDev.x) + format("%.3f) px\n", state.centerStdDev.y);
     report += format("RMS %.5f px, cross-validation error %.5f px, smoothing %.1e\n", state.rms, state.cvError,

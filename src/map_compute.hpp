@@ -116,9 +116,9 @@ struct NewtonStepOut
     /** Upper bound on the residual at the new u, px: the second-order remainder of the step,
         |D(u - s) - D(u) + J s| <= |s|^2 / 2 sup ||D''|| along the step, with sup ||D''|| from the
         Hessian norms at u plus their change along the step (thin-plate and cubic kernels in either
-        part, quintic in the lattice, any polynomial field; the thin-plate Hessian grows like log r at its centres and
-        knots, the radial part's like 1 / rho at the COD, so the bound holds only while the step is
-        at most 1/64 of the distance to each). +inf where it does not apply or for other kernels
+        part, quintic in the lattice, any polynomial field; the thin-plate Hessian grows like log r
+        at its centres and knots, the radial part's like 1 / rho at the COD, so the bound holds only
+        while the step is at most 1/64 of the distance to each). +inf where it does not apply or for other kernels
         (BatchModel::boundable). */
     double* bound;
 };

@@ -69,16 +69,10 @@ std::vector<Size> latticeCandidates(const GenericDistortion::Params& p, Size ima
     return c;
 }
 
-// Degrees of the polynomial field tried in place of the lattice: below 3 it is the thin-prism
-// tail, and beyond 8 it has more terms (81) than a coarse lattice for the same smooth field.
-std::vector<int> polynomialCandidates(const GenericDistortion::Params& p)
-{
-    if (!p.useAsymmetric || p.polynomialDegree == 0 || (p.polynomialDegree < 0 && p.controlLattice.area() > 0))
-        return std::vector<int>();
-    if (p.polynomialDegree > 0)
-        return std::vector<int>(1, p.polynomialDegree);
-    return std::vector<int>{ 3, 4, 5, 6, 7, 8 };
-}
+// Degrees of the polynomial field the automatic choice tries in place of the lattice: below 3 it
+// is the thin-prism tail, and beyond 8 it has more terms (81) than a coarse lattice for the same
+// smooth field.
+const int kFieldDegrees[] = { 3, 4, 5, 6, 7, 8 };
 
 int complexity(const ModelConfig& c)
 {
@@ -88,14 +82,9 @@ int complexity(const ModelConfig& c)
 
 std::string describe(const ModelConfig& c)
 {
-    const std::string kernel = c.lattice.area() > 0 && c.asymKernel >= 0
-        ? std::string(" (") + rbfKernelName(c.asymKernel) + ")" : std::string();
-    const std::string poly = c.polyDegree > 0 ? ", polynomial field degree " + std::to_string(c.polyDegree) : std::string();
-    char buf[200];
-    std::snprintf(buf, sizeof(buf), "radii %d, quadratic %s, quartic %s, lattice %dx%d%s%s, smoothing %.1e",
-                  c.numRadii, c.quadratic ? "on" : "off", c.quartic ? "on" : "off", c.lattice.width,
-                  c.lattice.height, kernel.c_str(), poly.c_str(), c.smoothing);
-    return buf;
+    char buf[32];
+    std::snprintf(buf, sizeof(buf), ", smoothing %.1e", c.smoothing);
+    return describeStructure(c) + buf;
 }
 
 /** Whether the weights of sys at `smoothing` need the rank-revealing fallback of the solve: its
@@ -291,7 +280,6 @@ public:
                 consider(best, evaluate(c));
             }
         }
-        const std::vector<int> degrees = polynomialCandidates(params_);
         if (params_.polynomialDegree > 0)   // the field the user asked for, on the chosen radial part
         {
             warm_ = best.theta;
@@ -321,8 +309,8 @@ public:
         best = latticeStages(radial, radii, lattices, kernels[0]);
         for (size_t k = 1; k < kernels.size(); k++)
             takeIfClearlyBetter(best, otherKernel(best, radial.config, radii, lattices, kernels[k]));
-        if (!degrees.empty())
-            takeIfClearlyBetter(best, polynomialStage(radial, radii, degrees), kFieldWins);
+        if (params_.polynomialDegree < 0)
+            takeIfClearlyBetter(best, polynomialStage(radial, radii), kFieldWins);
         return best;
     }
 
@@ -356,27 +344,29 @@ private:
     // lattice, the field cannot be screened at the radial fit's parameters: it leaves the
     // first-order perspective to the homographies, so their error there is not fitted (measured,
     // waves at sigma 0.008: 0.10-0.61 px screened, 0.012 px refined).
-    ScoredCandidate polynomialStage(const ScoredCandidate& radial, const std::vector<int>& radii,
-                                    const std::vector<int>& degrees)
+    ScoredCandidate polynomialStage(const ScoredCandidate& radial, const std::vector<int>& radii)
     {
         ScoredCandidate best;
         int worse = 0;
         warm_ = radial.theta;
-        for (size_t i = 0; i < degrees.size() && worse < 2; i++)
+        for (int degree : kFieldDegrees)
         {
-            const ScoredCandidate cand = evaluate(polynomialConfig(radial.config, degrees[i]));
+            if (worse == 2)
+                break;
+            const ScoredCandidate cand = evaluate(polynomialConfig(radial.config, degree));
             if (std::isfinite(cand.cvError))
                 warm_ = cand.theta;   // the next degree contains this field: start there
             worse = cand.cvError < best.cvError ? 0 : worse + 1;
-            if (!std::isfinite(best.cvError))
-                best = cand;
-            else
-                consider(best, cand);
+            consider(best, cand);   // the first finite one is taken outright
         }
-        if (!std::isfinite(best.cvError))
-            return best;
-        const ScoredCandidate chosen = best;
-        best = screenRadii(chosen, radii, chosen.theta);
+        return std::isfinite(best.cvError) ? radiiAgain(best, radii) : best;
+    }
+
+    // Stage 3 for `chosen`: the radii next to its own screened at its parameters, and a better
+    // number refined.
+    ScoredCandidate radiiAgain(const ScoredCandidate& chosen, const std::vector<int>& radii)
+    {
+        const ScoredCandidate best = screenRadii(chosen, radii, chosen.theta);
         return best.config.numRadii == chosen.config.numRadii ? chosen : refined(chosen, best.config);
     }
 
@@ -409,11 +399,7 @@ private:
             else if (runnerUp.cvError < best.cvError * (1 + kScreenSlack))
                 best = refined(best, runnerUp.config);
         }
-        if (best.config.lattice.area() == 0)
-            return best;
-        const ScoredCandidate chosen = best;
-        best = screenRadii(chosen, radii, chosen.theta);
-        return best.config.numRadii == chosen.config.numRadii ? chosen : refined(chosen, best.config);
+        return best.config.lattice.area() == 0 ? best : radiiAgain(best, radii);
     }
 
     // Stages 2 and 3 for `kernel` at the parameters of the model chosen with another kernel: the
@@ -514,6 +500,18 @@ private:
 };
 
 } // namespace
+
+std::string describeStructure(const ModelConfig& c)
+{
+    const std::string kernel = c.lattice.area() > 0 && c.asymKernel >= 0
+        ? std::string(" (") + rbfKernelName(c.asymKernel) + ")" : std::string();
+    const std::string poly = c.polyDegree > 0 ? ", polynomial field degree " + std::to_string(c.polyDegree) : std::string();
+    char buf[200];
+    std::snprintf(buf, sizeof(buf), "radii %d, quadratic %s, quartic %s, lattice %dx%d%s%s", c.numRadii,
+                  c.quadratic ? "on" : "off", c.quartic ? "on" : "off", c.lattice.width, c.lattice.height,
+                  kernel.c_str(), poly.c_str());
+    return buf;
+}
 
 double crossValidationError(const VarProProblem& problem, const LinearSystem& sys, double smoothing, int folds,
                             const RidgeSpectrum* spectrum)

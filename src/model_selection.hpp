@@ -43,6 +43,10 @@ struct ScoredCandidate
 ScoredCandidate selectModel(const std::vector<ViewData>& views, const DistortionModel& base, const Theta& start,
                             const GenericDistortion::Params& params, double centerPrior, std::string& log);
 
+/** "radii M, quadratic on|off, quartic on|off, lattice WxH[ (kernel)][, polynomial field degree D]":
+    the structure of a candidate, as the selection's log and the fit report name it. */
+std::string describeStructure(const ModelConfig& c);
+
 /** Cross-validation error of a configuration at theta (GCV when folds < 2, else k-fold); GCV
     uses `spectrum` (ridgeSpectrum() of sys) when given. */
 double crossValidationError(const VarProProblem& problem, const LinearSystem& sys, double smoothing, int folds,

@@ -51,6 +51,12 @@ void parseCheck(bool ok, const char* what)
         CV_Error(Error::StsParseError, cv::format("microdistort: invalid model file: %s", what));
 }
 
+/** The format version of the caller's node `fn` (the current one when it holds none). */
+int formatVersion(const FileNode& fn)
+{
+    return fn["version"].empty() ? (int)MODEL_FORMAT_VERSION : (int)fn["version"];
+}
+
 /** An RBFKernel, range-checked; RBF_AUTOMATIC only where `automatic` allows it (a parameter). */
 int readKernel(const FileNode& fn, const char* key, bool automatic = false)
 {
@@ -215,7 +221,7 @@ void writeParams(FileStorage& fs, const GenericDistortion::Params& p)
 
 void readParams(const FileNode& fn, GenericDistortion::Params& out)
 {
-    const int version = fn["version"].empty() ? (int)MODEL_FORMAT_VERSION : (int)fn["version"];
+    const int version = formatVersion(fn);
     const FileNode n = required(fn, "params");
     GenericDistortion::Params p;
     p.radialKernel = readKernel(n, "radialKernel");
@@ -256,7 +262,7 @@ void readState(const FileNode& fn, ModelState& out)
 {
     ModelState s;
     s.params = out.params;
-    s.model = readModel(fn, fn["version"].empty() ? (int)MODEL_FORMAT_VERSION : (int)fn["version"]);
+    s.model = readModel(fn, formatVersion(fn));
 
     const FileNode hn = required(fn, "homographies");
     parseCheck(isSequence(hn), "homographies is not a sequence");

@@ -29,8 +29,8 @@ CV_EXPORTS void writeState(FileStorage& fs, const ModelState& s);
 /** Read what writeParams / writeState wrote from the caller's node `fn` (the one holding `version`);
     every key is required: a missing one throws StsParseError naming it, and inconsistent content
     throws StsParseError too. readState leaves `s` untouched when it throws and does not touch
-    s.params (readParams fills it). readState reads the layout of the `version` in `fn` (the current
-    one when `fn` holds none). */
+    s.params (readParams fills it). Both read the layout of the `version` in `fn` (the current one
+    when `fn` holds none). */
 CV_EXPORTS void readParams(const FileNode& fn, GenericDistortion::Params& p);
 CV_EXPORTS void readState(const FileNode& fn, ModelState& s);
 

@@ -31,8 +31,8 @@ in the ring out to \f$1.65\,r + 5\f$ px. Dividing by the local background remove
 illumination gradients, which shift thresholded contours by a smooth field that a distortion fit
 takes for distortion. On the rendered dot grids of the module's accuracy benchmark (25 px dots,
 30 % vignetting) OpenCV's blob centres are off by 0.012 px RMS, about 0.009 px of it such a field;
-the refined centres are off by 0.008 px RMS, all of it noise. The estimate is iterated because the disc is centred on it; every effect that is symmetric about
-the true centre (blur, truncation by the disc, an error in the background level) then cancels at
+the refined centres are off by 0.008 px RMS, all of it noise. The estimate is iterated because
+the disc is centred on it; every effect that is symmetric about the true centre (blur, truncation by the disc, an error in the background level) then cancels at
 the fixed point.
 
 The result is the centroid of the dot's image. Under perspective this differs from the image of

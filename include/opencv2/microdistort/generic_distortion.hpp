@@ -161,8 +161,9 @@ public:
 
     Solves \f$D(u) = d\f$ by Newton iterations with the analytic Jacobian to Params::inverseCriteria,
     \f$|D(u) - d| \le\f$ epsilon px, shown for each point either by exact evaluation or, with the
-    thin-plate and cubic kernels (and a quintic lattice, the default), by a bound on the remainder of the last Newton step of at
-    most epsilon / 2: the second derivative of the model along the step, bounded analytically, times
+    thin-plate and cubic kernels, a quintic lattice and the polynomial field (every model the
+    default parameters fit), by a bound on the remainder of the last Newton step of at most
+    epsilon / 2: the second derivative of the model along the step, bounded analytically, times
     half the squared step. Inside the image the iteration starts from an interpolated inverse built
     with the model, and one step with one evaluation of the model and its Jacobian usually
     suffices; a point gets the same result in a call of any size. Points are processed in SIMD
