@@ -2,8 +2,9 @@
 // It is subject to the license terms in the LICENSE file found in the top-level directory
 // of this distribution and at http://opencv.org/license.html.
 
-// Side-by-side benchmark: GenericDistortion::initUndistortRectifyMap / undistortPoints against
-// cv::initUndistortRectifyMap / cv::undistortPoints (5-coefficient model) in one process. Each
+// Side-by-side benchmark: GenericDistortion::initUndistortRectifyMap / undistortPoints /
+// distortPoints against cv::initUndistortRectifyMap / cv::undistortPoints / cv::projectPoints
+// (5-coefficient model) in one process. Each
 // case alternates ours and OpenCV's calls (so that load from other processes hits both alike) and
 // reports the median of the repeats and the ratio ours / OpenCV, single-threaded
 // (cv::setNumThreads(1)) and with all threads; single-threaded also the ratio of the calling
@@ -214,6 +215,26 @@ int main(int argc, char** argv)
                 [&](int m1type, Mat& m1, Mat& m2) { model->initUndistortRectifyMap(size, m1type, m1, m2); });
     }
 
+    // The fixed model above is a hard case for the lattice (a nearly interpolating thin plate, whose
+    // centres need fine cells); the automatic fit of the same grid is what create() gives a user.
+    std::printf("\nthe automatic fit (create() with default Params) of the same grid:\n");
+    for (const Size& size : sizes)
+    {
+        const SyntheticGrid g = makeSyntheticGrid(size);
+        const Ptr<microdistort::GenericDistortion> model = microdistort::GenericDistortion::create();
+        model->fit(g.target, g.image, size);
+        Mat a, b;
+        cv::microdistort::detail::MapBuildInfo info;
+        cv::microdistort::detail::computeUndistortMaps(internalModel(*model), size, Matx33d::eye(), CV_32FC1, a, b,
+                                                       &info);
+        std::printf("  %dx%d: %d radii, lattice %dx%d, polynomial degree %d; %d cells of %d..%d px, %d exact cells, "
+                    "%zu model evaluations\n", size.width, size.height, model->getNumControlRadii(),
+                    model->getControlLattice().width, model->getControlLattice().height, model->getPolynomialDegree(),
+                    info.leaves, info.finestCell, info.coarsestCell, info.exactCells, info.evaluations);
+        mapRows(size, { CV_32FC1 }, repeats, allThreads, false,
+                [&](int m1type, Mat& m1, Mat& m2) { model->initUndistortRectifyMap(size, m1type, m1, m2); });
+    }
+
     // The looser tolerance of issue 5 (maps within 1e-3 px of the model).
     {
         const Size size(2448, 2048);
@@ -256,6 +277,35 @@ int main(int argc, char** argv)
             std::printf("%-10d %7d %9.1f %9.1f %7.2f %9s %7d\n", n, threads, tOurs.wall * 1e6 / n,
                         tOcv.wall * 1e6 / n, tOurs.wall / tOcv.wall,
                         threads == 1 ? format("%.2f", tOurs.cpu / tOcv.cpu).c_str() : "-", failed);
+        }
+    }
+
+    // The forward direction: OpenCV's counterpart of distorting ideal pixels is cv::projectPoints
+    // of their normalised rays (x, y, 1) with zero rotation and translation; the rays are made
+    // outside the timed call, which gives OpenCV the normalisation for free.
+    std::printf("\ndistortPoints, ns per point: ours = GenericDistortion::distortPoints, opencv = cv::projectPoints of\n"
+                "the rays K^-1 (u, 1) (made beforehand), zero rvec and tvec\n");
+    std::printf("%-10s %7s %9s %9s %7s %9s\n", "points", "threads", "ours", "opencv", "ratio", "cpu ratio");
+    for (int n : counts)
+    {
+        const Mat pts = randomImagePoints(size, n);
+        Mat rays(1, n, CV_64FC3), ours, ocvOut;
+        for (int i = 0; i < n; i++)
+        {
+            const Point2d u = pts.at<Point2d>(i);
+            rays.at<Point3d>(i) = Point3d((u.x - K.at<double>(0, 2)) / K.at<double>(0, 0),
+                                          (u.y - K.at<double>(1, 2)) / K.at<double>(1, 1), 1.0);
+        }
+        const Mat zero = Mat::zeros(3, 1, CV_64F);
+        for (int threads : { 1, allThreads })
+        {
+            setNumThreads(threads);
+            Timing tOurs, tOcv;
+            const int reps = n >= 1000000 ? std::max(3, repeats / 3) : repeats;
+            sideBySide(reps, [&] { model->distortPoints(pts, ours); },
+                       [&] { cv::projectPoints(rays, zero, zero, K, dist, ocvOut); }, tOurs, tOcv);
+            std::printf("%-10d %7d %9.1f %9.1f %7.2f %9s\n", n, threads, tOurs.wall * 1e6 / n, tOcv.wall * 1e6 / n,
+                        tOurs.wall / tOcv.wall, threads == 1 ? format("%.2f", tOurs.cpu / tOcv.cpu).c_str() : "-");
         }
     }
 
