@@ -142,17 +142,19 @@ struct RowLayout
     int numSegments = 0;
     std::vector<int> segStart;     //!< numSegments + 1 entries, the last = width
     std::vector<int> segShift;     //!< log2 of each segment's cell size
-    std::vector<int> segLeaf;      //!< leaf index, or -1 for a cell evaluated exactly
+    std::vector<const float*> segT;  //!< the leaf's coefficients (Leaf::T), or null for a cell evaluated exactly
     std::vector<int> segRow;       //!< cell row of the segment at its level (for ty)
     std::vector<int> exactSeg;     //!< indices of the exact segments
+    std::vector<double> segTy;     //!< ty of each segment at the current row
     std::vector<float> coef;       //!< 8 per segment: gx0..gx3, gy0..gy3 at the current row
 
     void reserve(size_t maxSegments)
     {
         segStart.resize(maxSegments + 1);
         segShift.resize(maxSegments);
-        segLeaf.resize(maxSegments);
+        segT.resize(maxSegments);
         segRow.resize(maxSegments);
+        segTy.resize(maxSegments);
         exactSeg.reserve(maxSegments);
         coef.resize(8 * maxSegments);
     }
@@ -581,7 +583,7 @@ void AdaptiveLattice::emit(int s, int ci, int cj, int cell, int y, RowLayout& la
     const int n = layout.numSegments++;
     if (st == EXACT)
         layout.exactSeg.push_back(n);
-    layout.segLeaf[n] = st == EXACT ? -1 : st;
+    layout.segT[n] = st == EXACT ? nullptr : leaves_[st].T[0];
     layout.segRow[n] = cj;
     layout.segStart[n] = ci << s;
     layout.segShift[n] = s;
@@ -602,19 +604,10 @@ void AdaptiveLattice::rowCoefficients(int y, RowLayout& layout) const
 {
     for (int n = 0; n < layout.numSegments; n++)
     {
-        float* k = &layout.coef[8 * (size_t)n];
-        if (layout.segLeaf[n] < 0)
-        {
-            std::fill(k, k + 8, 0.f);   // interpolated as zero, then overwritten
-            continue;
-        }
-        const Leaf& leaf = leaves_[layout.segLeaf[n]];
         const int s = layout.segShift[n];
-        const double ty = (double)(y - (layout.segRow[n] << s)) / (1 << s);
-        for (int j = 0; j < 8; j++)
-            k[j] = (float)((double)leaf.T[0][j] +
-                           ty * ((double)leaf.T[1][j] + ty * ((double)leaf.T[2][j] + ty * (double)leaf.T[3][j])));
+        layout.segTy[n] = (double)(y - (layout.segRow[n] << s)) / (1 << s);
     }
+    rowCoefficientsBatch(layout.segT.data(), layout.segTy.data(), layout.numSegments, layout.coef.data());
 }
 
 /** Exact source positions of the pixels [x0, x1) of output row y into xs, ys (from index 0; batched

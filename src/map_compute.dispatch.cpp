@@ -150,6 +150,11 @@ void inverseStartBatch(const InverseLatticeView& lattice, const double* d, int n
     MD_DISPATCH(inverseStartBatch, (lattice, d, n, u, valid));
 }
 
+void rowCoefficientsBatch(const float* const* leafT, const double* ty, int n, float* coef)
+{
+    MD_DISPATCH(rowCoefficientsBatch, (leafT, ty, n, coef));
+}
+
 void interpolateMapRow(const RowInterpJob& job)
 {
     MD_DISPATCH(interpolateMapRow, (job));

@@ -143,6 +143,11 @@ struct InverseLatticeView
     outside the model image or next to a node without an inverse. Dispatched. */
 void inverseStartBatch(const InverseLatticeView& lattice, const double* d, int n, double* u, uchar* valid);
 
+/** The row coefficients of n map segments: coef[8 k + j] = T[j] + ty[k] (T[8 + j] + ty[k] (T[16 + j] +
+    ty[k] T[24 + j])) in float64, rounded once to float, with T = leafT[k] (the 4 x 8 floats of a
+    lattice leaf, RowInterpJob::coef's order per power of ty); zeros where leafT[k] is null.
+    Dispatched. */
+void rowCoefficientsBatch(const float* const* leafT, const double* ty, int n, float* coef);
 /** Writes the row of job. Dispatched. */
 void interpolateMapRow(const RowInterpJob& job);
 

@@ -21,6 +21,7 @@ void evalForwardBatch(const BatchModel& model, const double* ux, const double* u
 void newtonStepBatch(const BatchModel& model, const double* ux, const double* uy, const double* dx,
                      const double* dy, int n, const NewtonStepOut& out);
 void inverseStartBatch(const InverseLatticeView& lattice, const double* d, int n, double* u, uchar* valid);
+void rowCoefficientsBatch(const float* const* leafT, const double* ty, int n, float* coef);
 void interpolateMapRow(const RowInterpJob& job);
 void packMapRow(int m1type, const float* xs, const float* ys, int width, uchar* row1, uchar* row2, bool stream);
 
@@ -912,6 +913,37 @@ void inverseStartBatch(const InverseLatticeView& lat, const double* d, int n, do
         u[2 * k + 1] = y + gy;
         valid[k] = 1;
     }
+}
+
+void rowCoefficientsBatch(const float* const* leafT, const double* ty, int n, float* coef)
+{
+    for (int k = 0; k < n; k++)
+    {
+        const float* T = leafT[k];
+        float* c = coef + 8 * k;
+        if (!T)
+        {
+            std::fill(c, c + 8, 0.f);
+            continue;
+        }
+        const double t = ty[k];
+        int j = 0;
+#if CV_SIMD_64F
+        // float64 lanes from half a float register: the 8 coefficients in 8 / nlanes steps.
+        const v_float64 vt = vx_setall_f64(t);
+        for (; j + v_float64::nlanes <= 8; j += v_float64::nlanes)
+        {
+            const v_float64 a0 = v_cvt_f64(vx_load_low(T + j)), a1 = v_cvt_f64(vx_load_low(T + 8 + j));
+            const v_float64 a2 = v_cvt_f64(vx_load_low(T + 16 + j)), a3 = v_cvt_f64(vx_load_low(T + 24 + j));
+            v_store_low(c + j, v_cvt_f32(a0 + vt * (a1 + vt * (a2 + vt * a3))));
+        }
+#endif
+        for (; j < 8; j++)
+            c[j] = (float)((double)T[j] + t * ((double)T[8 + j] + t * ((double)T[16 + j] + t * (double)T[24 + j])));
+    }
+#if CV_SIMD_64F
+    vx_cleanup();
+#endif
 }
 
 void interpolateMapRow(const RowInterpJob& job)
