@@ -162,45 +162,53 @@ void VarProProblem::buildSystem(const Theta& theta, LinearSystem& sys) const
     sys.Sx.resize(N, S);
     sys.Sy.resize(N, S);
     sys.A.resize(N, kr);
-    auto &Sx = sys.Sx, &Sy = sys.Sy;
-    std::vector<double> bx(full), by(full);
-    int i = 0, blockStart = 0;
-    for (size_t v = 0; v < views_.size(); v++)
-    {
-        const Matx33d& H = theta.H[v];
-        for (size_t j = 0; j < targetN_[v].size(); j++, i++)
+    std::vector<int> viewStart(1, 0);   // first node of each view, then N
+    for (const auto& tv : targetN_)
+        viewStart.push_back(viewStart.back() + (int)tv.size());
+    // Blocks of kNodeBlock nodes are independent (their rows of S, A and t) and fixed by the node
+    // order, so the system is the same for any number of threads.
+    const int numBlocks = (N + kNodeBlock - 1) / kNodeBlock;
+    parallel_for_(Range(0, numBlocks), [&](const Range& range) {
+        std::vector<double> bx(full), by(full);
+        Eigen::MatrixXd Phi;
+        for (int blk = range.start; blk < range.end; blk++)
         {
-            const Point2d u = m.origin + applyH(H, targetN_[v][j]) * m.scale;
-            if (full > 0)
-                m.basis(u, bx.data(), by.data());
-            for (int c = 0; c < M; c++)
+            const int i0 = blk * kNodeBlock, i1 = std::min(N, i0 + kNodeBlock);
+            if (K > 0)
+                Phi.resize(i1 - i0, K);
+            int v = (int)(std::upper_bound(viewStart.begin(), viewStart.end(), i0) - viewStart.begin()) - 1;
+            for (int i = i0; i < i1; i++)
             {
-                Sx(i, c) = bx[c];
-                Sy(i, c) = by[c];
-            }
-            for (int c = 0; c < q; c++)
-            {
-                Sx(i, M + c) = bx[M + 2 * K + c];
-                Sy(i, M + c) = by[M + 2 * K + c];
+                while (i >= viewStart[v + 1])
+                    v++;
+                const int j = i - viewStart[v];
+                const Point2d u = m.origin + applyH(theta.H[v], targetN_[v][j]) * m.scale;
+                if (full > 0)
+                    m.basis(u, bx.data(), by.data());
+                for (int c = 0; c < M; c++)
+                {
+                    sys.Sx(i, c) = bx[c];
+                    sys.Sy(i, c) = by[c];
+                }
+                for (int c = 0; c < q; c++)
+                {
+                    sys.Sx(i, M + c) = bx[M + 2 * K + c];
+                    sys.Sy(i, M + c) = by[M + 2 * K + c];
+                }
+                for (int k = 0; k < K; k++)
+                    Phi(i - i0, k) = bx[M + k];
+                const Point2d r = views_[v].image[j] - u;
+                sys.t[i] = r.x;
+                sys.t[N + i] = r.y;
             }
             if (K > 0)
             {
-                if (i == blockStart)
-                    sys.Phi.resize(std::min(kNodeBlock, N - blockStart), K);
-                for (int k = 0; k < K; k++)
-                    sys.Phi(i - blockStart, k) = bx[M + k];
-                if (i + 1 - blockStart == sys.Phi.rows())
-                {
-                    basis_.applyQ(sys.Phi);
-                    sys.A.middleRows(blockStart, sys.Phi.rows()) = sys.Phi.rightCols(kr);
-                    blockStart = i + 1;
-                }
+                basis_.applyQ(Phi);
+                sys.A.middleRows(i0, i1 - i0) = Phi.rightCols(kr);
             }
-            const Point2d r = views_[v].image[j] - u;
-            sys.t[i] = r.x;
-            sys.t[N + i] = r.y;
         }
-    }
+    });
+    auto &Sx = sys.Sx, &Sy = sys.Sy;
     sys.N.setZero(P, P);
     sys.g.setZero(P);
     if (P == 0)   // a pure homography: nothing linear to solve (and no empty products for BLAS)

@@ -56,7 +56,6 @@ struct CV_EXPORTS LinearSystem
     /** Radial and tail columns [radial (M) | tail (q)] of the x and y rows (N x (M + q)). */
     Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> Sx, Sy;
     Eigen::MatrixXd A;      //!< N x kr lattice columns
-    Eigen::MatrixXd Phi;    //!< scratch of buildSystem(): kernel values of one block of nodes
     int M = 0, kr = 0, q = 0;   //!< radial, reduced lattice (per coordinate) and tail columns
 
     int numNodes() const { return (int)t.size() / 2; }

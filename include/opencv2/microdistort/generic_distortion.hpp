@@ -153,7 +153,10 @@ public:
     degrees (up to 81 terms) are refined each, until two in a row have not helped. So the fit
     grows about linearly with N: single-threaded, when a lattice is selected, about 0.5-0.8 s for
     500 nodes, 2 s for 5 000 and 7-9 s for 20 000 on the 2-core machines this module is developed on
-    (the polynomial field's degrees take 10-20 % of it).
+    (the polynomial field's degrees take 10-20 % of it). The rows of the normal equations' design
+    are evaluated in parallel (cv::parallel_for_) in blocks fixed by the node order, so the result
+    does not depend on the number of threads; with two threads 5 000 and 20 000 nodes take about a
+    fifth less.
     */
     CV_WRAP virtual double fit(InputArrayOfArrays objectPoints, InputArrayOfArrays imagePoints, Size imageSize) = 0;
 
