@@ -162,4 +162,50 @@ TEST(Microdistort_Refinement, structured_design_products_match_dense_design)
     EXPECT_LE((sys.residual(beta) - (sys.t - Bd * beta)).cwiseAbs().maxCoeff(), 1e-10 * scale * P);
 }
 
+// buildSystem evaluates blocks of nodes in parallel: every row must still be its own node's (a
+// block here spans the boundary between two views), and the system the same for any thread count.
+TEST(Microdistort_Refinement, design_rows_follow_the_views_for_any_thread_count)
+{
+    LatticeProblemFixture f(60);
+    const SyntheticView second = [&] {
+        RNG rng(0x2f2);
+        return makeGridView(*makeTruth(TRUTH_RADIAL_BUMPS, f.base.imageSize), f.base.imageSize, 60, 0.05, rng, 8, -0.03);
+    }();
+    f.views.push_back(ViewData{ second.objectPoints2d, second.imagePoints });
+    {
+        const VarProProblem frame(f.views, f.base, ModelConfig(), f.start, false, 0);
+        f.start.H.push_back(frame.normalisedHomography(cv::findHomography(second.objectPoints2d, second.imagePoints), 1));
+    }
+    ModelConfig cfg;
+    cfg.numRadii = 3;
+    cfg.quadratic = true;
+    cfg.lattice = Size(6, 5);
+    const VarProProblem problem(f.views, f.base, cfg, f.start, true, 0);
+    const int first = (int)f.views[0].target.size(), N = problem.numNodes();
+    ASSERT_GT(first, 256);
+    ASSERT_LT(first, 512);   // the second block holds nodes of both views
+    ASSERT_GT(N, 2 * 256);   // three blocks
+
+    const LinearSystem sys = problem.buildSystem(f.start);
+    for (int i = 0; i < N; i++)
+    {
+        const int v = i < first ? 0 : 1, j = i - (v ? first : 0);
+        const Matx33d H = problem.pixelHomography(f.start, v);
+        const Vec3d p = H * Vec3d(f.views[v].target[j].x, f.views[v].target[j].y, 1.0);
+        const Point2d r = f.views[v].image[j] - Point2d(p[0] / p[2], p[1] / p[2]);
+        ASSERT_NEAR(r.x, sys.t[i], 1e-9) << "node " << i;
+        ASSERT_NEAR(r.y, sys.t[N + i], 1e-9) << "node " << i;
+    }
+
+    const int nthreads = getNumThreads();
+    setNumThreads(1);
+    const LinearSystem serial = problem.buildSystem(f.start);
+    setNumThreads(nthreads);
+    EXPECT_EQ(0.0, (serial.t - sys.t).cwiseAbs().maxCoeff());
+    EXPECT_EQ(0.0, (serial.N - sys.N).cwiseAbs().maxCoeff());
+    EXPECT_EQ(0.0, (serial.g - sys.g).cwiseAbs().maxCoeff());
+    EXPECT_EQ(0.0, (serial.A - sys.A).cwiseAbs().maxCoeff());
+    EXPECT_EQ(0.0, (serial.Sx - sys.Sx).cwiseAbs().maxCoeff());
+}
+
 }} // namespace opencv_test::<anonymous>
