@@ -147,6 +147,20 @@ inline cv::Mat randomImagePoints(cv::Size size, int n)
     return pts;
 }
 
+/** OpenCV's forward input for the ideal pixels pts (1 x n CV_64FC2): the rays K^-1 (u, 1), CV_64FC3,
+    for cv::projectPoints with zero rotation and translation. */
+inline cv::Mat normalisedRays(const cv::Mat& pts, const cv::Mat& K)
+{
+    cv::Mat rays(1, (int)pts.total(), CV_64FC3);
+    for (int i = 0; i < (int)pts.total(); i++)
+    {
+        const cv::Point2d u = pts.at<cv::Point2d>(i);
+        rays.at<cv::Point3d>(i) = cv::Point3d((u.x - K.at<double>(0, 2)) / K.at<double>(0, 0),
+                                              (u.y - K.at<double>(1, 2)) / K.at<double>(1, 1), 1.0);
+    }
+    return rays;
+}
+
 }} // namespace opencv_test::perf_models
 
 #endif

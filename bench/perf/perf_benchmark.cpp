@@ -289,14 +289,8 @@ int main(int argc, char** argv)
     for (int n : counts)
     {
         const Mat pts = randomImagePoints(size, n);
-        Mat rays(1, n, CV_64FC3), ours, ocvOut;
-        for (int i = 0; i < n; i++)
-        {
-            const Point2d u = pts.at<Point2d>(i);
-            rays.at<Point3d>(i) = Point3d((u.x - K.at<double>(0, 2)) / K.at<double>(0, 0),
-                                          (u.y - K.at<double>(1, 2)) / K.at<double>(1, 1), 1.0);
-        }
-        const Mat zero = Mat::zeros(3, 1, CV_64F);
+        const Mat rays = normalisedRays(pts, K), zero = Mat::zeros(3, 1, CV_64F);
+        Mat ours, ocvOut;
         for (int threads : { 1, allThreads })
         {
             setNumThreads(threads);
