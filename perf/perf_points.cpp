@@ -73,10 +73,10 @@ PERF_TEST_P(Microdistort_DistortPoints, calib3d_5coeffs, MD_PERF_POINT_COUNTS)
 {
     Mat K, dist;
     opencvCamera(kPointsImage, K, dist);
-    const Mat rays = normalisedRays(PointData(GetParam()).src, K), zero = Mat::zeros(3, 1, CV_64F);
-    Mat dst;
-    declare.in(rays).out(dst);
-    TEST_CYCLE() cv::projectPoints(rays, zero, zero, K, dist, dst);
+    PointData p(GetParam());
+    const Mat rays = normalisedRays(p.src, K), zero = Mat::zeros(3, 1, CV_64F);
+    declare.in(rays).out(p.dst);
+    TEST_CYCLE() cv::projectPoints(rays, zero, zero, K, dist, p.dst);
     SANITY_CHECK_NOTHING();
 }
 
