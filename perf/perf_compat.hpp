@@ -204,7 +204,11 @@ protected:
     static void warmup(cv::InputOutputArray a, WarmUpType wtype = WARMUP_READ)
     {
         if (a.empty())
+        {
+            // As OpenCV's ts: a declared array must be allocated (an output too).
+            ADD_FAILURE() << "Uninitialized input/output parameters are not allowed for performance tests";
             return;
+        }
         if (a.kind() == cv::_InputArray::STD_VECTOR_MAT || a.kind() == cv::_InputArray::STD_VECTOR_VECTOR)
         {
             for (size_t i = 0; i < a.total(); ++i)
