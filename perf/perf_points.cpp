@@ -16,33 +16,31 @@ typedef TestBaseWithParam<int> Microdistort_DistortPoints;
 
 const Size kPointsImage(2448, 2048);
 
-/** The fitted perf model (fittedModel()), n random points over its image and an output of the
-    same layout. */
+/** n random points over the perf image and an output of the same layout. */
 struct PointData
 {
-    explicit PointData(int n, bool polynomialField = false)
-        : model(fittedModel(kPointsImage, polynomialField)), src(randomImagePoints(kPointsImage, n)),
-          dst(src.size(), src.type()) {}
-    Ptr<GenericDistortion> model;
+    explicit PointData(int n) : src(randomImagePoints(kPointsImage, n)), dst(src.size(), src.type()) {}
     Mat src, dst;
 };
 
 // Ours, converged to Params::inverseCriteria (1e-9 px), on points spread over a 2448 x 2048 image.
 PERF_TEST_P(Microdistort_UndistortPoints, generic, MD_PERF_POINT_COUNTS)
 {
+    const Ptr<GenericDistortion> model = fittedModel(kPointsImage);
     PointData p(GetParam());
     declare.in(p.src).out(p.dst);
-    TEST_CYCLE() p.model->undistortPoints(p.src, p.dst);
+    TEST_CYCLE() model->undistortPoints(p.src, p.dst);
     SANITY_CHECK_NOTHING();
 }
 
 // The same with a polynomial field of degree 6 in place of the lattice.
 PERF_TEST_P(Microdistort_UndistortPoints, generic_polynomial_field, MD_PERF_POINT_COUNTS)
 {
-    PointData p(GetParam(), true);
-    ASSERT_EQ(6, p.model->getPolynomialDegree());
+    const Ptr<GenericDistortion> model = fittedModel(kPointsImage, true);
+    ASSERT_EQ(6, model->getPolynomialDegree());
+    PointData p(GetParam());
     declare.in(p.src).out(p.dst);
-    TEST_CYCLE() p.model->undistortPoints(p.src, p.dst);
+    TEST_CYCLE() model->undistortPoints(p.src, p.dst);
     SANITY_CHECK_NOTHING();
 }
 
@@ -61,9 +59,10 @@ PERF_TEST_P(Microdistort_UndistortPoints, calib3d_5coeffs, MD_PERF_POINT_COUNTS)
 // The forward model on the same points.
 PERF_TEST_P(Microdistort_DistortPoints, generic, MD_PERF_POINT_COUNTS)
 {
+    const Ptr<GenericDistortion> model = fittedModel(kPointsImage);
     PointData p(GetParam());
     declare.in(p.src).out(p.dst);
-    TEST_CYCLE() p.model->distortPoints(p.src, p.dst);
+    TEST_CYCLE() model->distortPoints(p.src, p.dst);
     SANITY_CHECK_NOTHING();
 }
 

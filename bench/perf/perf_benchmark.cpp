@@ -135,6 +135,17 @@ cv::microdistort::detail::DistortionModel internalModel(const microdistort::Gene
     return s.model;
 }
 
+/** The adaptive lattice that computeUndistortMaps builds for `model` at `size` (tolerance tolPx, 0 =
+    the default), as "N cells of a..b px, E exact cells, K model evaluations"; info receives all of it. */
+std::string latticeSummary(const cv::microdistort::detail::DistortionModel& model, Size size, double tolPx,
+                           cv::microdistort::detail::MapBuildInfo& info)
+{
+    Mat a, b;
+    cv::microdistort::detail::computeUndistortMaps(model, size, Matx33d::eye(), CV_32FC1, a, b, &info, tolPx);
+    return format("%d cells of %d..%d px, %d exact cells, %zu model evaluations", info.leaves, info.finestCell,
+                  info.coarsestCell, info.exactCells, info.evaluations);
+}
+
 const char* typeName(int t)
 {
     return t == CV_32FC1 ? "CV_32FC1" : t == CV_32FC2 ? "CV_32FC2" : "CV_16SC2";
@@ -203,14 +214,10 @@ int main(int argc, char** argv)
     {
         const Ptr<microdistort::GenericDistortion> model = fittedModel(size);
         const cv::microdistort::detail::DistortionModel inner = internalModel(*model);
-        {
-            Mat a, b;
-            cv::microdistort::detail::MapBuildInfo info;
-            cv::microdistort::detail::computeUndistortMaps(inner, size, Matx33d::eye(), CV_32FC1, a, b, &info);
-            std::printf("  %dx%d lattice: %d cells of %d..%d px, %d exact cells, %zu model evaluations, "
-                        "worst sampled error %.2e px\n", size.width, size.height, info.leaves, info.finestCell,
-                        info.coarsestCell, info.exactCells, info.evaluations, info.worstSampledError);
-        }
+        cv::microdistort::detail::MapBuildInfo info;
+        const std::string lattice = latticeSummary(inner, size, 0, info);
+        std::printf("  %dx%d lattice: %s, worst sampled error %.2e px\n", size.width, size.height, lattice.c_str(),
+                    info.worstSampledError);
         mapRows(size, { CV_32FC1, CV_32FC2, CV_16SC2 }, repeats, allThreads, true,
                 [&](int m1type, Mat& m1, Mat& m2) { model->initUndistortRectifyMap(size, m1type, m1, m2); });
     }
@@ -223,14 +230,11 @@ int main(int argc, char** argv)
         const SyntheticGrid g = makeSyntheticGrid(size);
         const Ptr<microdistort::GenericDistortion> model = microdistort::GenericDistortion::create();
         model->fit(g.target, g.image, size);
-        Mat a, b;
         cv::microdistort::detail::MapBuildInfo info;
-        cv::microdistort::detail::computeUndistortMaps(internalModel(*model), size, Matx33d::eye(), CV_32FC1, a, b,
-                                                       &info);
-        std::printf("  %dx%d: %d radii, lattice %dx%d, polynomial degree %d; %d cells of %d..%d px, %d exact cells, "
-                    "%zu model evaluations\n", size.width, size.height, model->getNumControlRadii(),
-                    model->getControlLattice().width, model->getControlLattice().height, model->getPolynomialDegree(),
-                    info.leaves, info.finestCell, info.coarsestCell, info.exactCells, info.evaluations);
+        const std::string lattice = latticeSummary(internalModel(*model), size, 0, info);
+        std::printf("  %dx%d: %d radii, lattice %dx%d, polynomial degree %d; %s\n", size.width, size.height,
+                    model->getNumControlRadii(), model->getControlLattice().width, model->getControlLattice().height,
+                    model->getPolynomialDegree(), lattice.c_str());
         mapRows(size, { CV_32FC1 }, repeats, allThreads, false,
                 [&](int m1type, Mat& m1, Mat& m2) { model->initUndistortRectifyMap(size, m1type, m1, m2); });
     }
@@ -240,13 +244,10 @@ int main(int argc, char** argv)
         const Size size(2448, 2048);
         const double tol = 7.5e-4;
         const cv::microdistort::detail::DistortionModel inner = internalModel(*fittedModel(size));
-        Mat a, b;
         cv::microdistort::detail::MapBuildInfo info;
-        cv::microdistort::detail::computeUndistortMaps(inner, size, Matx33d::eye(), CV_32FC1, a, b, &info, tol);
         std::printf("\ninterpolation tolerance %g px instead of %g px (detail::computeUndistortMaps):\n", tol,
                     cv::microdistort::detail::mapTolerance(size));
-        std::printf("  %dx%d lattice: %d cells of %d..%d px, %d exact cells, %zu model evaluations\n", size.width,
-                    size.height, info.leaves, info.finestCell, info.coarsestCell, info.exactCells, info.evaluations);
+        std::printf("  %dx%d lattice: %s\n", size.width, size.height, latticeSummary(inner, size, tol, info).c_str());
         mapRows(size, { CV_32FC1, CV_16SC2 }, repeats, allThreads, false, [&](int m1type, Mat& m1, Mat& m2) {
             cv::microdistort::detail::computeUndistortMaps(inner, size, Matx33d::eye(), m1type, m1, m2, nullptr, tol);
         });

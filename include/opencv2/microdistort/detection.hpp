@@ -32,8 +32,8 @@ illumination gradients, which shift thresholded contours by a smooth field that 
 takes for distortion. On the rendered dot grids of the module's accuracy benchmark (25 px dots,
 30 % vignetting) OpenCV's blob centres are off by 0.012 px RMS, about 0.009 px of it such a field;
 the refined centres are off by 0.008 px RMS, all of it noise. The estimate is iterated because
-the disc is centred on it; every effect that is symmetric about the true centre (blur, truncation by the disc, an error in the background level) then cancels at
-the fixed point.
+the disc is centred on it; every effect that is symmetric about the true centre (blur, truncation
+by the disc, an error in the background level) then cancels at the fixed point.
 
 The result is the centroid of the dot's image. Under perspective this differs from the image of
 the printed centre by about \f$r^2\f$ times the perspective row (about 1e-3 px for a 25 px dot at
