@@ -216,6 +216,37 @@ bool DistortionModel::inverse(Point2d d, Point2d& u, int maxIter, double tol) co
     return false;
 }
 
+double DistortionModel::minJacobianDeterminant(int samplesPerSide) const
+{
+    CV_CheckGE(samplesPerSide, 2, "the grid needs both image borders");
+    const int n = samplesPerSide;
+    const Point2d last(imageSize.width - 1.0, imageSize.height - 1.0);
+    // The undistorted positions of the image lie within those of its border.
+    Point2d lo(0, 0), hi = last;
+    for (int i = 0; i < n; i++)
+        for (int j = 0; j < n; j += (i == 0 || i == n - 1) ? 1 : n - 1)
+        {
+            const Point2d d(last.x * i / (n - 1), last.y * j / (n - 1));
+            Point2d u;
+            if (!inverse(d, u, 50, 1e-6))
+                return -std::numeric_limits<double>::infinity();
+            lo = Point2d(std::min(lo.x, u.x), std::min(lo.y, u.y));
+            hi = Point2d(std::max(hi.x, u.x), std::max(hi.y, u.y));
+        }
+    double minDet = std::numeric_limits<double>::infinity();
+    for (int j = 0; j < n; j++)
+        for (int i = 0; i < n; i++)
+        {
+            Matx22d J;
+            forward(Point2d(lo.x + (hi.x - lo.x) * i / (n - 1), lo.y + (hi.y - lo.y) * j / (n - 1)), J);
+            const double det = J(0, 0) * J(1, 1) - J(0, 1) * J(1, 0);
+            if (std::isnan(det))
+                return det;
+            minDet = std::min(minDet, det);
+        }
+    return minDet;
+}
+
 void DistortionModel::basis(Point2d u, double* bx, double* by) const
 {
     const Point2d un = (u - origin) * (1.0 / scale);

@@ -93,6 +93,11 @@ struct CV_EXPORTS DistortionModel
     /** Newton inverse: u with D(u) = d to `tol` px in at most `maxIter` steps.
         @return false (and u = NaN) when it did not converge. */
     bool inverse(Point2d d, Point2d& u, int maxIter, double tol) const;
+    /** Smallest det(dD/du) over the undistorted positions of the image, sampled on a grid of
+        samplesPerSide^2 points over their bounding box (from the inverse of samplesPerSide points on
+        each image border); -inf when one of those has no inverse. A lens keeps it near 1; at 0 the
+        model folds, and part of the image has no undistorted position. */
+    double minJacobianDeterminant(int samplesPerSide = 17) const;
 
     /** Derivatives of D(u) (pixels) w.r.t. the full linear parameters at pixel u: bx, by of length numLinear(). */
     void basis(Point2d u, double* bx, double* by) const;

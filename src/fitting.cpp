@@ -93,14 +93,24 @@ ModelState fitGenericDistortion(const std::vector<ViewData>& views, Size imageSi
     report += "Candidates:\n" + log;
 
     // Final model at the chosen configuration and its own refined (COD, H).
-    const VarProProblem problem(views, base, best.config, best.theta, params.estimateCenter, prior);
-    const Theta theta = problem.refine(best.theta, params.criteria);
-    const LinearSystem sys = problem.buildSystem(theta);
+    Ptr<VarProProblem> problem =
+        makePtr<VarProProblem>(views, base, best.config, best.theta, params.estimateCenter, prior);
+    Theta theta = problem->refine(best.theta, params.criteria);
+    LinearSystem sys = problem->buildSystem(theta);
+    // With few nodes the COD is barely determined, and refining on along that flat valley, with the
+    // control radii placed from the chosen COD, can end in a fold (measured: 12 nodes of bumps, the
+    // corners without an undistorted position). Then the model is the one the selection checked.
+    if (best.lensLike && !isLensLike(problem->modelAt(theta, sys, best.config.smoothing)))
+    {
+        problem = makePtr<VarProProblem>(views, base, best.config, best.start, params.estimateCenter, prior);
+        theta = best.theta;
+        problem->buildSystem(theta, sys);
+    }
     double rss = 0;
     LinearSolveInfo info;
-    state.model = problem.makeModel(theta, sys, best.config.smoothing, &rss, &info);
+    state.model = problem->makeModel(theta, sys, best.config.smoothing, &rss, &info);
     state.smoothing = best.config.smoothing;
-    state.cvError = crossValidationError(problem, sys, best.config.smoothing, params.cvFolds);
+    state.cvError = crossValidationError(*problem, sys, best.config.smoothing, params.cvFolds);
     // With a lattice the COD stays where the lattice-free fit put it: report that fit's deviation.
     ModelConfig codConfig = best.config;
     codConfig.lattice = Size();
@@ -108,30 +118,35 @@ ModelState fitGenericDistortion(const std::vector<ViewData>& views, Size imageSi
     codConfig.polyDegree = 0;
     codConfig.refineCenter = true;
     const Matx22d cc = best.config.refineCenter
-        ? problem.centerCovariance(theta)
+        ? problem->centerCovariance(theta)
         : VarProProblem(views, base, codConfig, theta, params.estimateCenter, prior).centerCovariance(theta);
     state.centerStdDev = Point2d(std::sqrt(cc(0, 0)), std::sqrt(cc(1, 1)));
 
-    const int n = problem.numNodes();
-    const Eigen::VectorXd resid = sys.residual(problem.solveWeights(sys, best.config.smoothing));
+    const int n = problem->numNodes();
+    const Eigen::VectorXd resid = sys.residual(problem->solveWeights(sys, best.config.smoothing));
     int node = 0;
     state.residuals.clear();
     state.homographies.clear();
     for (size_t v = 0; v < views.size(); v++)
     {
-        state.homographies.push_back(problem.pixelHomography(theta, (int)v));
+        state.homographies.push_back(problem->pixelHomography(theta, (int)v));
         Mat res((int)views[v].target.size(), 1, CV_64FC2);
         for (int i = 0; i < res.rows; i++, node++)
             res.at<Vec2d>(i) = Vec2d(resid[node], resid[n + node]);
         state.residuals.push_back(res);
     }
-    state.rms = std::sqrt(rss / problem.numNodes());
+    state.rms = std::sqrt(rss / problem->numNodes());
 
     report += "Chosen: " + describeStructure(best.config) + "\n";
     report += format("COD: refined (%.3f, %.3f) px, standard deviation (%.3f, ", state.model.center.x,
                      state.model.center.y, state.centerStdDev.x) + format("%.3f) px\n", state.centerStdDev.y);
     report += format("RMS %.5f px, cross-validation error %.5f px, smoothing %.1e\n", state.rms, state.cvError,
                      state.smoothing);
+    double minDet = 0;
+    if (!isLensLike(state.model, &minDet))
+        report += format("warning: the model is not lens-like over the image (det dD/du %.2f): it extrapolates "
+                         "beyond the nodes, and may leave parts of the image without an undistorted position\n",
+                         minDet);
     if (info.usedFallback)
         report += format("warning: linear system ill-conditioned (rcond %.2e, rank %.0f); "
                          "a rank-revealing solve was used\n", info.rcond, info.rank);

@@ -29,6 +29,12 @@ const double kScreenSlack = 1e-2;
 // by 2-2.7 % (sigma 0.008: 0.83-0.97 times the lattice's error).
 const double kFieldWins = 1e-2;
 
+// Residual degrees of freedom a candidate must leave: the relative spread of the residual sum of
+// squares, sqrt(2 / dof), is 0.5 at 8, and beyond that cross-validation cannot rank candidates
+// (measured: 12 nodes of waves, a degree-3 field leaving 2 scored 0.16 px against 0.23 px for the
+// radial fit, and missed by 4.8 px inside the hull).
+const int kMinResidualDof = 8;
+
 // Smoothing grid (relative to each column's energy): from "interpolate" to "heavily smoothed".
 std::vector<double> smoothingGrid(const GenericDistortion::Params& p)
 {
@@ -120,6 +126,7 @@ public:
         // and the pick is repeated until it settles. The candidate is refined to convergence;
         // starting from the incumbent only saves iterations.
         VarProProblem problem(views_, base_, cfg, warm_, params_.estimateCenter, centerPrior_);
+        out.start = warm_;
         out.theta = warm_;
         LinearSystem sys;
         problem.buildSystem(out.theta, sys);
@@ -134,11 +141,17 @@ public:
             if (pick.smoothing == previous)
                 break;
         }
+        LinearSolveInfo info;
+        double minDet = 0;
+        out.lensLike = isLensLike(problem.modelAt(out.theta, sys, pick.smoothing, &info), &minDet);
         // Only the choices between lattice kernels and between a lattice and the polynomial field
         // ask (search()).
         if ((params_.asymmetricKernel == RBF_AUTOMATIC && cfg.lattice.area() > 0) || cfg.polyDegree > 0)
-            out.illConditioned = needsFallback(problem, sys, pick.smoothing);
-        return scored(out, cfg, pick, "");
+            out.illConditioned = info.usedFallback;
+        char note[64] = "";
+        if (!out.lensLike)
+            std::snprintf(note, sizeof(note), ", not lens-like: det dD/du %.2f over the image", minDet);
+        return scored(out, cfg, pick, note);
     }
 
     /** cfg scored at fixed parameters theta (those of a refined relative of it): its smoothing and
@@ -148,6 +161,7 @@ public:
         ScoredCandidate out;
         out.config = cfg;
         out.theta = theta;
+        out.start = theta;
         if (tooFewNodes(cfg))
             return out;
         const VarProProblem problem(views_, base_, cfg, theta, params_.estimateCenter, centerPrior_);
@@ -199,7 +213,7 @@ public:
     {
         const int nLinear = complexity(cfg) - 2 * std::min(cfg.lattice.area(), 3);
         // The regulariser keeps a rich lattice well-posed, but never more unknowns than residuals.
-        if (residuals_ >= nLinear + 8 * (int)views_.size() + 2)
+        if (residuals_ - (nLinear + 8 * (int)views_.size() + 2) >= kMinResidualDof)
             return false;
         log_ += describe(cfg) + ": skipped (too few nodes)\n";
         return true;
@@ -216,18 +230,31 @@ public:
         return out;
     }
 
-    // Takes `cand` when it beats `best` clearly, or ties with it and is simpler. Between lattice-free
-    // candidates every parameter is unsmoothed and counts fully: a richer one must also gain what
-    // BIC asks beyond GCV's (about AIC's) charge, (ln(n) / 2 - 1) / n in log RMS per parameter over
-    // n residuals. GCV alone takes a spurious radius often enough among many candidates, and one
-    // that fits noise at the outermost radii costs several times the noise floor there. (With a
-    // lattice the nominal count says little: fewer radii leave more of the field to the lattice.)
+    // +1 when cand is lens-like (isLensLike()) and best is not, -1 in the opposite case, 0 when the
+    // scores decide: the lens-like candidate wins whatever its score, and one without a finite
+    // score does not take part. (Screened candidates count as lens-like: their refined versions
+    // are checked.)
+    static int lensOrder(const ScoredCandidate& best, const ScoredCandidate& cand)
+    {
+        if (best.lensLike == cand.lensLike || !std::isfinite(best.cvError) || !std::isfinite(cand.cvError))
+            return 0;
+        return cand.lensLike ? 1 : -1;
+    }
+
+    // Takes `cand` when it is lens-like and best is not (lensOrder()), or beats `best` clearly, or
+    // ties with it and is simpler. Between lattice-free candidates every parameter is unsmoothed
+    // and counts fully: a richer one must also gain what BIC asks beyond GCV's (about AIC's)
+    // charge, (ln(n) / 2 - 1) / n in log RMS per parameter over n residuals. GCV alone takes a
+    // spurious radius often enough among many candidates, and one that fits noise at the outermost
+    // radii costs several times the noise floor there. (With a lattice the nominal count says
+    // little: fewer radii leave more of the field to the lattice.)
     void consider(ScoredCandidate& best, const ScoredCandidate& cand)
     {
         const int extra = complexity(cand.config) - complexity(best.config);
         const double margin = requiredMargin(best, cand);
         const double bar = best.cvError * std::exp(extra > 0 ? -margin : margin);
-        if (cand.cvError < bar)
+        const int order = lensOrder(best, cand);
+        if (order > 0 || (order == 0 && cand.cvError < bar))
         {
             best = cand;
             warm_ = cand.theta;
@@ -329,11 +356,12 @@ private:
 
     // An alternative to the chosen model's asymmetric part, refined on its own: taken when it beats
     // the choice by the margin that ties leave to the simpler model (whichever of the two is
-    // simpler), and at least by minMargin, and is not ill-conditioned.
+    // simpler), and at least by minMargin, and is not ill-conditioned; or when only it is lens-like.
     void takeIfClearlyBetter(ScoredCandidate& best, const ScoredCandidate& cand, double minMargin = 0) const
     {
         const double bar = best.cvError * std::exp(-std::max(minMargin, requiredMargin(best, cand)));
-        if (cand.cvError < bar && (!cand.illConditioned || best.illConditioned))
+        const int order = lensOrder(best, cand);
+        if (order > 0 || (order == 0 && cand.cvError < bar && (!cand.illConditioned || best.illConditioned)))
             best = cand;
     }
 
@@ -500,6 +528,20 @@ private:
 };
 
 } // namespace
+
+bool isLensLike(const DistortionModel& model, double* minDet)
+{
+    // A model that shrinks area by more than half anywhere over the image is not a lens but an
+    // extrapolation beyond the nodes, typically the radial part bending back between the outermost
+    // nodes and the image corners; at 0 it folds and leaves the corners without an undistorted
+    // position. Lenses keep det dD/du within a few per cent of 1 (the accuracy benchmark's truths:
+    // 0.965 at the least, the strong barrel's in its corners).
+    const double kMinJacobianDeterminant = 0.5;
+    const double det = model.minJacobianDeterminant();
+    if (minDet)
+        *minDet = det;
+    return det >= kMinJacobianDeterminant;
+}
 
 std::string describeStructure(const ModelConfig& c)
 {

@@ -19,10 +19,13 @@ struct ScoredCandidate
 {
     ModelConfig config;
     Theta theta;
+    Theta start;   //!< the start its problem was built from, which placed its control radii
     double cvError = std::numeric_limits<double>::infinity();   //!< RMS px of held-out 2-D residuals
     /** Its weights need the rank-revealing fallback of the solve (known for refined lattice
         candidates when the lattice kernel is automatic; false otherwise). */
     bool illConditioned = false;
+    /** isLensLike() of its model (checked for refined candidates; true for screened ones). */
+    bool lensLike = true;
 };
 
 /** Searches the candidates that `params` leaves open (every fixed knob stays fixed): first the
@@ -31,9 +34,10 @@ struct ScoredCandidate
     stages with the thin plate, then the quintic's lattices and radii screened at that choice's
     parameters and its best refined; then (Params::polynomialDegree automatic) the polynomial
     field in place of the lattice, its degrees refined from the radial fit's parameters, taken when
-    it beats the lattice by 1 %. Every radial candidate refits the COD and the
-    homographies from `start`, so rich models are not favoured by a start taken from a rich model;
-    its smoothing is chosen on a log grid at its parameters, which are then refined at that
+    it beats the lattice by 1 %. A configuration that leaves fewer than 8 residual degrees of
+    freedom is not a candidate, and a refined candidate that is isLensLike() beats one that is not.
+    Every radial candidate refits the COD and the homographies from `start`, so rich models are not
+    favoured by a start taken from a rich model; its smoothing is chosen on a log grid at its parameters, which are then refined at that
     smoothing until the choice settles. Lattice sizes, and then the radii next to the chosen ones,
     are screened at the parameters of the model they extend (one linear system and one GCV sweep
     each), and only the one taken is refined. Ties go to the simpler model: within 0.2 %, and
@@ -42,6 +46,11 @@ struct ScoredCandidate
     @param log receives one line per candidate. */
 ScoredCandidate selectModel(const std::vector<ViewData>& views, const DistortionModel& base, const Theta& start,
                             const GenericDistortion::Params& params, double centerPrior, std::string& log);
+
+/** Whether model can describe a lens over its image: det dD/du (DistortionModel::
+    minJacobianDeterminant(), into minDet if given) stays at or above 0.5. Candidates that fail are
+    not taken. */
+bool isLensLike(const DistortionModel& model, double* minDet = nullptr);
 
 /** "radii M, quadratic on|off, quartic on|off, lattice WxH[ (kernel)][, polynomial field degree D]":
     the structure of a candidate, as the selection's log and the fit report name it. */

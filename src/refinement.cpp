@@ -668,23 +668,38 @@ double VarProProblem::kfoldError(const LinearSystem& sys, double smoothing, int 
     return std::sqrt(err / numNodes_);
 }
 
+DistortionModel VarProProblem::modelAt(const Theta& theta, const LinearSystem& sys, double smoothing,
+                                       LinearSolveInfo* info, Eigen::VectorXd* beta) const
+{
+    DistortionModel m = structureAt(theta);
+    m.covariance = Mat();
+    if (sys.N.rows() == 0)
+    {
+        if (beta)
+            beta->resize(0);
+        return m;
+    }
+    const Eigen::VectorXd b = solveWeights(sys, smoothing, info);
+    const Eigen::VectorXd full = reducedToFull(m.numRadial(), m.numControl(), basis_.Z(), m.numTail()) * b;
+    m.setLinear(full.data());
+    if (beta)
+        *beta = b;
+    return m;
+}
+
 DistortionModel VarProProblem::makeModel(const Theta& theta, const LinearSystem& sys, double smoothing,
                                          double* rss, LinearSolveInfo* info) const
 {
-    DistortionModel m = structureAt(theta);
-    const int P = (int)sys.N.rows();
+    Eigen::VectorXd beta;
+    DistortionModel m = modelAt(theta, sys, smoothing, info, &beta);
     const double n = (double)sys.t.size();
-    if (P == 0)
+    if (sys.N.rows() == 0)
     {
         if (rss)
             *rss = sys.t.squaredNorm();
-        m.covariance = Mat();
         return m;
     }
-    const Eigen::VectorXd beta = solveWeights(sys, smoothing, info);
     const Eigen::MatrixXd T = reducedToFull(m.numRadial(), m.numControl(), basis_.Z(), m.numTail());
-    const Eigen::VectorXd full = T * beta;
-    m.setLinear(full.data());
 
     const double r2 = sys.residual(beta).squaredNorm();
     if (rss)

@@ -120,8 +120,12 @@ public:
     /** k-fold cross-validation error (RMS px over held-out nodes) at theta, folds drawn by node. */
     double kfoldError(const LinearSystem& sys, double smoothing, int folds) const;
 
-    /** The model at theta with weights from `smoothing`; also fills the covariance of the full
-        linear parameters (sandwich estimate with the residual variance). */
+    /** The model at theta with weights from `smoothing`, without a covariance; beta, if given,
+        receives the weights in the reduced layout. */
+    DistortionModel modelAt(const Theta& theta, const LinearSystem& sys, double smoothing,
+                            LinearSolveInfo* info = nullptr, Eigen::VectorXd* beta = nullptr) const;
+    /** modelAt() with the covariance of the full linear parameters (sandwich estimate with the
+        residual variance). */
     DistortionModel makeModel(const Theta& theta, const LinearSystem& sys, double smoothing, double* rss,
                               LinearSolveInfo* info) const;
 

@@ -83,6 +83,34 @@ TEST(Microdistort_DistortionModel, quartic_tail_is_linear_in_its_basis)
     EXPECT_EQ(0.0, (q.forward(u) - u).y);
 }
 
+TEST(Microdistort_DistortionModel, min_jacobian_determinant_over_the_image)
+{
+    // The thin-prism pair alone: with P1 of weight a, det dD/du = 1 + 2 a x (x normalised about the
+    // COD), smallest at the leftmost undistorted position of the image, a corner's (for P2, 1 + 2 a y
+    // at the topmost).
+    DistortionModel m;
+    m.setImageSize(Size(800, 600));
+    m.center = Point2d(371.5, 322.25);
+    m.useQuadratic = true;
+    for (int axis = 0; axis < 2; axis++)
+    {
+        const double a = 0.05;
+        m.quadratic = axis == 0 ? Vec2d(a, 0) : Vec2d(0, a);
+        double lowest = std::numeric_limits<double>::infinity();
+        for (const Point2d& corner : { Point2d(0, 0), Point2d(799, 0), Point2d(0, 599), Point2d(799, 599) })
+        {
+            Point2d u;
+            ASSERT_TRUE(m.inverse(corner, u, 20, 1e-12));
+            const Point2d v = (u - m.center) * (1.0 / m.scale);
+            lowest = std::min(lowest, axis == 0 ? v.x : v.y);
+        }
+        EXPECT_NEAR(1 + 2 * a * lowest, m.minJacobianDeterminant(), 1e-12) << "axis " << axis;
+        // At a = 0.8 the field folds the left (top) part of the image.
+        m.quadratic *= 0.8 / a;
+        EXPECT_LT(m.minJacobianDeterminant(), 0) << "axis " << axis;
+    }
+}
+
 TEST(Microdistort_DistortionModel, quartic_tail_jacobian_and_inverse)
 {
     RNG rng(0x9a48);

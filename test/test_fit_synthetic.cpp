@@ -21,11 +21,11 @@ struct Recovery
 };
 
 Recovery fitAndScore(const DistortionTruth& truth, double sigmaPx, uint64 seed,
-                     const GenericDistortion::Params& params = GenericDistortion::Params())
+                     const GenericDistortion::Params& params = GenericDistortion::Params(), double pitchPx = kPitchPx)
 {
     const Size size = defaultTruthImageSize();
     RNG rng(seed);
-    const SyntheticView view = makeGridView(truth, size, kPitchPx, sigmaPx, rng);
+    const SyntheticView view = makeGridView(truth, size, pitchPx, sigmaPx, rng);
     Recovery r;
     r.model = GenericDistortion::create(params);
     r.model->fit(view.objectPoints, view.imagePoints, size);
@@ -181,6 +181,32 @@ TEST(Microdistort_FitRecovery, polynomial_field_is_taken_where_it_fits_better)
     EXPECT_EQ(Size(), fixed.model->getControlLattice());
     EXPECT_EQ(4, fixed.model->getParams().polynomialDegree);
     EXPECT_LT(fixed.error.rmsInside, 0.03);   // px, measured 0.017: most of the waves' 0.5 px, if not as well as degree 6
+}
+
+// A dozen nodes (pitch 600 px: 4 x 3) leave the corners far beyond the nodes and few residuals to
+// cross-validate with. Before the chosen model had to be lens-like and leave 8 residual degrees of
+// freedom, these seeds folded (brown_conrady: 53 of the 5070 test points without an undistorted
+// position, bumps: 648) or took a degree-3 field with 2 residuals to spare, 4.8 px off inside the
+// hull (waves).
+TEST(Microdistort_FitRecovery, a_dozen_nodes_give_a_lens_over_the_whole_image)
+{
+    struct Case
+    {
+        TruthKind truth;
+        uint64 seed;
+        double maxInside;   // px: the radial part from 12 nodes; bumps: their 0.5-0.85 px barely seen
+    };
+    const Case cases[] = { { TRUTH_BROWN_CONRADY, 0x5eed, 0.1 }, { TRUTH_RADIAL_BUMPS, 0x5eed, 0.3 },
+                           { TRUTH_RADIAL_WAVES, 0x5eee, 0.1 } };
+    for (const Case& c : cases)
+    {
+        const Ptr<DistortionTruth> truth = makeTruth(c.truth);
+        const Recovery r = fitAndScore(*truth, 0.05, c.seed, GenericDistortion::Params(), 600);
+        SCOPED_TRACE(truth->name() + ": " + describe(r.error) + "\n" + r.model->getFitReport());
+        EXPECT_EQ(0, r.error.numNonFinite);
+        EXPECT_LE(r.error.rmsInside, c.maxInside);
+        EXPECT_EQ(std::string::npos, r.model->getFitReport().find("not lens-like over the image"));
+    }
 }
 
 TEST(Microdistort_FitRecovery, center_of_distortion)

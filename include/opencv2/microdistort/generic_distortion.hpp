@@ -143,6 +143,15 @@ public:
     @return RMS residual of the nodes in pixels.
     @throws cv::Exception on empty or mismatched inputs or fewer nodes than the model needs.
 
+    Every candidate model, a configuration fixed by Params included, must leave at least 8 residual
+    degrees of freedom (2 per node minus its linear parameters, 8 per view and 2 for the centre;
+    fit() throws when none does), and one that is lens-like over the whole image beats one that is
+    not: det dD/du >= 0.5 at the undistorted positions of the image, sampled on a grid. A lens keeps
+    it within a few per cent of 1; a model below it extrapolates beyond the nodes, typically with
+    the radial part bending back before the corners, and at 0 it folds and leaves part of the image
+    without an undistorted position. A configuration fixed by Params is fitted as asked; if it is
+    not lens-like, getFitReport() says so in a warning.
+
     Cost, for N nodes and a candidate with K lattice centres and P = radii + 2K + tail linear
     parameters: assembling its normal equations is O(N K P) (the x and y lattice columns share one
     kernel matrix), each Levenberg-Marquardt step of the refinement O(N P^2 / 4 + P^3), and the
