@@ -91,8 +91,18 @@ public:
         CV_CheckGT(imageSize.width, 0, "imageSize must be positive");
         CV_CheckGT(imageSize.height, 0, "imageSize must be positive");
         const std::vector<ViewData> views = collectViews(objectPoints, imagePoints);
+        // A node outside the image means a wrong imageSize (often width and height swapped), which
+        // would misplace the normalisation and the maps; detectors stay within a pixel of the border.
+        const Rect2d image(-1.5, -1.5, imageSize.width + 2.0, imageSize.height + 2.0);
         for (const ViewData& v : views)
+        {
             CV_CheckGE((int)v.target.size(), kMinNodesPerView, "too few nodes in a view for GenericDistortion::fit");
+            for (const Point2d& p : v.image)
+                if (!image.contains(p))
+                    CV_Error_(Error::StsOutOfRange, ("imagePoints must lie in the image: (%.1f, %.1f) is outside "
+                                                     "imageSize %d x %d (width x height)",
+                                                     p.x, p.y, imageSize.width, imageSize.height));
+        }
         setState(fitGenericDistortion(views, imageSize, state_.params));
         return state_.rms;
     }

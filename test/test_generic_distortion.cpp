@@ -169,7 +169,25 @@ TEST(Microdistort_GenericDistortion, fit_rejects_bad_input)
     EXPECT_THROW(m->fit(obj, nan, f.size), cv::Exception);
     const std::vector<std::vector<Point3f> > two(2, obj);
     EXPECT_THROW(m->fit(two, img, f.size), cv::Exception);    // a list of views with a single view
+    // Width and height swapped: the nodes reach beyond the right border of the image it describes.
+    ASSERT_GT(f.size.width, f.size.height);
+    EXPECT_THROW(m->fit(obj, img, Size(f.size.height, f.size.width)), cv::Exception);
     EXPECT_TRUE(m->empty());
+}
+
+TEST(Microdistort_GenericDistortion, fit_takes_nodes_within_a_pixel_of_the_border)
+{
+    Fixture& f = sharedFit();
+    GenericDistortion::Params p;   // the homography alone: the check, not the model, is tested
+    p.numControlRadii = -1;
+    p.useAsymmetric = false;
+    Ptr<GenericDistortion> m = GenericDistortion::create(p);
+    std::vector<Point2d> img = f.view.imagePoints;
+    img[0] = Point2d(-1.4, 3);                                   // px: the border pixel's edge is at -0.5
+    img[1] = Point2d(f.size.width + 0.4, f.size.height + 0.4);
+    EXPECT_NO_THROW(m->fit(f.view.objectPoints, img, f.size));
+    img[0].x = -1.6;
+    EXPECT_THROW(m->fit(f.view.objectPoints, img, f.size), cv::Exception);
 }
 
 TEST(Microdistort_GenericDistortion, params_are_validated)

@@ -139,9 +139,11 @@ public:
     N×1/1×N 2/3-channel); for several views a vector of those.
     @param imagePoints detected nodes in pixels in the distorted image, same layout with 2
     coordinates and the same count per view.
-    @param imageSize size of the image in pixels.
+    @param imageSize size of the image in pixels (width x height); every node must lie in it, or
+    within a pixel of its border.
     @return RMS residual of the nodes in pixels.
-    @throws cv::Exception on empty or mismatched inputs or fewer nodes than the model needs.
+    @throws cv::Exception on empty or mismatched inputs, nodes outside the image (e.g. width and
+    height swapped) or fewer nodes than the model needs.
 
     Every candidate model, a configuration fixed by Params included, must leave at least 8 residual
     degrees of freedom (2 per node minus its linear parameters, 8 per view and 2 for the centre;
