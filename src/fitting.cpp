@@ -26,6 +26,46 @@ std::string format(const char* fmt, double a, double b = 0, double c = 0)
     return buf;
 }
 
+/** A report line on the nodes whose residual is far beyond the noise, or "": a mis-detected or
+    mislabelled node pulls the fit towards it and should be removed (on OpenCV's chessboard samples,
+    single views of 54 corners, 6 of 13 views have such nodes, 0.4-1.0 px off). The noise comes from the median
+    residual, which a few such nodes do not move: for Gaussian noise of sigma per coordinate the
+    residual's length has median sigma sqrt(2 ln 2), and exceeds 6 sigma with probability
+    exp(-18) = 1.5e-8. Below 1e-3 px (noise-free nodes) nothing is flagged. */
+std::string outlierWarning(const std::vector<Mat>& residuals)
+{
+    std::vector<double> lengths;
+    for (const Mat& r : residuals)
+        for (int i = 0; i < r.rows; i++)
+            lengths.push_back(cv::norm(r.at<Vec2d>(i)));
+    std::vector<double> sorted = lengths;
+    std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+    const double sigma = sorted[sorted.size() / 2] / std::sqrt(2 * std::log(2.0));
+    const double limit = std::max(6 * sigma, 1e-3);
+    int count = 0, worstView = 0, worstNode = 0;
+    double worst = 0;
+    size_t k = 0;
+    for (size_t v = 0; v < residuals.size(); v++)
+        for (int i = 0; i < residuals[v].rows; i++, k++)
+            if (lengths[k] > limit)
+            {
+                count++;
+                if (lengths[k] > worst)
+                {
+                    worst = lengths[k];
+                    worstView = (int)v;
+                    worstNode = i;
+                }
+            }
+    if (count == 0)
+        return std::string();
+    char buf[256];
+    std::snprintf(buf, sizeof(buf), "warning: %d node(s) with a residual over 6 sigma (%.4f px, sigma from the median "
+                  "residual), the largest %.4f px at view %d, node %d: mis-detected, or a misfit there\n",
+                  count, limit, worst, worstView, worstNode);
+    return buf;
+}
+
 } // namespace
 
 ModelState fitGenericDistortion(const std::vector<ViewData>& views, Size imageSize,
@@ -147,6 +187,7 @@ ModelState fitGenericDistortion(const std::vector<ViewData>& views, Size imageSi
         report += format("warning: the model is not lens-like over the image (det dD/du %.2f): it extrapolates "
                          "beyond the nodes, and may leave parts of the image without an undistorted position\n",
                          minDet);
+    report += outlierWarning(state.residuals);
     if (info.usedFallback)
         report += format("warning: linear system ill-conditioned (rcond %.2e, rank %.0f); "
                          "a rank-revealing solve was used\n", info.rcond, info.rank);

@@ -175,6 +175,21 @@ TEST(Microdistort_GenericDistortion, fit_rejects_bad_input)
     EXPECT_TRUE(m->empty());
 }
 
+TEST(Microdistort_GenericDistortion, report_flags_a_misdetected_node)
+{
+    Fixture& f = sharedFit();
+    const std::string warning = "residual over 6 sigma";
+    EXPECT_EQ(std::string::npos, f.model->getFitReport().find(warning)) << f.model->getFitReport();
+    // One node 1.3 px off (26 sigma), as a detector's mismatch would put it.
+    std::vector<Point2d> img = f.view.imagePoints;
+    img[100] += Point2d(1.0, -0.8);
+    Ptr<GenericDistortion> m = GenericDistortion::create(fixedParams());
+    m->fit(f.view.objectPoints, img, f.size);
+    const std::string report = m->getFitReport();
+    EXPECT_NE(std::string::npos, report.find("warning: 1 node(s) with a " + warning)) << report;
+    EXPECT_NE(std::string::npos, report.find("at view 0, node 100:")) << report;
+}
+
 TEST(Microdistort_GenericDistortion, fit_takes_nodes_within_a_pixel_of_the_border)
 {
     Fixture& f = sharedFit();

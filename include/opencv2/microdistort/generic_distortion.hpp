@@ -287,7 +287,10 @@ public:
     CV_WRAP virtual Point2d getCenterStdDev() const = 0;
     //! True when the Hartley–Kang COD was degenerate and the image centre was used instead.
     CV_WRAP virtual bool isCenterFallback() const = 0;
-    //! Human-readable summary of the fit (choices, conditioning, warnings).
+    /** @brief Human-readable summary of the fit: the candidates and their scores, the choice, and
+    warnings: a model that is not lens-like over the image, an ill-conditioned linear system, and
+    nodes whose residual exceeds 6 sigma of the noise (estimated from the median residual), which
+    are mis-detected or misfitted there. */
     CV_WRAP virtual String getFitReport() const = 0;
 };
 
