@@ -188,9 +188,13 @@ ModelState fitGenericDistortion(const std::vector<ViewData>& views, Size imageSi
                          "beyond the nodes, and may leave parts of the image without an undistorted position\n",
                          minDet);
     report += outlierWarning(state.residuals);
-    if (info.usedFallback)
-        report += format("warning: linear system ill-conditioned (rcond %.2e, rank %.0f); "
-                         "a rank-revealing solve was used\n", info.rcond, info.rank);
+    // The weights' system: rcond 0 is LDLT's verdict "not positive definite" (LinearSolveInfo).
+    if (info.usedFallback && info.rcond > 0)
+        report += format("warning: linear system ill-conditioned (rcond %.2e, rank %.0f of %.0f); "
+                         "a rank-revealing solve was used\n", info.rcond, info.rank, (double)sys.N.rows());
+    else if (info.usedFallback)
+        report += format("warning: linear system rank-deficient (rank %.0f of %.0f): the nodes do not determine "
+                         "every weight; a rank-revealing solve was used\n", info.rank, (double)sys.N.rows());
     return state;
 }
 

@@ -190,6 +190,30 @@ TEST(Microdistort_GenericDistortion, report_flags_a_misdetected_node)
     EXPECT_NE(std::string::npos, report.find("at view 0, node 100:")) << report;
 }
 
+TEST(Microdistort_GenericDistortion, report_says_when_the_nodes_do_not_determine_every_weight)
+{
+    // 8 radii up to the farthest corner, nodes only within a fifth of the image about its centre:
+    // the outer radii's columns vanish over the nodes.
+    Fixture& f = sharedFit();
+    std::vector<Point3f> obj;
+    std::vector<Point2d> img;
+    const Point2d centre(0.5 * f.size.width, 0.5 * f.size.height);
+    for (size_t i = 0; i < f.view.imagePoints.size(); i++)
+        if (cv::norm(f.view.imagePoints[i] - centre) < 0.2 * f.size.width)
+        {
+            obj.push_back(f.view.objectPoints[i]);
+            img.push_back(f.view.imagePoints[i]);
+        }
+    GenericDistortion::Params p;
+    p.numControlRadii = 8;
+    p.useAsymmetric = false;
+    Ptr<GenericDistortion> m = GenericDistortion::create(p);
+    m->fit(obj, img, f.size);
+    const std::string report = m->getFitReport();
+    EXPECT_NE(std::string::npos, report.find("warning: linear system rank-deficient (rank ")) << report;
+    EXPECT_NE(std::string::npos, report.find(" of 8): the nodes do not determine every weight")) << report;
+}
+
 TEST(Microdistort_GenericDistortion, fit_takes_nodes_within_a_pixel_of_the_border)
 {
     Fixture& f = sharedFit();
