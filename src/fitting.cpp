@@ -28,10 +28,10 @@ std::string format(const char* fmt, double a, double b = 0, double c = 0)
 
 /** A report line on the nodes whose residual is far beyond the noise, or "": a mis-detected or
     mislabelled node pulls the fit towards it and should be removed (on OpenCV's chessboard samples,
-    single views of 54 corners, 6 of 13 views have such nodes, 0.4-1.0 px off). The noise comes from the median
-    residual, which a few such nodes do not move: for Gaussian noise of sigma per coordinate the
-    residual's length has median sigma sqrt(2 ln 2), and exceeds 6 sigma with probability
-    exp(-18) = 1.5e-8. Below 1e-3 px (noise-free nodes) nothing is flagged. */
+    single views of 54 corners, 6 of 13 views have such nodes, 0.4-1.0 px off). The noise comes
+    from the median residual, which a few such nodes do not move: for Gaussian noise of sigma per
+    coordinate the residual's length has median sigma sqrt(2 ln 2), and exceeds 6 sigma with
+    probability exp(-18) = 1.5e-8. Below 1e-3 px (noise-free nodes) nothing is flagged. */
 std::string outlierWarning(const std::vector<Mat>& residuals)
 {
     std::vector<double> lengths;

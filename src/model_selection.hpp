@@ -37,19 +37,19 @@ struct ScoredCandidate
     it beats the lattice by 1 %. A configuration that leaves fewer than 8 residual degrees of
     freedom is not a candidate, and a refined candidate that is isLensLike() beats one that is not.
     Every radial candidate refits the COD and the homographies from `start`, so rich models are not
-    favoured by a start taken from a rich model; its smoothing is chosen on a log grid at its parameters, which are then refined at that
-    smoothing until the choice settles. Lattice sizes, and then the radii next to the chosen ones,
-    are screened at the parameters of the model they extend (one linear system and one GCV sweep
-    each), and only the one taken is refined. Ties go to the simpler model: within 0.2 %, and
-    between lattice-free candidates within BIC's extra charge per parameter (the thin-prism tail's
-    quartic order is one of these candidates).
+    favoured by a start taken from a rich model; its smoothing is chosen on a log grid at its
+    parameters, which are then refined at that smoothing until the choice settles. Lattice sizes,
+    and then the radii next to the chosen ones, are screened at the parameters of the model they
+    extend (one linear system and one GCV sweep each), and only the one taken is refined. Ties go
+    to the simpler model: within 0.2 %, and between lattice-free candidates within BIC's extra
+    charge per parameter (the thin-prism tail's quartic order is one of these candidates).
     @param log receives one line per candidate. */
 ScoredCandidate selectModel(const std::vector<ViewData>& views, const DistortionModel& base, const Theta& start,
                             const GenericDistortion::Params& params, double centerPrior, std::string& log);
 
 /** Whether model can describe a lens over its image: det dD/du (DistortionModel::
-    minJacobianDeterminant(), into minDet if given) stays at or above 0.5. Candidates that fail are
-    not taken. */
+    minJacobianDeterminant(), into minDet if given) stays at or above 0.5. In selectModel() a
+    refined candidate that fails loses to one that passes. */
 bool isLensLike(const DistortionModel& model, double* minDet = nullptr);
 
 /** "radii M, quadratic on|off, quartic on|off, lattice WxH[ (kernel)][, polynomial field degree D]":
