@@ -137,18 +137,22 @@ ModelState fitGenericDistortion(const std::vector<ViewData>& views, Size imageSi
         makePtr<VarProProblem>(views, base, best.config, best.theta, params.estimateCenter, prior);
     Theta theta = problem->refine(best.theta, params.criteria);
     LinearSystem sys = problem->buildSystem(theta);
+    double rss = 0;
+    LinearSolveInfo info;
+    state.model = problem->makeModel(theta, sys, best.config.smoothing, &rss, &info);
+    double minDet = 0;
+    bool lensLike = isLensLike(state.model, &minDet);
     // With few nodes the COD is barely determined, and refining on along that flat valley, with the
     // control radii placed from the chosen COD, can end in a fold (measured: 12 nodes of bumps, the
     // corners without an undistorted position). Then the model is the one the selection checked.
-    if (best.lensLike && !isLensLike(problem->modelAt(theta, sys, best.config.smoothing)))
+    if (best.lensLike && !lensLike)
     {
         problem = makePtr<VarProProblem>(views, base, best.config, best.start, params.estimateCenter, prior);
         theta = best.theta;
         problem->buildSystem(theta, sys);
+        state.model = problem->makeModel(theta, sys, best.config.smoothing, &rss, &info);
+        lensLike = isLensLike(state.model, &minDet);
     }
-    double rss = 0;
-    LinearSolveInfo info;
-    state.model = problem->makeModel(theta, sys, best.config.smoothing, &rss, &info);
     state.smoothing = best.config.smoothing;
     state.cvError = crossValidationError(*problem, sys, best.config.smoothing, params.cvFolds);
     // With a lattice the COD stays where the lattice-free fit put it: report that fit's deviation.
@@ -182,8 +186,7 @@ ModelState fitGenericDistortion(const std::vector<ViewData>& views, Size imageSi
                      state.model.center.y, state.centerStdDev.x) + format("%.3f) px\n", state.centerStdDev.y);
     report += format("RMS %.5f px, cross-validation error %.5f px, smoothing %.1e\n", state.rms, state.cvError,
                      state.smoothing);
-    double minDet = 0;
-    if (!isLensLike(state.model, &minDet))
+    if (!lensLike)
         report += format("warning: the model is not lens-like over the image (det dD/du %.2f): it extrapolates "
                          "beyond the nodes, and may leave parts of the image without an undistorted position\n",
                          minDet);
