@@ -57,13 +57,13 @@ double DistortionModel::maxRadius() const
     return r;
 }
 
-void DistortionModel::setRadii(int M, int kernel)
+void DistortionModel::setRadii(int M, int kernel, double rmax)
 {
     CV_CheckGE(M, 0, "number of control radii must be non-negative");
     radialKernel = kernel;
     radii.resize(M);
     radialWeights.assign(M, 0.0);
-    const double rmax = maxRadius();
+    rmax = std::max(rmax, maxRadius());
     for (int j = 0; j < M; j++)
         radii[j] = rmax * (j + 1) / M;
     radialShape = M > 0 ? rbfDefaultShape(kernel, rmax / M) : 0.0;
@@ -244,6 +244,18 @@ double DistortionModel::minJacobianDeterminant(int samplesPerSide) const
                 return det;
             minDet = std::min(minDet, det);
         }
+    return minDet;
+}
+
+double DistortionModel::minJacobianDeterminant(const std::vector<Point2d>& u) const
+{
+    double minDet = std::numeric_limits<double>::infinity();
+    for (const Point2d& p : u)
+    {
+        Matx22d J;
+        forward(p, J);
+        minDet = std::min(minDet, J(0, 0) * J(1, 1) - J(0, 1) * J(1, 0));
+    }
     return minDet;
 }
 

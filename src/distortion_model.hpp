@@ -77,9 +77,10 @@ struct CV_EXPORTS DistortionModel
     void setImageSize(Size sz);
     /** Distance (normalised) from the COD to the farthest image corner. */
     double maxRadius() const;
-    /** Places M control radii at rho_max * j / M, j = 1..M, and sets the shape for shaped kernels.
-        A polynomial field's terms follow (setPolynomial()), its coefficients reset. */
-    void setRadii(int M, int kernel);
+    /** Places M control radii at rmax * j / M, j = 1..M, and sets the shape for shaped kernels;
+        rmax (normalised) is at least maxRadius(). A polynomial field's terms follow
+        (setPolynomial()), its coefficients reset. */
+    void setRadii(int M, int kernel, double rmax = 0);
     /** Places a cols x rows lattice of control points over the image (corners included). */
     void setLattice(Size lat, int kernel);
     /** Sets the polynomial field's degree (0 = none, else 2..kMaxPolynomialDegree) and its terms for
@@ -98,6 +99,8 @@ struct CV_EXPORTS DistortionModel
         each image border); -inf when one of those has no inverse. A lens keeps it near 1; at 0 the
         model folds, and part of the image has no undistorted position. */
     double minJacobianDeterminant(int samplesPerSide = 17) const;
+    /** Smallest det(dD/du) at the ideal-frame points u (px); +inf when there are none. */
+    double minJacobianDeterminant(const std::vector<Point2d>& u) const;
 
     /** Derivatives of D(u) (pixels) w.r.t. the full linear parameters at pixel u: bx, by of length numLinear(). */
     void basis(Point2d u, double* bx, double* by) const;

@@ -141,7 +141,7 @@ ModelState fitGenericDistortion(const std::vector<ViewData>& views, Size imageSi
     LinearSolveInfo info;
     state.model = problem->makeModel(theta, sys, best.config.smoothing, &rss, &info);
     double minDet = 0;
-    bool lensLike = isLensLike(state.model, &minDet);
+    bool lensLike = isLensLike(state.model, problem->idealNodes(theta), &minDet);
     // With few nodes the COD is barely determined, and refining on along that flat valley, with the
     // control radii placed from the chosen COD, can end in a fold (measured: 12 nodes of bumps, the
     // corners without an undistorted position). Then the model is the one the selection checked.
@@ -151,7 +151,7 @@ ModelState fitGenericDistortion(const std::vector<ViewData>& views, Size imageSi
         theta = best.theta;
         problem->buildSystem(theta, sys);
         state.model = problem->makeModel(theta, sys, best.config.smoothing, &rss, &info);
-        lensLike = isLensLike(state.model, &minDet);
+        lensLike = isLensLike(state.model, problem->idealNodes(theta), &minDet);
     }
     state.smoothing = best.config.smoothing;
     state.cvError = crossValidationError(*problem, sys, best.config.smoothing, params.cvFolds);

@@ -143,7 +143,8 @@ public:
         }
         LinearSolveInfo info;
         double minDet = 0;
-        out.lensLike = isLensLike(problem.modelAt(out.theta, sys, pick.smoothing, &info), &minDet);
+        out.lensLike = isLensLike(problem.modelAt(out.theta, sys, pick.smoothing, &info),
+                                  problem.idealNodes(out.theta), &minDet);
         // Only the choices between lattice kernels and between a lattice and the polynomial field
         // ask (search()).
         if ((params_.asymmetricKernel == RBF_AUTOMATIC && cfg.lattice.area() > 0) || cfg.polyDegree > 0)
@@ -529,18 +530,22 @@ private:
 
 } // namespace
 
-bool isLensLike(const DistortionModel& model, double* minDet)
+bool isLensLike(const DistortionModel& model, const std::vector<Point2d>& idealNodes, double* minDet,
+                double* required)
 {
-    // A model that shrinks area by more than half anywhere over the image is not a lens but an
-    // extrapolation beyond the nodes, typically the radial part bending back between the outermost
-    // nodes and the image corners; at 0 it folds and leaves the corners without an undistorted
-    // position. Lenses keep det dD/du within a few per cent of 1 (the accuracy benchmark's truths:
-    // 0.965 at the least, the strong barrel's in its corners).
-    const double kMinJacobianDeterminant = 0.5;
+    // 0.05: a twentyfold compression of area is a fold in all but name (the model's inverse then
+    // amplifies node noise twentyfold). 4: the most compressed image region may be four times as
+    // compressed as the most compressed node; a lens's compression grows smoothly beyond its nodes,
+    // while a radial part bending back makes it grow without bound.
+    const double kFoldMargin = 0.05, kExtrapolationFactor = 4;
     const double det = model.minJacobianDeterminant();
+    const double atNodes = model.minJacobianDeterminant(idealNodes);
+    const double need = std::max(kFoldMargin, std::min(atNodes, 1.0) / kExtrapolationFactor);
     if (minDet)
         *minDet = det;
-    return det >= kMinJacobianDeterminant;
+    if (required)
+        *required = need;
+    return det >= need;
 }
 
 std::string describeStructure(const ModelConfig& c)

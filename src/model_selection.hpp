@@ -47,10 +47,16 @@ struct ScoredCandidate
 ScoredCandidate selectModel(const std::vector<ViewData>& views, const DistortionModel& base, const Theta& start,
                             const GenericDistortion::Params& params, double centerPrior, std::string& log);
 
-/** Whether model can describe a lens over its image: det dD/du (DistortionModel::
-    minJacobianDeterminant(), into minDet if given) stays at or above 0.5. In selectModel() a
-    refined candidate that fails loses to one that passes. */
-bool isLensLike(const DistortionModel& model, double* minDet = nullptr);
+/** Whether model can describe a lens over its image: it does not fold there, with a margin, and
+    it compresses the image beyond the nodes at most 4 times as much as it does at the nodes
+    (idealNodes, px). That is, det dD/du over the image (DistortionModel::minJacobianDeterminant(),
+    into minDet if given) is at least max(0.05, det at the nodes / 4) (into required if given). A
+    strong barrel compresses its corners legitimately (30 % shorter radii: det about 0.3, nodes
+    included); a model whose radial part bends back between the outermost nodes and the corners
+    does it where no node asks for it. In selectModel() a refined candidate that fails loses to one
+    that passes. */
+bool isLensLike(const DistortionModel& model, const std::vector<Point2d>& idealNodes, double* minDet = nullptr,
+                double* required = nullptr);
 
 /** "radii M, quadratic on|off, quartic on|off, lattice WxH[ (kernel)][, polynomial field degree D]":
     the structure of a candidate, as the selection's log and the fit report name it. */

@@ -66,7 +66,6 @@ VarProProblem::VarProProblem(const std::vector<ViewData>& views, const Distortio
 {
     base_.center = base_.origin + start.center * base_.scale;
     priorCenter_ = start.center;
-    base_.setRadii(config.numRadii, base.radialKernel);
     base_.setLattice(config.lattice, config.asymKernel >= 0 ? config.asymKernel : base.asymKernel);
     base_.useQuadratic = config.quadratic;
     base_.quadratic = Vec2d();
@@ -85,6 +84,14 @@ VarProProblem::VarProProblem(const std::vector<ViewData>& views, const Distortio
             an[i] = applyH(T, v.target[i]);
         targetN_.push_back(an);
     }
+    // The radii span the nodes' ideal radii too: under a strong barrel those reach a quarter and
+    // more beyond the image corners, where the spline would only extrapolate (quadratically, for
+    // the cubic kernel) and could not follow the profile.
+    double rmaxNodes = 0;
+    for (size_t v = 0; v < views_.size(); v++)
+        for (const Point2d& a : targetN_[v])
+            rmaxNodes = std::max(rmaxNodes, cv::norm(applyH(start.H[v], a) - start.center));
+    base_.setRadii(config.numRadii, base.radialKernel, rmaxNodes);
 
     const int K = base_.numControl();
     Eigen::MatrixXd C(K, 2);
@@ -738,6 +745,19 @@ Matx33d VarProProblem::pixelHomography(const Theta& theta, int v) const
     const Matx33d Sinv(s, 0, base_.origin.x, 0, s, base_.origin.y, 0, 0, 1);
     Matx33d H = Sinv * theta.H[v] * targetNorm_[v];
     return H * (1.0 / H(2, 2));
+}
+
+std::vector<Point2d> VarProProblem::idealNodes(const Theta& theta) const
+{
+    std::vector<Point2d> u;
+    u.reserve(numNodes_);
+    for (size_t v = 0; v < views_.size(); v++)
+    {
+        const Matx33d H = pixelHomography(theta, (int)v);
+        for (const Point2d& a : views_[v].target)
+            u.push_back(applyH(H, a));
+    }
+    return u;
 }
 
 Matx33d VarProProblem::normalisedHomography(const Matx33d& Hpx, int v) const

@@ -135,6 +135,8 @@ public:
 
     /** Pixel homography target -> ideal frame for view v. */
     Matx33d pixelHomography(const Theta& theta, int v) const;
+    /** Ideal-frame positions (px) of every node at theta, views in order. */
+    std::vector<Point2d> idealNodes(const Theta& theta) const;
     /** Normalised homography of view v from a pixel one. */
     Matx33d normalisedHomography(const Matx33d& Hpx, int v) const;
 
