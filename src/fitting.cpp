@@ -6,6 +6,7 @@
 #include "fitting.hpp"
 #include "center_of_distortion.hpp"
 #include "model_selection.hpp"
+#include "outlier_rejection.hpp"
 
 #include <cstdio>
 
@@ -21,66 +22,105 @@ const double kFallbackCenterPrior = 1e-3;
 
 std::string format(const char* fmt, double a, double b = 0, double c = 0)
 {
-    char buf[256];
+    char buf[512];
     std::snprintf(buf, sizeof(buf), fmt, a, b, c);
     return buf;
 }
 
-/** A report line on the nodes whose residual is far beyond the noise, or "": a mis-detected or
-    mislabelled node pulls the fit towards it and should be removed (on OpenCV's chessboard samples,
-    single views of 54 corners, 6 of 13 views have such nodes, 0.4-1.0 px off). The noise comes
-    from the median residual, which a few such nodes do not move: for Gaussian noise of sigma per
-    coordinate the residual's length has median sigma sqrt(2 ln 2), and exceeds 6 sigma with
-    probability exp(-18) = 1.5e-8. Below 1e-3 px (noise-free nodes) nothing is flagged. */
-std::string outlierWarning(const std::vector<Mat>& residuals)
+/** The view and node of pooled node k (views' nodes in order). */
+Point viewAndNode(const std::vector<ViewData>& views, size_t k)
+{
+    int v = 0;
+    while (k >= views[v].target.size())
+        k -= views[v++].target.size();
+    return Point(v, (int)k);
+}
+
+/** A report line on the used nodes whose residual is far beyond the noise, or "": a misfit there,
+    or a mis-detected node that its neighbours share (which scanOutliers() cannot tell). The noise
+    comes from the median residual, which a few such nodes do not move: for Gaussian noise of
+    sigma per coordinate the residual's length has median sigma sqrt(2 ln 2), and exceeds 6 sigma
+    with probability exp(-18) = 1.5e-8. Below 1e-3 px (noise-free nodes) nothing is flagged. */
+std::string largeResidualWarning(const std::vector<ViewData>& views, const std::vector<Vec2d>& residuals,
+                                 const std::vector<uchar>& outlier)
 {
     std::vector<double> lengths;
-    for (const Mat& r : residuals)
-        for (int i = 0; i < r.rows; i++)
-            lengths.push_back(cv::norm(r.at<Vec2d>(i)));
-    std::vector<double> sorted = lengths;
-    std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
-    const double sigma = sorted[sorted.size() / 2] / std::sqrt(2 * std::log(2.0));
+    for (size_t k = 0; k < residuals.size(); k++)
+        if (!outlier[k])
+            lengths.push_back(cv::norm(residuals[k]));
+    std::nth_element(lengths.begin(), lengths.begin() + lengths.size() / 2, lengths.end());
+    const double sigma = lengths[lengths.size() / 2] / std::sqrt(2 * std::log(2.0));
     const double limit = std::max(6 * sigma, 1e-3);
-    int count = 0, worstView = 0, worstNode = 0;
-    double worst = 0;
-    size_t k = 0;
-    for (size_t v = 0; v < residuals.size(); v++)
-        for (int i = 0; i < residuals[v].rows; i++, k++)
-            if (lengths[k] > limit)
-            {
-                count++;
-                if (lengths[k] > worst)
-                {
-                    worst = lengths[k];
-                    worstView = (int)v;
-                    worstNode = i;
-                }
-            }
+    int count = 0;
+    size_t worst = 0;
+    for (size_t k = 0; k < residuals.size(); k++)
+        if (!outlier[k] && cv::norm(residuals[k]) > limit)
+        {
+            count++;
+            if (cv::norm(residuals[k]) > cv::norm(residuals[worst]) || outlier[worst])
+                worst = k;
+        }
     if (count == 0)
         return std::string();
+    const Point w = viewAndNode(views, worst);
     char buf[256];
     std::snprintf(buf, sizeof(buf), "warning: %d node(s) with a residual over 6 sigma (%.4f px, sigma from the median "
                   "residual), the largest %.4f px at view %d, node %d: mis-detected, or a misfit there\n",
-                  count, limit, worst, worstView, worstNode);
+                  count, limit, cv::norm(residuals[worst]), w.x, w.y);
     return buf;
 }
 
-} // namespace
-
-ModelState fitGenericDistortion(const std::vector<ViewData>& views, Size imageSize,
-                                const GenericDistortion::Params& params)
+/** The report's line on the rejected nodes, naming the worst few, or "". */
+std::string rejectionLine(const std::vector<ViewData>& views, const std::vector<uchar>& outlier, const OutlierScan& scan)
 {
-    ModelState state;
-    state.params = params;
+    std::vector<std::pair<double, size_t> > rejected;
+    for (size_t k = 0; k < outlier.size(); k++)
+        if (outlier[k])
+            rejected.emplace_back(-scan.departure[k], k);
+    if (rejected.empty())
+        return std::string();
+    std::sort(rejected.begin(), rejected.end());
+    char head[256];
+    std::snprintf(head, sizeof(head), "Outliers: %d of %d nodes rejected (their residuals depart from their "
+                  "neighbours' by more than %.4f px; noise %.4f px per coordinate):", (int)rejected.size(),
+                  (int)outlier.size(), scan.rejectAbove, scan.sigma);
+    std::string line = head;
+    for (size_t j = 0; j < rejected.size() && j < 10; j++)
+    {
+        const Point w = viewAndNode(views, rejected[j].second);
+        line += format(" view %.0f node %.0f (%.3f px)", w.x, w.y, -rejected[j].first);
+        line += j + 1 < rejected.size() ? "," : "";
+    }
+    return line + (rejected.size() > 10 ? " ...\n" : "\n");
+}
+
+// A fit on one set of nodes: the model and what the report and the reliability verdict need.
+struct FitPass
+{
+    ModelState state;            // everything but the residuals, masks and the verdict
+    ModelConfig config;          // the chosen configuration
+    bool lensLike = true;
+    double minDet = 0, requiredDet = 0;
+    LinearSolveInfo info;
+    int numLinear = 0;
+};
+
+DistortionModel baseModel(Size imageSize, const GenericDistortion::Params& params)
+{
     DistortionModel base;
     base.setImageSize(imageSize);
     base.radialKernel = params.radialKernel;
     // The automatic kernel's candidates are the selection's (ModelConfig::asymKernel); the first one here.
     base.asymKernel = params.asymmetricKernel == RBF_AUTOMATIC ? RBF_THIN_PLATE : params.asymmetricKernel;
-    std::string& report = state.report;
+    return base;
+}
 
-    // Step 1 (paper): centre of distortion by Hartley-Kang, from the best-conditioned view.
+/** The paper's steps 1 and 2: the COD by Hartley-Kang from the best-conditioned view (or fixed),
+    then the homographies from the nodes nearest it, where distortion is negligible; as the
+    normalised start of the refinement. Sets state.centerFallback and the report's COD line. */
+Theta initialGuess(const std::vector<ViewData>& views, const DistortionModel& base,
+                   const GenericDistortion::Params& params, ModelState& state)
+{
     Point2d c0 = base.origin;
     if (params.estimateCenter)
     {
@@ -89,7 +129,7 @@ ModelState fitGenericDistortion(const std::vector<ViewData>& views, Size imageSi
         {
             if (v.target.size() < 8)
                 continue;
-            const CenterEstimate e = estimateCenterOfDistortion(v.target, v.image, imageSize);
+            const CenterEstimate e = estimateCenterOfDistortion(v.target, v.image, base.imageSize);
             if (!e.degenerate && e.nullRatio < bestRatio)
             {
                 bestRatio = e.nullRatio;
@@ -98,61 +138,64 @@ ModelState fitGenericDistortion(const std::vector<ViewData>& views, Size imageSi
         }
         state.centerFallback = !std::isfinite(bestRatio);
         if (state.centerFallback)
-            report += "COD: Hartley-Kang estimate degenerate (distortion too small to locate it); "
-                      "starting from the image centre with a weak prior\n";
+            state.report += "COD: Hartley-Kang estimate degenerate (distortion too small to locate it); "
+                            "starting from the image centre with a weak prior\n";
         else
-            report += format("COD: Hartley-Kang estimate (%.3f, %.3f) px, null-space ratio %.3g\n", c0.x, c0.y, bestRatio);
+            state.report += format("COD: Hartley-Kang estimate (%.3f, %.3f) px, null-space ratio %.3g\n",
+                                   c0.x, c0.y, bestRatio);
     }
     else
     {
         if (params.fixedCenter.x >= 0 && params.fixedCenter.y >= 0)
             c0 = params.fixedCenter;
-        report += format("COD: fixed at (%.3f, %.3f) px\n", c0.x, c0.y);
+        state.report += format("COD: fixed at (%.3f, %.3f) px\n", c0.x, c0.y);
     }
-    base.center = c0;
-
-    // Step 2 (paper): homographies from the nodes nearest the COD, where distortion is negligible.
     const int central = std::max(params.numCentralNodes, 4);
-    std::vector<Matx33d> H0;
-    for (const ViewData& v : views)
-        H0.push_back(homographyFromNodes(v.target, v.image, nearestNodes(v.image, c0, central)));
-
-    // Normalised start; the problem object only provides the normalisations here.
     Theta start;
+    DistortionModel frameModel = base;
+    frameModel.center = c0;
     start.center = (c0 - base.origin) * (1.0 / base.scale);
     start.H.assign(views.size(), Matx33d::eye());
-    {
-        const VarProProblem frame(views, base, ModelConfig(), start, false, 0);
-        for (size_t v = 0; v < views.size(); v++)
-            start.H[v] = frame.normalisedHomography(H0[v], (int)v);
-    }
+    // The problem object only provides the normalisations here.
+    const VarProProblem frame(views, frameModel, ModelConfig(), start, false, 0);
+    for (size_t v = 0; v < views.size(); v++)
+        start.H[v] = frame.normalisedHomography(
+            homographyFromNodes(views[v].target, views[v].image, nearestNodes(views[v].image, c0, central)), (int)v);
+    return start;
+}
 
+/** Selects the configuration on `views` and makes its final model, at its own refined (COD, H). */
+FitPass fitOnce(const std::vector<ViewData>& views, const DistortionModel& base, const GenericDistortion::Params& params)
+{
+    FitPass pass;
+    ModelState& state = pass.state;
+    state.params = params;
+    const Theta start = initialGuess(views, base, params, state);
     const double prior = state.centerFallback ? kFallbackCenterPrior : 0.0;
     std::string log;
     const ScoredCandidate best = selectModel(views, base, start, params, prior, log);
-    report += "Candidates:\n" + log;
+    state.report += "Candidates:\n" + log;
 
-    // Final model at the chosen configuration and its own refined (COD, H).
     Ptr<VarProProblem> problem =
         makePtr<VarProProblem>(views, base, best.config, best.theta, params.estimateCenter, prior);
     Theta theta = problem->refine(best.theta, params.criteria);
     LinearSystem sys = problem->buildSystem(theta);
     double rss = 0;
-    LinearSolveInfo info;
-    state.model = problem->makeModel(theta, sys, best.config.smoothing, &rss, &info);
-    double minDet = 0;
-    bool lensLike = isLensLike(state.model, problem->idealNodes(theta), &minDet);
+    state.model = problem->makeModel(theta, sys, best.config.smoothing, &rss, &pass.info);
+    pass.lensLike = isLensLike(state.model, problem->idealNodes(theta), &pass.minDet, &pass.requiredDet);
     // With few nodes the COD is barely determined, and refining on along that flat valley, with the
     // control radii placed from the chosen COD, can end in a fold (measured: 12 nodes of bumps, the
     // corners without an undistorted position). Then the model is the one the selection checked.
-    if (best.lensLike && !lensLike)
+    if (best.lensLike && !pass.lensLike)
     {
         problem = makePtr<VarProProblem>(views, base, best.config, best.start, params.estimateCenter, prior);
         theta = best.theta;
         problem->buildSystem(theta, sys);
-        state.model = problem->makeModel(theta, sys, best.config.smoothing, &rss, &info);
-        lensLike = isLensLike(state.model, problem->idealNodes(theta), &minDet);
+        state.model = problem->makeModel(theta, sys, best.config.smoothing, &rss, &pass.info);
+        pass.lensLike = isLensLike(state.model, problem->idealNodes(theta), &pass.minDet, &pass.requiredDet);
     }
+    pass.config = best.config;
+    pass.numLinear = (int)sys.N.rows();
     state.smoothing = best.config.smoothing;
     state.cvError = crossValidationError(*problem, sys, best.config.smoothing, params.cvFolds);
     // With a lattice the COD stays where the lattice-free fit put it: report that fit's deviation.
@@ -165,39 +208,169 @@ ModelState fitGenericDistortion(const std::vector<ViewData>& views, Size imageSi
         ? problem->centerCovariance(theta)
         : VarProProblem(views, base, codConfig, theta, params.estimateCenter, prior).centerCovariance(theta);
     state.centerStdDev = Point2d(std::sqrt(cc(0, 0)), std::sqrt(cc(1, 1)));
-
-    const int n = problem->numNodes();
-    const Eigen::VectorXd resid = sys.residual(problem->solveWeights(sys, best.config.smoothing));
-    int node = 0;
-    state.residuals.clear();
-    state.homographies.clear();
     for (size_t v = 0; v < views.size(); v++)
-    {
         state.homographies.push_back(problem->pixelHomography(theta, (int)v));
-        Mat res((int)views[v].target.size(), 1, CV_64FC2);
-        for (int i = 0; i < res.rows; i++, node++)
-            res.at<Vec2d>(i) = Vec2d(resid[node], resid[n + node]);
-        state.residuals.push_back(res);
-    }
     state.rms = std::sqrt(rss / problem->numNodes());
+    return pass;
+}
 
-    report += "Chosen: " + describeStructure(best.config) + "\n";
-    report += format("COD: refined (%.3f, %.3f) px, standard deviation (%.3f, ", state.model.center.x,
-                     state.model.center.y, state.centerStdDev.x) + format("%.3f) px\n", state.centerStdDev.y);
+/** The views without the nodes marked in `outlier` (all views' nodes in order). */
+std::vector<ViewData> keepNodes(const std::vector<ViewData>& views, const std::vector<uchar>& outlier)
+{
+    std::vector<ViewData> kept(views.size());
+    size_t k = 0;
+    for (size_t v = 0; v < views.size(); v++)
+        for (size_t i = 0; i < views[v].target.size(); i++, k++)
+            if (!outlier[k])
+            {
+                kept[v].target.push_back(views[v].target[i]);
+                kept[v].image.push_back(views[v].image[i]);
+            }
+    return kept;
+}
+
+/** Residuals (observed - predicted, px) of every node of every view under the model of `state`,
+    and the nodes' positions, pooled in view order. */
+void poolResiduals(const std::vector<ViewData>& views, const ModelState& state, std::vector<Point2d>& positions,
+                   std::vector<Vec2d>& residuals)
+{
+    positions.clear();
+    residuals.clear();
+    for (size_t v = 0; v < views.size(); v++)
+        for (size_t i = 0; i < views[v].target.size(); i++)
+        {
+            const Matx33d& H = state.homographies[v];
+            const Point2d& a = views[v].target[i];
+            const double w = H(2, 0) * a.x + H(2, 1) * a.y + H(2, 2);
+            const Point2d u((H(0, 0) * a.x + H(0, 1) * a.y + H(0, 2)) / w, (H(1, 0) * a.x + H(1, 1) * a.y + H(1, 2)) / w);
+            const Point2d r = views[v].image[i] - state.model.forward(u);
+            positions.push_back(views[v].image[i]);
+            residuals.push_back(Vec2d(r.x, r.y));
+        }
+}
+
+// Outlier passes after the first fit: each refits the whole selection without the nodes found.
+const int kMaxRefits = 2;
+// More than this share of the nodes departing from their neighbours is not a detector's stray
+// mistake but a failed detection or a non-planar target: they are not rejected.
+const double kMaxRejectedShare = 0.2;
+// A cross-validated error beyond this multiple of sqrt(2) sigma (the error of a perfect model at
+// the noise of the nodes) means the model does not follow the distortion; below kFloorPx it does
+// not matter (noise-free nodes have sigma near 0).
+const double kMaxNoiseRatio = 3, kFloorPx = 0.01;
+
+/** Whether the fit may drop the nodes marked in `outlier`: few enough, and every view keeps enough. */
+bool mayReject(const std::vector<ViewData>& views, const std::vector<uchar>& outlier)
+{
+    size_t k = 0, total = 0;
+    for (const ViewData& v : views)
+    {
+        size_t kept = 0;
+        for (size_t i = 0; i < v.target.size(); i++, k++)
+            kept += !outlier[k];
+        if ((int)kept < kMinNodesPerView)
+            return false;
+        total += v.target.size() - kept;
+    }
+    return total <= kMaxRejectedShare * outlier.size();
+}
+
+/** The report's lines after the candidates: the choice, the COD, the fit, the rejected nodes,
+    warnings and the verdict; sets state.reliable. */
+void finishReport(const std::vector<ViewData>& views, const FitPass& pass, const std::vector<uchar>& outlier,
+                  const OutlierScan& scan, const std::vector<Vec2d>& residuals, bool rejectionRefused,
+                  ModelState& state)
+{
+    std::string& report = state.report;
+    const GenericDistortion::Params& params = state.params;
+    const Point2d c = state.model.center, sd = state.centerStdDev;
+    report += "Chosen: " + describeStructure(pass.config) + "\n";
+    if (!params.estimateCenter)
+        report += format("COD: (%.3f, %.3f) px, held fixed\n", c.x, c.y);
+    else if (pass.config.refineCenter)
+        report += format("COD: refined (%.3f, %.3f) px, standard deviation (%.3f, ", c.x, c.y, sd.x) +
+                  format("%.3f) px\n", sd.y);
+    else
+        report += format("COD: (%.3f, %.3f) px, refined without the asymmetric field and held there with it; "
+                         "standard deviation of that fit (%.3f, ", c.x, c.y, sd.x) + format("%.3f) px\n", sd.y);
     report += format("RMS %.5f px, cross-validation error %.5f px, smoothing %.1e\n", state.rms, state.cvError,
                      state.smoothing);
-    if (!lensLike)
-        report += format("warning: the model is not lens-like over the image (det dD/du %.2f): it extrapolates "
-                         "beyond the nodes, and may leave parts of the image without an undistorted position\n",
-                         minDet);
-    report += outlierWarning(state.residuals);
+    report += rejectionLine(views, outlier, scan);
+    if (!pass.lensLike)
+        report += format("warning: the model is not lens-like over the image (det dD/du %.2f, at least %.2f "
+                         "expected from the nodes): it extrapolates beyond the nodes, and may leave parts of the "
+                         "image without an undistorted position\n", pass.minDet, pass.requiredDet);
+    report += largeResidualWarning(views, residuals, outlier);
     // The weights' system: rcond 0 is LDLT's verdict "not positive definite" (LinearSolveInfo).
-    if (info.usedFallback && info.rcond > 0)
+    if (pass.info.usedFallback && pass.info.rcond > 0)
         report += format("warning: linear system ill-conditioned (rcond %.2e, rank %.0f of %.0f); "
-                         "a rank-revealing solve was used\n", info.rcond, info.rank, (double)sys.N.rows());
-    else if (info.usedFallback)
+                         "a rank-revealing solve was used\n", pass.info.rcond, pass.info.rank, pass.numLinear);
+    else if (pass.info.usedFallback)
         report += format("warning: linear system rank-deficient (rank %.0f of %.0f): the nodes do not determine "
-                         "every weight; a rank-revealing solve was used\n", info.rank, (double)sys.N.rows());
+                         "every weight; a rank-revealing solve was used\n", pass.info.rank, pass.numLinear);
+
+    std::string issues;
+    if (!pass.lensLike)
+        issues += "  the model folds or compresses the image far beyond what its nodes show, so part of the "
+                  "image has no trustworthy correction\n";
+    const double expected = std::sqrt(2.0) * scan.sigma;
+    if (state.cvError > std::max(kMaxNoiseRatio * expected, kFloorPx))
+        issues += format("  the cross-validated error (%.4f px) is %.1f times that of a model at the noise of the "
+                         "nodes (%.4f px, from their scatter about their neighbours): no candidate follows this "
+                         "distortion (a target that is not flat, a wrong imageSize, or an optic beyond the model)\n",
+                         state.cvError, state.cvError / std::max(expected, 1e-12), expected);
+    if (rejectionRefused)
+        issues += "  more than a fifth of the nodes depart from their neighbours: the detection or the indexing of "
+                  "the target failed, and they were kept\n";
+    state.reliable = issues.empty();
+    report += state.reliable ? "Reliable: yes\n" : "Reliable: NO\n" + issues;
+}
+
+} // namespace
+
+ModelState fitGenericDistortion(const std::vector<ViewData>& views, Size imageSize,
+                                const GenericDistortion::Params& params)
+{
+    const DistortionModel base = baseModel(imageSize, params);
+    size_t total = 0;
+    for (const ViewData& v : views)
+        total += v.target.size();
+    std::vector<uchar> outlier(total, 0);
+    FitPass pass = fitOnce(views, base, params);
+    std::vector<Point2d> positions;
+    std::vector<Vec2d> residuals;
+    poolResiduals(views, pass.state, positions, residuals);
+    OutlierScan scan = scanOutliers(positions, residuals, outlier);
+    bool refused = false;
+    std::string passes;
+    for (int round = 1; params.rejectOutliers && round <= kMaxRefits && scan.outlier != outlier; round++)
+    {
+        refused = !mayReject(views, scan.outlier);
+        if (refused)
+            break;
+        outlier = scan.outlier;
+        passes += format("Outlier pass %.0f: refitting without %.0f node(s)\n", round,
+                         (double)std::count(outlier.begin(), outlier.end(), (uchar)1));
+        pass = fitOnce(keepNodes(views, outlier), base, params);
+        poolResiduals(views, pass.state, positions, residuals);
+        scan = scanOutliers(positions, residuals, outlier);
+    }
+
+    ModelState state = pass.state;
+    state.report = passes + state.report;
+    size_t k = 0;
+    for (const ViewData& v : views)
+    {
+        Mat res((int)v.target.size(), 1, CV_64FC2), mask((int)v.target.size(), 1, CV_8U);
+        for (int i = 0; i < res.rows; i++, k++)
+        {
+            res.at<Vec2d>(i) = residuals[k];
+            mask.at<uchar>(i) = outlier[k] ? 0 : 1;
+        }
+        state.residuals.push_back(res);
+        state.inlierMasks.push_back(mask);
+    }
+    finishReport(views, pass, outlier, scan, residuals, refused, state);
     return state;
 }
 

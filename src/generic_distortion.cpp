@@ -15,7 +15,7 @@ namespace microdistort {
 GenericDistortion::Params::Params()
     : radialKernel(RBF_CUBIC), numControlRadii(0), asymmetricKernel(RBF_AUTOMATIC), controlLattice(),
       polynomialDegree(-1), smoothing(-1), useAsymmetric(true), estimateCenter(true), fixedCenter(-1, -1),
-      numCentralNodes(25), cvFolds(0), criteria(TermCriteria::COUNT + TermCriteria::EPS, 50, 1e-10),
+      numCentralNodes(25), cvFolds(0), rejectOutliers(true), criteria(TermCriteria::COUNT + TermCriteria::EPS, 50, 1e-10),
       inverseCriteria(TermCriteria::COUNT + TermCriteria::EPS, 20, 1e-9)
 {}
 
@@ -24,9 +24,6 @@ GenericDistortion::~GenericDistortion() {}
 namespace {
 
 using namespace detail;
-
-// Minimum nodes per view: the homography (8) plus the COD (2) plus a margin for a minimal model.
-const int kMinNodesPerView = 12;
 
 void checkParams(const GenericDistortion::Params& p)
 {
@@ -211,6 +208,14 @@ public:
         CV_CheckLT(view, (int)state_.residuals.size(), "view index out of range");
         state_.residuals[view].copyTo(residuals);
     }
+    void getInlierMask(int view, OutputArray mask) const CV_OVERRIDE
+    {
+        checkFitted();
+        CV_CheckGE(view, 0, "view index out of range");
+        CV_CheckLT(view, (int)state_.inlierMasks.size(), "view index out of range");
+        state_.inlierMasks[view].copyTo(mask);
+    }
+    bool isReliable() const CV_OVERRIDE { checkFitted(); return state_.reliable; }
     bool isCenterFallback() const CV_OVERRIDE { return state_.centerFallback; }
     Point2d getCenterStdDev() const CV_OVERRIDE { return state_.centerStdDev; }
     String getFitReport() const CV_OVERRIDE { return state_.report; }

@@ -28,6 +28,8 @@ struct ModelState
     DistortionModel model;
     std::vector<Matx33d> homographies;   //!< target -> ideal frame (px), one per view
     std::vector<Mat> residuals;          //!< per view, N x 1 CV_64FC2, observed - predicted (px)
+    std::vector<Mat> inlierMasks;        //!< per view, N x 1 CV_8U, 1 for a node the model was fitted to
+    bool reliable = true;                //!< the fit passed its checks (the report says which failed)
     double rms = 0;
     double cvError = 0;
     double smoothing = 0;                //!< chosen ridge weight

@@ -214,6 +214,7 @@ void writeParams(FileStorage& fs, const GenericDistortion::Params& p)
     fs << "smoothing" << p.smoothing << "useAsymmetric" << (int)p.useAsymmetric;
     fs << "estimateCenter" << (int)p.estimateCenter << "fixedCenter" << p.fixedCenter;
     fs << "numCentralNodes" << p.numCentralNodes << "cvFolds" << p.cvFolds;
+    fs << "rejectOutliers" << (int)p.rejectOutliers;
     writeCriteria(fs, "criteria", p.criteria);
     writeCriteria(fs, "inverseCriteria", p.inverseCriteria);
     fs << "}";
@@ -235,6 +236,7 @@ void readParams(const FileNode& fn, GenericDistortion::Params& out)
     p.fixedCenter = readValue<Point2d>(n, "fixedCenter");
     p.numCentralNodes = readValue<int>(n, "numCentralNodes");
     p.cvFolds = readValue<int>(n, "cvFolds");
+    p.rejectOutliers = version >= 5 ? readBool(n, "rejectOutliers") : false;   // older fits used every node
     p.criteria = readCriteria(n, "criteria");
     p.inverseCriteria = readCriteria(n, "inverseCriteria");
     out = p;
@@ -251,9 +253,14 @@ void writeState(FileStorage& fs, const ModelState& s)
     for (const Mat& r : s.residuals)
         fs << r;
     fs << "]";
+    fs << "inlierMasks" << "[";
+    for (const Mat& m : s.inlierMasks)
+        fs << m;
+    fs << "]";
     fs << "fit" << "{";
     fs << "rms" << s.rms << "cvError" << s.cvError << "smoothing" << s.smoothing;
     fs << "centerFallback" << (int)s.centerFallback << "centerStdDev" << s.centerStdDev;
+    fs << "reliable" << (int)s.reliable;
     writeReport(fs, "report", s.report);
     fs << "}";
 }
@@ -262,7 +269,8 @@ void readState(const FileNode& fn, ModelState& out)
 {
     ModelState s;
     s.params = out.params;
-    s.model = readModel(fn, formatVersion(fn));
+    const int version = formatVersion(fn);
+    s.model = readModel(fn, version);
 
     const FileNode hn = required(fn, "homographies");
     parseCheck(isSequence(hn), "homographies is not a sequence");
@@ -283,6 +291,25 @@ void readState(const FileNode& fn, ModelState& out)
         s.residuals.push_back(r);
     }
     parseCheck(s.residuals.size() == s.homographies.size(), "homographies and residuals differ in number of views");
+    if (version >= 5)
+    {
+        const FileNode mn = required(fn, "inlierMasks");
+        parseCheck(isSequence(mn), "inlierMasks is not a sequence");
+        for (FileNodeIterator it = mn.begin(); it != mn.end(); ++it)
+        {
+            Mat m;
+            *it >> m;
+            s.inlierMasks.push_back(m);
+        }
+        parseCheck(s.inlierMasks.size() == s.residuals.size(), "inlierMasks and residuals differ in number of views");
+        for (size_t v = 0; v < s.inlierMasks.size(); v++)
+            parseCheck((s.inlierMasks[v].empty() && s.residuals[v].empty()) ||
+                       (s.inlierMasks[v].type() == CV_8UC1 && s.inlierMasks[v].rows == s.residuals[v].rows &&
+                        s.inlierMasks[v].cols == 1), "an inlier mask is not N x 1 CV_8UC1 with a row per residual");
+    }
+    else   // older fits used every node
+        for (const Mat& r : s.residuals)
+            s.inlierMasks.push_back(Mat::ones(r.rows, 1, CV_8U));
 
     const FileNode f = required(fn, "fit");
     s.rms = readValue<double>(f, "rms");
@@ -290,6 +317,7 @@ void readState(const FileNode& fn, ModelState& out)
     s.smoothing = readValue<double>(f, "smoothing");
     s.centerFallback = readBool(f, "centerFallback");
     s.centerStdDev = readValue<Point2d>(f, "centerStdDev");
+    s.reliable = version >= 5 ? readBool(f, "reliable") : true;
     s.report = readReport(f, "report");
     out = s;
 }

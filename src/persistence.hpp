@@ -17,12 +17,14 @@ namespace detail {
     older ones. 2: the quartic thin-prism tail (`useQuartic`, `quartic`); a version 1 model has none.
     3: Params::asymmetricKernel may be RBF_AUTOMATIC (-1).
     4: the polynomial field (`polyDegree`, `polyCoeffs`) and Params::polynomialDegree; older models
-    have no field, and their params read as polynomialDegree 0, which refits them as they were fitted. */
-enum { MODEL_FORMAT_VERSION = 4 };
+    have no field, and their params read as polynomialDegree 0, which refits them as they were fitted.
+    5: Params::rejectOutliers, the fit's `inlierMasks` and `reliable`; older fits used every node
+    (their params read as rejectOutliers false) and read as reliable. */
+enum { MODEL_FORMAT_VERSION = 5 };
 
 /** Write params + model + fit statistics into the open map of the caller (after its writeFormat /
     name / version keys): writeParams writes the map `params`; writeState writes the maps `model`
-    and `fit` and the sequences `homographies` and `residuals`. Doubles are written with 17
+    and `fit` and the sequences `homographies`, `residuals` and `inlierMasks`. Doubles are written with 17
     significant digits, so every value reads back bit-exactly (except the sign of a zero). */
 CV_EXPORTS void writeParams(FileStorage& fs, const GenericDistortion::Params& p);
 CV_EXPORTS void writeState(FileStorage& fs, const ModelState& s);

@@ -180,14 +180,34 @@ TEST(Microdistort_GenericDistortion, report_flags_a_misdetected_node)
     Fixture& f = sharedFit();
     const std::string warning = "residual over 6 sigma";
     EXPECT_EQ(std::string::npos, f.model->getFitReport().find(warning)) << f.model->getFitReport();
-    // One node 1.3 px off (26 sigma), as a detector's mismatch would put it.
+    EXPECT_EQ(std::string::npos, f.model->getFitReport().find("Outliers:")) << f.model->getFitReport();
+    // One node 1.3 px off (26 sigma), as a detector's mismatch would put it: rejected and named.
     std::vector<Point2d> img = f.view.imagePoints;
     img[100] += Point2d(1.0, -0.8);
     Ptr<GenericDistortion> m = GenericDistortion::create(fixedParams());
     m->fit(f.view.objectPoints, img, f.size);
-    const std::string report = m->getFitReport();
+    std::string report = m->getFitReport();
+    EXPECT_NE(std::string::npos, report.find(cv::format("Outliers: 1 of %d nodes rejected", (int)img.size()))) << report;
+    EXPECT_NE(std::string::npos, report.find(": view 0 node 100 (")) << report;
+    EXPECT_EQ(std::string::npos, report.find(warning)) << report;
+    Mat mask;
+    m->getInlierMask(0, mask);
+    EXPECT_EQ(0, mask.at<uchar>(100));
+    EXPECT_EQ(mask.rows - 1, countNonZero(mask));
+    Mat residuals;
+    m->getNodeResiduals(0, residuals);
+    EXPECT_GT(cv::norm(residuals.at<Vec2d>(100)), 1.0);   // the rejected node's residual, under the model
+
+    // Without the rejection the node is fitted, and the report warns about it.
+    GenericDistortion::Params p = fixedParams();
+    p.rejectOutliers = false;
+    m = GenericDistortion::create(p);
+    m->fit(f.view.objectPoints, img, f.size);
+    report = m->getFitReport();
     EXPECT_NE(std::string::npos, report.find("warning: 1 node(s) with a " + warning)) << report;
     EXPECT_NE(std::string::npos, report.find("at view 0, node 100:")) << report;
+    m->getInlierMask(0, mask);
+    EXPECT_EQ(mask.rows, countNonZero(mask));
 }
 
 TEST(Microdistort_GenericDistortion, report_says_when_the_nodes_do_not_determine_every_weight)

@@ -35,6 +35,7 @@ GenericDistortion::Params makeParams()
     p.fixedCenter = Point2d(0.1, 1e-300);
     p.numCentralNodes = 31;
     p.cvFolds = 3;
+    p.rejectOutliers = false;
     p.criteria = TermCriteria(TermCriteria::COUNT, 17, 0.7);
     p.inverseCriteria = TermCriteria(TermCriteria::EPS, 5, std::nextafter(1e-13, 1.0));
     return p;
@@ -70,7 +71,11 @@ ModelState makeState(RNG& rng, int numViews = 2)
         Mat r(5 + view, 1, CV_64FC2);
         rng.fill(r, RNG::NORMAL, 0, 0.05);
         s.residuals.push_back(view == 1 ? Mat() : r);   // a view without residuals is allowed
+        Mat mask(r.rows, 1, CV_8U);
+        rng.fill(mask, RNG::UNIFORM, 0, 2);
+        s.inlierMasks.push_back(view == 1 ? Mat() : mask);
     }
+    s.reliable = false;
     s.rms = rng.uniform(0., 1.);
     s.cvError = rng.uniform(0., 1.);
     s.smoothing = std::exp(rng.uniform(-20., 0.));
@@ -119,6 +124,7 @@ void expectSameParams(const GenericDistortion::Params& a, const GenericDistortio
     EXPECT_EQ(a.fixedCenter, b.fixedCenter);
     EXPECT_EQ(a.numCentralNodes, b.numCentralNodes);
     EXPECT_EQ(a.cvFolds, b.cvFolds);
+    EXPECT_EQ(a.rejectOutliers, b.rejectOutliers);
     for (const auto& c : {std::make_pair(a.criteria, b.criteria), std::make_pair(a.inverseCriteria, b.inverseCriteria)})
     {
         EXPECT_EQ(c.first.type, c.second.type);
@@ -175,6 +181,10 @@ TEST(Microdistort_Persistence, state_round_trip_is_exact)
             ASSERT_EQ(s0.residuals.size(), s.residuals.size());
             for (size_t i = 0; i < s.residuals.size(); i++)
                 expectSameMat(s0.residuals[i], s.residuals[i]);
+            ASSERT_EQ(s0.inlierMasks.size(), s.inlierMasks.size());
+            for (size_t i = 0; i < s.inlierMasks.size(); i++)
+                expectSameMat(s0.inlierMasks[i], s.inlierMasks[i]);
+            EXPECT_EQ(s0.reliable, s.reliable);
             EXPECT_EQ(s0.rms, s.rms);
             EXPECT_EQ(s0.cvError, s.cvError);
             EXPECT_EQ(s0.smoothing, s.smoothing);
@@ -274,19 +284,53 @@ TEST(Microdistort_Persistence, version3_has_no_polynomial_field)
     CV_TEST_EXPECT_EXCEPTION_MESSAGE(readFromString(broken, p, s), "'polynomialDegree'");
 }
 
+TEST(Microdistort_Persistence, version4_used_every_node_and_reads_as_reliable)
+{
+    RNG rng(0x51a9);
+    const ModelState s0 = makeState(rng);
+    FileStorage fs(".yml", FileStorage::WRITE | FileStorage::MEMORY);
+    fs << "state" << "{" << "version" << 4;
+    GenericDistortion::Params p0 = makeParams();
+    p0.rejectOutliers = true;
+    writeParams(fs, p0);
+    writeState(fs, s0);
+    fs << "}";
+    const std::string v4 = std::regex_replace(
+        std::regex_replace(fs.releaseAndGetString(), std::regex("\n *(rejectOutliers|reliable):[^\n]*"), ""),
+        std::regex("\n *inlierMasks:[\\s\\S]*?\n( *)fit:"), "\n$1fit:");
+    ASSERT_EQ(std::string::npos, v4.find("reliable"));
+    ASSERT_EQ(std::string::npos, v4.find("inlierMasks"));
+    ASSERT_EQ(std::string::npos, v4.find("rejectOutliers"));
+
+    ModelState s;
+    GenericDistortion::Params p;
+    ASSERT_NO_THROW(readFromString(v4, p, s));
+    EXPECT_FALSE(p.rejectOutliers);   // refitting with its params fits every node again
+    EXPECT_TRUE(s.reliable);
+    ASSERT_EQ(s0.residuals.size(), s.inlierMasks.size());
+    for (size_t v = 0; v < s.inlierMasks.size(); v++)
+    {
+        EXPECT_EQ(s0.residuals[v].rows, s.inlierMasks[v].rows);
+        EXPECT_EQ(s.inlierMasks[v].rows, countNonZero(s.inlierMasks[v]));
+    }
+    // As version 5 the same text lacks the new keys.
+    const std::string broken = std::regex_replace(v4, std::regex("version: 4\n"), "version: 5\n");
+    CV_TEST_EXPECT_EXCEPTION_MESSAGE(readFromString(broken, p, s), "'rejectOutliers'");
+}
+
 TEST(Microdistort_Persistence, missing_key_throws_and_names_it)
 {
     RNG rng(0x9e53);
     const std::string yml = writeToString(".yml", makeParams(), makeState(rng));
     const std::vector<std::string> keys = {
         "params", "radialKernel", "numControlRadii", "asymmetricKernel", "controlLattice", "smoothing",
-        "polynomialDegree", "useAsymmetric", "estimateCenter", "fixedCenter", "numCentralNodes", "cvFolds", "criteria",
+        "polynomialDegree", "useAsymmetric", "estimateCenter", "fixedCenter", "numCentralNodes", "cvFolds", "rejectOutliers", "criteria",
         "inverseCriteria", "type", "maxCount", "epsilon", "model", "imageSize", "origin", "scale", "center",
         "radialShape", "radii", "radialWeights", "asymKernel", "asymShape", "lattice", "controlPoints",
         "controlWeights", "useQuadratic", "quadratic", "useQuartic", "quartic", "polyDegree", "polyCoeffs", "covariance",
         "homographies",
-        "residuals",
-        "fit", "rms", "cvError", "centerFallback", "centerStdDev", "report"};
+        "residuals", "inlierMasks",
+        "fit", "rms", "cvError", "centerFallback", "centerStdDev", "reliable", "report"};
     // Every occurrence of every key we write, renamed one at a time.
     const std::regex keyLine("\n( *)([A-Za-z]+):");
     int tested = 0;
@@ -314,9 +358,9 @@ TEST(Microdistort_Persistence, missing_key_throws_and_names_it)
         EXPECT_EQ(42, s.rms);   // a failed read leaves the state alone
         tested++;
     }
-    // params: 11 keys + 2 criteria maps of 3 + the map itself; state: model map + 20, two
-    // sequences, fit map + 6.
-    EXPECT_EQ(20 + 30, tested);
+    // params: 12 keys + 2 criteria maps of 3 + the map itself; state: model map + 20, three
+    // sequences, fit map + 7.
+    EXPECT_EQ(21 + 32, tested);
 }
 
 TEST(Microdistort_Persistence, inconsistent_content_throws)

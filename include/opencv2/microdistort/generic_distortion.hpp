@@ -112,6 +112,11 @@ public:
         CV_PROP_RW int numCentralNodes;
         //! Cross-validation of the automatic choices: 0 = generalised cross-validation (closed form, default), k >= 2 = k-fold over the nodes.
         CV_PROP_RW int cvFolds;
+        /** Leave out mis-detected nodes (default true): nodes whose residual departs from those of
+        their neighbours in the image by far more than the nodes' noise are rejected, and the model
+        (its selection included) is fitted again without them. getInlierMask() tells which nodes were
+        used. */
+        CV_PROP_RW bool rejectOutliers;
         //! Termination of the joint refinement of COD and homographies (default 50 iterations, 1e-10 relative).
         CV_PROP_RW TermCriteria criteria;
         //! Termination of the Newton inversion in undistortPoints() (default 20 iterations, 1e-9 px).
@@ -279,6 +284,13 @@ public:
     @param residuals output N×1 CV_64FC2.
     */
     CV_WRAP virtual void getNodeResiduals(int view, OutputArray residuals) const = 0;
+    /** @brief Which nodes of one view the model was fitted to.
+    @param view view index.
+    @param mask output N×1 CV_8U: 1 for a node that was used, 0 for one rejected as mis-detected
+    (Params::rejectOutliers); all 1 when nothing was rejected.
+    @sa getNodeResiduals, isReliable
+    */
+    CV_WRAP virtual void getInlierMask(int view, OutputArray mask) const = 0;
     /** @brief Standard deviation (px) of the COD in x and y, from the refinement's Gauss-Newton
     covariance; (0, 0) when the COD was fixed or not refined (with a lattice it keeps the value of
     the lattice-free fit, whose deviation is reported). Under noise the COD is much less well
@@ -287,10 +299,21 @@ public:
     CV_WRAP virtual Point2d getCenterStdDev() const = 0;
     //! True when the Hartley–Kang COD was degenerate and the image centre was used instead.
     CV_WRAP virtual bool isCenterFallback() const = 0;
+    /** @brief Whether the fitted model can be trusted over the image.
+
+    False when the model folds or compresses the image far beyond what its nodes show, when its
+    cross-validated error is more than three times that of a model at the noise of the nodes (no
+    candidate follows the distortion: a target that is not flat, a wrong image size, an optic
+    beyond the model), or when more than a fifth of the nodes look mis-detected. getFitReport()
+    then says which, after "Reliable: NO". A model that is not reliable still corrects points and
+    images; check this before using it for measurement.
+    @sa getFitReport
+    */
+    CV_WRAP virtual bool isReliable() const = 0;
     /** @brief Human-readable summary of the fit: the candidates and their scores, the choice, and
-    warnings: a model that is not lens-like over the image, an ill-conditioned linear system, and
-    nodes whose residual exceeds 6 sigma of the noise (estimated from the median residual), which
-    are mis-detected or misfitted there. */
+    the nodes rejected as mis-detected, warnings (a model that is not lens-like over the image, an
+    ill-conditioned linear system, used nodes whose residual exceeds 6 sigma of the noise), and
+    last the verdict of isReliable() with its reasons. */
     CV_WRAP virtual String getFitReport() const = 0;
 };
 

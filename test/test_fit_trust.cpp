@@ -1,0 +1,131 @@
+// This file is part of OpenCV project.
+// It is subject to the license terms in the LICENSE file found in the top-level directory
+// of this distribution and at http://opencv.org/license.html.
+
+// A fit that can be trusted: a strong barrel whose corners are legitimately compressed, a target
+// that folds inside the image (no lens can produce it), and mis-detected nodes.
+
+#include "test_precomp.hpp"
+#include "anchors.hpp"
+#include "test_frame_free_error.hpp"
+#include "test_truths.hpp"
+
+namespace opencv_test { namespace {
+
+using cv::microdistort::GenericDistortion;
+
+// OpenCV's radial polynomial at f = 2200 px on 2448 x 2048, principal point near the centre.
+Ptr<DistortionTruth> barrel(double k1, double k2)
+{
+    return makeOpenCVModelTruth("barrel", Point2d(1237, 1017), 2200, { k1, k2 });
+}
+
+TEST(Microdistort_FitTrust, strong_barrel_is_a_lens_and_beats_calibrateCamera)
+{
+    // k1 = -0.25: radii 13 % shorter at the corners, where det dD/du is 0.29 (a lens, no fold).
+    const Ptr<DistortionTruth> truth = barrel(-0.25, 0);
+    const Size size = defaultTruthImageSize();
+    const Ptr<Anchor> opencv5 = makeOpenCVAnchor(5);
+    for (uint64 seed : { 1, 2, 3 })
+    {
+        RNG rng(seed);
+        const SyntheticView view = makeGridView(*truth, size, 100, 0.05, rng);
+        const DenseTestPoints pts = makeDenseTestPoints(*truth, size, view.imagePoints);
+        Ptr<GenericDistortion> model;
+        const ModelScore ours = scoreGenericDistortion(GenericDistortion::Params(), view.objectPoints,
+                                                       view.imagePoints, size, pts, &model);
+        opencv5->fit(view.objectPoints2d, view.imagePoints, size);
+        const FrameFreeError cv5 = frameFreeError(opencv5->correct(pts.distorted), pts.ideal, pts.insideHull);
+        SCOPED_TRACE(cv::format("seed %d: ours %.4f px, opencv5 %.4f px inside the hull\n", (int)seed,
+                                ours.error.rmsInside, cv5.rmsInside) + model->getFitReport());
+        EXPECT_TRUE(model->isReliable());
+        EXPECT_GT(model->getNumControlRadii(), 0);   // the radial part, not a lattice, carries the barrel
+        EXPECT_EQ(0, ours.error.numNonFinite);
+        EXPECT_LE(ours.error.rmsInside, cv5.rmsInside);
+    }
+}
+
+TEST(Microdistort_FitTrust, a_target_folded_inside_the_image_is_not_reliable)
+{
+    // k1 = -0.35, k2 = 0.2 k1^2: the polynomial's distorted radius peaks at 1488 px, short of the
+    // corners (1596 px), so the corners show nodes from beyond the peak, interleaved with the others.
+    const Ptr<DistortionTruth> truth = barrel(-0.35, 0.2 * 0.35 * 0.35);
+    const Size size = defaultTruthImageSize();
+    RNG rng(1);
+    const SyntheticView view = makeGridView(*truth, size, 100, 0.05, rng);
+    Ptr<GenericDistortion> model = GenericDistortion::create();
+    model->fit(view.objectPoints, view.imagePoints, size);
+    const std::string report = model->getFitReport();
+    EXPECT_FALSE(model->isReliable()) << report;
+    EXPECT_NE(std::string::npos, report.find("Reliable: NO\n")) << report;
+}
+
+/** Moves a share of the nodes by 2-20 px in random directions (within the image); returns their indices. */
+std::vector<int> misdetect(std::vector<Point2d>& img, double share, Size size, RNG& rng)
+{
+    std::vector<int> moved;
+    std::vector<uchar> taken(img.size(), 0);
+    while (moved.size() < share * img.size())
+    {
+        const int i = rng.uniform(0, (int)img.size());
+        if (taken[i])
+            continue;
+        const double a = rng.uniform(0.0, 2 * CV_PI), m = rng.uniform(2.0, 20.0);
+        const Point2d q = img[i] + m * Point2d(std::cos(a), std::sin(a));
+        img[i] = Point2d(std::min(std::max(q.x, 0.0), size.width - 1.0), std::min(std::max(q.y, 0.0), size.height - 1.0));
+        taken[i] = 1;
+        moved.push_back(i);
+    }
+    return moved;
+}
+
+TEST(Microdistort_FitTrust, misdetected_nodes_are_rejected_and_named)
+{
+    const Ptr<DistortionTruth> truth = makeTruth(TRUTH_BROWN_CONRADY);
+    const Size size = defaultTruthImageSize();
+    for (uint64 seed : { 11, 12, 13 })
+    {
+        RNG rng(seed);
+        const SyntheticView view = makeGridView(*truth, size, 100, 0.05, rng);
+        const DenseTestPoints pts = makeDenseTestPoints(*truth, size, view.imagePoints);
+        const ModelScore clean = scoreGenericDistortion(GenericDistortion::Params(), view.objectPoints,
+                                                        view.imagePoints, size, pts);
+        std::vector<Point2d> img = view.imagePoints;
+        const std::vector<int> moved = misdetect(img, 0.05, size, rng);
+        Ptr<GenericDistortion> model;
+        const ModelScore robust = scoreGenericDistortion(GenericDistortion::Params(), view.objectPoints, img, size,
+                                                         pts, &model);
+        GenericDistortion::Params plain;
+        plain.rejectOutliers = false;
+        Ptr<GenericDistortion> plainModel;
+        const ModelScore all = scoreGenericDistortion(plain, view.objectPoints, img, size, pts, &plainModel);
+        SCOPED_TRACE(cv::format("seed %d, %d nodes moved: clean %.4f px, rejecting %.4f px, all nodes %.4f px\n",
+                                (int)seed, (int)moved.size(), clean.error.rmsInside, robust.error.rmsInside,
+                                all.error.rmsInside) + model->getFitReport());
+        EXPECT_LE(robust.error.rmsInside, 1.25 * clean.error.rmsInside);
+        EXPECT_GT(all.error.rmsInside, 2 * robust.error.rmsInside);   // what the rejection is for
+        EXPECT_TRUE(model->isReliable());
+
+        Mat mask;
+        model->getInlierMask(0, mask);
+        ASSERT_EQ(CV_8UC1, mask.type());
+        ASSERT_EQ((int)img.size(), mask.rows);
+        std::vector<uchar> isMoved(img.size(), 0);
+        for (int i : moved)
+            isMoved[i] = cv::norm(img[i] - view.imagePoints[i]) > 1;
+        int missed = 0, wrong = 0;
+        for (int i = 0; i < mask.rows; i++)
+        {
+            missed += isMoved[i] && mask.at<uchar>(i);
+            wrong += !isMoved[i] && !mask.at<uchar>(i);
+        }
+        EXPECT_EQ(0, missed);
+        EXPECT_EQ(0, wrong);
+        EXPECT_NE(std::string::npos, model->getFitReport().find(cv::format("Outliers: %d of %d nodes rejected",
+                                                                            mask.rows - countNonZero(mask), mask.rows)));
+        plainModel->getInlierMask(0, mask);
+        EXPECT_EQ(mask.rows, countNonZero(mask));
+    }
+}
+
+}} // namespace
