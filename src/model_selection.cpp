@@ -186,17 +186,21 @@ public:
 
     // Best smoothing of the grid for sys: every other grid value first, then the two between
     // around the best of those (the score is unimodal in the smoothing in practice). Without a
-    // lattice nothing is regularised and the smoothing does not matter.
+    // lattice nothing is regularised and the smoothing does not matter. When views are left out,
+    // the smoothing is GCV's (it sets how much of the node noise the field follows, which node
+    // residuals tell) and the candidate's score the views' at it: one solve per view instead of
+    // one per view and smoothing.
     Pick pickSmoothing(const VarProProblem& problem, const LinearSystem& sys, const ModelConfig& cfg) const
     {
-        const bool hasRidge = cfg.lattice.area() > 0;
+        const bool hasRidge = cfg.lattice.area() > 0, kfold = params_.cvFolds >= 2;
         // GCV of every smoothing from one decomposition of the system.
-        const RidgeSpectrum spectrum = params_.cvFolds >= 2 || !hasRidge ? RidgeSpectrum() : problem.ridgeSpectrum(sys);
+        const RidgeSpectrum spectrum = kfold || !hasRidge ? RidgeSpectrum() : problem.ridgeSpectrum(sys);
         const int n = hasRidge ? (int)grid_.size() : 1;
         std::vector<double> score(n, std::numeric_limits<double>::infinity());
         auto eval = [&](int i) {
             if (i >= 0 && i < n && !std::isfinite(score[i]))
-                score[i] = crossValidationError(problem, sys, grid_[i], params_.cvFolds, &spectrum);
+                score[i] = kfold ? problem.kfoldError(sys, grid_[i], params_.cvFolds)
+                                 : problem.gcvError(sys, spectrum, grid_[i]);
         };
         for (int i = 0; i < n; i += 2)
             eval(i);
@@ -206,7 +210,7 @@ public:
         best = (int)(std::min_element(score.begin(), score.end()) - score.begin());
         Pick p;
         p.smoothing = grid_[best];
-        p.cvError = score[best];
+        p.cvError = scoresByView(problem, params_.cvFolds) ? problem.viewFoldError(sys, p.smoothing) : score[best];
         return p;
     }
 
@@ -560,11 +564,18 @@ std::string describeStructure(const ModelConfig& c)
     return buf;
 }
 
+bool scoresByView(const VarProProblem& problem, int folds)
+{
+    return folds < 2 && problem.numViews() >= kMinViewFolds;
+}
+
 double crossValidationError(const VarProProblem& problem, const LinearSystem& sys, double smoothing, int folds,
                             const RidgeSpectrum* spectrum)
 {
     if (folds >= 2)
         return problem.kfoldError(sys, smoothing, folds);
+    if (scoresByView(problem, folds))
+        return problem.viewFoldError(sys, smoothing);
     return spectrum ? problem.gcvError(sys, *spectrum, smoothing) : problem.gcvError(sys, smoothing);
 }
 

@@ -62,8 +62,15 @@ bool isLensLike(const DistortionModel& model, const std::vector<Point2d>& idealN
     the structure of a candidate, as the selection's log and the fit report name it. */
 std::string describeStructure(const ModelConfig& c);
 
-/** Cross-validation error of a configuration at theta (GCV when folds < 2, else k-fold); GCV
-    uses `spectrum` (ridgeSpectrum() of sys) when given. */
+//! Views from which the default cross-validation leaves one view out at a time instead of GCV.
+const int kMinViewFolds = 3;
+
+/** Whether crossValidationError() leaves views out: with folds < 2 and kMinViewFolds views or more. */
+bool scoresByView(const VarProProblem& problem, int folds);
+
+/** Cross-validation error of a configuration at theta: k-fold over the nodes when folds >= 2,
+    else leave-one-view-out (VarProProblem::viewFoldError()) from kMinViewFolds views, else GCV,
+    which uses `spectrum` (ridgeSpectrum() of sys) when given. */
 double crossValidationError(const VarProProblem& problem, const LinearSystem& sys, double smoothing, int folds,
                             const RidgeSpectrum* spectrum = nullptr);
 

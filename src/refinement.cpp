@@ -675,6 +675,57 @@ double VarProProblem::kfoldError(const LinearSystem& sys, double smoothing, int 
     return std::sqrt(err / numNodes_);
 }
 
+double VarProProblem::viewFoldError(const LinearSystem& sys, double smoothing) const
+{
+    const int P = (int)sys.N.rows();
+    double err = 0, dof = 0;
+    int first = 0;
+    for (const ViewData& view : views_)
+    {
+        const int n = (int)view.target.size();
+        Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> Bf(2 * n, std::max(P, 1));
+        Eigen::VectorXd e(2 * n);
+        // The 8 infinitesimal homographies of the ideal frame at the nodes, about their centroid
+        // and scaled to unit spread (conditioning only: the span is the same).
+        Eigen::MatrixXd J(2 * n, 8);
+        Point2d c(0, 0);
+        for (int i = 0; i < n; i++)
+            c += view.image[i] - Point2d(sys.t[first + i], sys.t[numNodes_ + first + i]);
+        c *= 1.0 / n;
+        double spread = 0;
+        for (int i = 0; i < n; i++)
+            spread += cv::norm(view.image[i] - Point2d(sys.t[first + i], sys.t[numNodes_ + first + i]) - c);
+        spread = std::max(spread / n, 1e-12);
+        for (int i = 0; i < n; i++)
+        {
+            const int rx = first + i, ry = numNodes_ + first + i;
+            if (P > 0)
+            {
+                sys.designRow(rx, Bf.row(i).data());
+                sys.designRow(ry, Bf.row(n + i).data());
+            }
+            e[i] = sys.t[rx];
+            e[n + i] = sys.t[ry];
+            const Point2d u = (view.image[i] - Point2d(sys.t[rx], sys.t[ry]) - c) * (1.0 / spread);
+            J.row(i) << 1, 0, u.x, u.y, 0, 0, -u.x * u.x, -u.x * u.y;
+            J.row(n + i) << 0, 1, 0, 0, u.x, u.y, -u.x * u.y, -u.y * u.y;
+        }
+        if (P > 0)
+        {
+            const Eigen::MatrixXd Nf = sys.N - Bf.transpose() * Bf;
+            const Eigen::VectorXd gf = sys.g - Bf.transpose() * e;
+            e -= Bf * solveNormalRegularized(Nf, gf, smoothing, R_);
+        }
+        const Eigen::HouseholderQR<Eigen::MatrixXd> qr(J);
+        const Eigen::MatrixXd Q = qr.householderQ() * Eigen::MatrixXd::Identity(2 * n, 8);
+        err += (e - Q * (Q.transpose() * e)).squaredNorm();
+        dof += 2 * n - 8;
+        first += n;
+    }
+    // Per node, as the other scores: a model at the noise gives sqrt(2) sigma.
+    return std::sqrt(2 * err / std::max(dof, 1.0));
+}
+
 DistortionModel VarProProblem::modelAt(const Theta& theta, const LinearSystem& sys, double smoothing,
                                        LinearSolveInfo* info, Eigen::VectorXd* beta) const
 {

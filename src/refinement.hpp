@@ -119,6 +119,14 @@ public:
     RidgeSpectrum ridgeSpectrum(const LinearSystem& sys) const;
     /** k-fold cross-validation error (RMS px over held-out nodes) at theta, folds drawn by node. */
     double kfoldError(const LinearSystem& sys, double smoothing, int folds) const;
+    /** Leave-one-view-out error at theta: each view's nodes predicted from the weights solved
+        without them, after the best homography of that view (to first order: the residual less its
+        projection on the 8 infinitesimal homographies at the nodes' ideal positions), as RMS px per
+        node over the residual degrees of freedom, 2 n - 8 per view of n nodes. A model that fits
+        what one view's corners share (their perspective, a detector's bias in that pose) does not
+        carry over to the others, which node folds cannot see. */
+    double viewFoldError(const LinearSystem& sys, double smoothing) const;
+    int numViews() const { return (int)views_.size(); }
 
     /** The model at theta with weights from `smoothing`, without a covariance; beta, if given,
         receives the weights in the reduced layout. */

@@ -110,7 +110,9 @@ public:
         CV_PROP_RW Point2d fixedCenter;
         //! Number of nodes nearest to the COD used for the initial homography (default 25, at least 4).
         CV_PROP_RW int numCentralNodes;
-        //! Cross-validation of the automatic choices: 0 = generalised cross-validation (closed form, default), k >= 2 = k-fold over the nodes.
+        /** Cross-validation of the automatic choices: 0 (default) = with 3 views or more, leave one
+        view out (its nodes predicted from the others, after their best homography), else
+        generalised cross-validation (closed form); k >= 2 = k-fold over the nodes. */
         CV_PROP_RW int cvFolds;
         /** Leave out mis-detected nodes (default true): nodes whose residual departs from those of
         their neighbours in the image by far more than the nodes' noise are rejected, and the model
@@ -277,7 +279,7 @@ public:
     CV_WRAP virtual int getPolynomialDegree() const = 0;
     //! RMS residual of the nodes (px) at the end of fit().
     CV_WRAP virtual double getRMS() const = 0;
-    //! Cross-validation error (px, RMS over held-out nodes) of the chosen model.
+    //! Cross-validation error (px, RMS over held-out nodes, see Params::cvFolds) of the chosen model.
     CV_WRAP virtual double getCrossValidationError() const = 0;
     /** @brief Residuals (observed − predicted, px) of the nodes of one view.
     @param view view index.
