@@ -76,8 +76,8 @@ struct RadialPolynomial CV_FINAL : DistortionTruth
 //! Division model u = c + (d - c) / (1 + lambda r_d^2); forward is the stable root of the quadratic.
 struct DivisionModel CV_FINAL : DistortionTruth
 {
-    DivisionModel(cv::Point2d c_, double s_, double lambda_) : c(c_), s(s_), lambda(lambda_) {}
-    std::string name() const CV_OVERRIDE { return "division"; }
+    DivisionModel(const std::string& n, cv::Point2d c_, double s_, double lambda_) : id(n), c(c_), s(s_), lambda(lambda_) {}
+    std::string name() const CV_OVERRIDE { return id; }
     cv::Point2d distort(cv::Point2d u) const CV_OVERRIDE
     {
         // rho_u = rho_d / (1 + lambda rho_d^2)  =>  rho_d = 2 rho_u / (1 + sqrt(1 - 4 lambda rho_u^2))
@@ -88,8 +88,25 @@ struct DivisionModel CV_FINAL : DistortionTruth
         CV_Assert(disc > 0);
         return c + v * (2 / (1 + std::sqrt(disc)));
     }
+    std::string id;
     cv::Point2d c;
     double s, lambda;
+};
+
+//! Equidistant projection of a pinhole image: r_d = f atan(r_u / f) about c (a fisheye's barrel).
+struct Equidistant CV_FINAL : DistortionTruth
+{
+    Equidistant(const std::string& n, cv::Point2d c_, double f_) : id(n), c(c_), f(f_) {}
+    std::string name() const CV_OVERRIDE { return id; }
+    cv::Point2d distort(cv::Point2d u) const CV_OVERRIDE
+    {
+        const cv::Point2d v = u - c;
+        const double r = std::sqrt(v.dot(v));
+        return r < 1e-12 ? u : c + v * (f * std::atan(r / f) / r);
+    }
+    std::string id;
+    cv::Point2d c;
+    double f;
 };
 
 //! OpenCV's projectPoints distortion (k1..k6, p1, p2, s1..s4) in pixel terms.
@@ -132,8 +149,9 @@ struct GaussianBump { cv::Point2d centre, amplitude; double sigma; };
 
 struct RadialBumps CV_FINAL : BasePlusField
 {
-    RadialBumps(const cv::Ptr<DistortionTruth>& b, const std::vector<GaussianBump>& bm) : BasePlusField(b), bumps(bm) {}
-    std::string name() const CV_OVERRIDE { return "radial_bumps"; }
+    RadialBumps(const std::string& n, const cv::Ptr<DistortionTruth>& b, const std::vector<GaussianBump>& bm)
+        : BasePlusField(b), id(n), bumps(bm) {}
+    std::string name() const CV_OVERRIDE { return id; }
     cv::Point2d field(cv::Point2d u) const CV_OVERRIDE
     {
         cv::Point2d sum(0, 0);
@@ -144,6 +162,7 @@ struct RadialBumps CV_FINAL : BasePlusField
         }
         return sum;
     }
+    std::string id;
     std::vector<GaussianBump> bumps;
 };
 
@@ -180,7 +199,35 @@ cv::Ptr<DistortionTruth> makeRadialPolynomialTruth(cv::Size sz)
 cv::Ptr<DistortionTruth> makeDivisionTruth(cv::Size sz)
 {
     const double s = halfDiagonal(sz);
-    return cv::makePtr<DivisionModel>(imageCentre(sz) + s * cv::Point2d(-0.07, 0.065), s, 6e-3);
+    return cv::makePtr<DivisionModel>("division", imageCentre(sz) + s * cv::Point2d(-0.07, 0.065), s, 6e-3);
+}
+
+cv::Ptr<DistortionTruth> makeDivisionTruth(const std::string& name, cv::Point2d centre, double scalePx, double lambda)
+{
+    CV_CheckGT(scalePx, 0.0, "scale must be positive");
+    return cv::makePtr<DivisionModel>(name, centre, scalePx, lambda);
+}
+
+cv::Ptr<DistortionTruth> makeEquidistantTruth(const std::string& name, cv::Point2d centre, double focalPx)
+{
+    CV_CheckGT(focalPx, 0.0, "focal length must be positive");
+    return cv::makePtr<Equidistant>(name, centre, focalPx);
+}
+
+cv::Ptr<DistortionTruth> makeLocalBumpsTruth(cv::Size sz, double widthPx, uint64 seed)
+{
+    CV_CheckGT(widthPx, 0.0, "bump width must be positive");
+    cv::RNG rng(seed);
+    const double spacing = 3 * widthPx;
+    std::vector<GaussianBump> bumps;
+    for (double y = 0.5 * spacing; y < sz.height; y += spacing)
+        for (double x = 0.5 * spacing; x < sz.width; x += spacing)
+        {
+            const double a = rng.uniform(0.0, 2 * CV_PI), m = rng.uniform(0.2, 0.5);
+            bumps.push_back({ cv::Point2d(x + rng.uniform(-0.5, 0.5) * widthPx, y + rng.uniform(-0.5, 0.5) * widthPx),
+                              m * cv::Point2d(std::cos(a), std::sin(a)), 0.5 * widthPx });
+        }
+    return cv::makePtr<RadialBumps>(cv::format("local_bumps_%.0fpx", widthPx), makeRadialPolynomialTruth(sz), bumps);
 }
 
 cv::Ptr<DistortionTruth> makeOpenCVModelTruth(const std::string& name, cv::Point2d principalPoint, double focalPx,
@@ -221,7 +268,7 @@ cv::Ptr<DistortionTruth> makeRadialBumpsTruth(cv::Size sz)
         { cv::Point2d(0.62 * W, 0.76 * H), a * cv::Point2d( 0.30,  0.80), 0.14 * s },
         { cv::Point2d(0.18 * W, 0.82 * H), a * cv::Point2d(-0.70,  0.25), 0.18 * s },
     };
-    return cv::makePtr<RadialBumps>(makeRadialPolynomialTruth(sz), bumps);
+    return cv::makePtr<RadialBumps>("radial_bumps", makeRadialPolynomialTruth(sz), bumps);
 }
 
 cv::Ptr<DistortionTruth> makeRadialWavesTruth(cv::Size sz)

@@ -86,6 +86,21 @@ Corner magnitudes at 2448x2048: 7.1 - 12.8 px.
 */
 cv::Ptr<DistortionTruth> makeDivisionTruth(cv::Size imageSize = defaultTruthImageSize());
 
+/** @brief Division model about @p centre with its own @p lambda (radii normalised by @p scalePx);
+lambda < 0 is a barrel: the ideal radius of the distorted radius s is s / (1 + lambda). */
+cv::Ptr<DistortionTruth> makeDivisionTruth(const std::string& name, cv::Point2d centre, double scalePx, double lambda);
+
+/** @brief Equidistant projection of a pinhole image about @p centre, \f$r_d = f \arctan(r_u / f)\f$: the
+barrel of a fisheye, whose diagonal field of view is 2 r / f for a distorted corner radius r. */
+cv::Ptr<DistortionTruth> makeEquidistantTruth(const std::string& name, cv::Point2d centre, double focalPx);
+
+/** @brief makeRadialPolynomialTruth() + local bumps, as from a target that is not flat.
+
+Gaussian vector bumps of sigma widthPx / 2 on a jittered grid of spacing 3 widthPx over the image,
+amplitudes 0.2 - 0.5 px in random directions drawn from @p seed.
+*/
+cv::Ptr<DistortionTruth> makeLocalBumpsTruth(cv::Size imageSize, double widthPx, uint64 seed);
+
 /** @brief OpenCV's distortion formula (k1..k6, p1, p2, s1..s4; no tilt) in pixel terms.
 
 \f$x = (u - p) / f\f$ is distorted by the formula of cv::projectPoints and mapped back to pixels as

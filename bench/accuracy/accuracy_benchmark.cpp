@@ -13,6 +13,8 @@
 //             detected (OpenCV's detectors; dot centres refined by cv::microdistort::refineDotCenters,
 //             and scored unrefined too), so detection error is part of the measurement
 //   all       all of the above
+//   stress    (only when named) families of optics and node sets beyond the truths (stress.hpp),
+//             --trials seeds a cell (at least 8), --families to choose
 // Everything printed is also written as CSV (and the sweeps as PNG plots) into --out.
 
 #include "anchors.hpp"
@@ -20,6 +22,7 @@
 #include "test_renderer.hpp"
 #include "test_truths.hpp"
 #include "plot.hpp"
+#include "stress.hpp"
 
 #include "opencv2/core.hpp"
 #include "opencv2/core/utility.hpp"
@@ -46,7 +49,8 @@ using mdbench::PlotSpec;
 
 const char* keys =
     "{ help h       |          | print this help }"
-    "{ mode         | table    | comma-separated: table, sweeps, rendered, all }"
+    "{ mode         | table    | comma-separated: table, sweeps, rendered, all (= those three), stress }"
+    "{ families     | all      | stress families: all, or comma-separated radial, centre, decentring, outliers, density, coverage, local }"
     "{ sigma        | 0.05     | node noise sigma for table and the radii/lattice sweeps, px }"
     "{ pitch        | 100      | grid pitch, px (60, 100, 160 in issue 4) }"
     "{ width        | 2448     | image width, px }"
@@ -592,6 +596,7 @@ int main(int argc, char** argv)
     c.saveImages = parser.get<bool>("save_images");
     const std::string modeList = parser.get<std::string>("mode");
     const std::string truths = parser.get<std::string>("truths"), sweepTruths = parser.get<std::string>("sweep_truths");
+    const std::string families = parser.get<std::string>("families");
     if (!parser.check())
     {
         parser.printErrors();
@@ -607,13 +612,23 @@ int main(int argc, char** argv)
         const bool all = std::find(modes.begin(), modes.end(), "all") != modes.end();
         auto wanted = [&](const char* m) { return all || std::find(modes.begin(), modes.end(), m) != modes.end(); };
         for (const std::string& m : modes)
-            if (m != "all" && m != "table" && m != "sweeps" && m != "rendered")
+            if (m != "all" && m != "table" && m != "sweeps" && m != "rendered" && m != "stress")
                 CV_Error(cv::Error::StsBadArg, "unknown mode " + m);
         std::printf("microdistort accuracy benchmark: %dx%d, pitch %g px, sigma %g px, seed %d, output %s\n", c.size.width,
                     c.size.height, c.pitch, c.sigma, (int)c.seed, c.out.c_str());
         if (wanted("table")) runTable(c);
         if (wanted("sweeps")) runSweeps(c);
         if (wanted("rendered")) runRendered(c);
+        if (std::find(modes.begin(), modes.end(), "stress") != modes.end())
+        {
+            mdbench::StressOptions so;
+            so.size = c.size;
+            so.seeds = std::max(8, c.trials);
+            so.seed = c.seed;
+            so.families = families;
+            so.out = c.out;
+            mdbench::runStress(so);
+        }
     }
     catch (const cv::Exception& e)
     {

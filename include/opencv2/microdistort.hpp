@@ -24,8 +24,9 @@ target without assuming a parametric form @cite li2018generic. The model is the 
 
 The COD and the target-to-image homographies are refined jointly with all RBF weights solved
 linearly inside (variable projection), and the number of control radii, the control lattice (or
-the polynomial field's degree) and the smoothing are chosen by cross-validation on the nodes. The
-fitted model corrects points (cv::microdistort::GenericDistortion::undistortPoints), applies the distortion
+the polynomial field's degree) and the smoothing are chosen by cross-validation on the nodes (on
+the views, when there are three or more). Mis-detected nodes are rejected, and a fit that cannot
+be trusted says so (cv::microdistort::GenericDistortion::isReliable). The fitted model corrects points (cv::microdistort::GenericDistortion::undistortPoints), applies the distortion
 (cv::microdistort::GenericDistortion::distortPoints) and builds maps for cv::remap
 (cv::microdistort::GenericDistortion::initUndistortRectifyMap). cv::microdistort::refineDotCenters
 gives dot-grid targets sub-pixel centres that uneven illumination does not bias.

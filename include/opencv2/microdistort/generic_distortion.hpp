@@ -155,11 +155,17 @@ public:
     Every candidate model, a configuration fixed by Params included, must leave at least 8 residual
     degrees of freedom (2 per node minus its linear parameters, 8 per view and 2 for the centre;
     fit() throws when none does), and one that is lens-like over the whole image beats one that is
-    not: det dD/du >= 0.5 at the undistorted positions of the image, sampled on a grid. A lens keeps
-    it within a few per cent of 1; a model below it extrapolates beyond the nodes, typically with
-    the radial part bending back before the corners, and at 0 it folds and leaves part of the image
-    without an undistorted position. A configuration fixed by Params is fitted as asked; if it is
-    not lens-like, getFitReport() says so in a warning.
+    not: it does not fold there (det dD/du >= 0.05 at the undistorted positions of the image,
+    sampled on a grid), and it compresses the image at most 4 times as much as it does at the
+    nodes. A strong barrel legitimately reaches det 0.3 in its corners, nodes included; a model
+    that extrapolates, its radial part bending back before the corners, does it where no node asks
+    for it. A configuration fixed by Params is fitted as asked; if it is not lens-like,
+    getFitReport() says so in a warning and isReliable() is false.
+
+    With Params::rejectOutliers (default), nodes whose residual departs from what their neighbours'
+    residuals predict by more than 5 sigma of the nodes' noise are rejected and the model is fitted
+    again without them (up to twice, and not at all when more than a fifth of the nodes would go);
+    getInlierMask() tells which nodes were used.
 
     Cost, for N nodes and a candidate with K lattice centres and P = radii + 2K + tail linear
     parameters: assembling its normal equations is O(N K P) (the x and y lattice columns share one

@@ -89,7 +89,8 @@ class microdistort_test(NewOpenCVTests):
         self.assertTrue(p.useAsymmetric)
         self.assertTrue(p.estimateCenter)
         self.assertEqual(p.numCentralNodes, 25)
-        self.assertEqual(p.cvFolds, 0)  # generalised cross-validation
+        self.assertEqual(p.cvFolds, 0)  # GCV, or leave one view out from 3 views
+        self.assertTrue(p.rejectOutliers)
         self.assertEqual(p.criteria[1], 50)
         self.assertEqual(p.inverseCriteria[1], 20)
 
@@ -169,6 +170,23 @@ class microdistort_test(NewOpenCVTests):
         self.assertEqual(model.getPolynomialDegree(), 5)
         self.assertEqual(tuple(model.getControlLattice()), (0, 0))
         self.assertLess(homography_rms(obj, model.undistortPoints(img)), 0.05)
+
+    def test_fit_rejects_a_misdetected_node(self):
+        obj, img = make_target()
+        bad = img.copy()
+        bad[100] += (2.0, -1.5)  # a detector's mismatch, 500 times the noise
+        model = cv.microdistort.GenericDistortion_create()
+        model.fit([obj], [bad], IMAGE_SIZE)
+        self.assertTrue(model.isReliable())
+        mask = model.getInlierMask(0)
+        self.assertEqual(mask.shape[0], len(obj))
+        self.assertEqual(mask[100], 0)
+        self.assertEqual(int(mask.sum()), len(obj) - 1)
+        self.assertIn('Outliers: 1 of %d nodes rejected' % len(obj), model.getFitReport())
+        self.assertIn('Reliable: yes', model.getFitReport())
+        # Undistorted, the nodes other than the bad one are a homography of the target.
+        keep = np.arange(len(obj)) != 100
+        self.assertLess(homography_rms(obj[keep], model.undistortPoints(bad)[keep]), 0.05)
 
     def test_fit_bad_input(self):
         obj, img = make_target()
