@@ -17,7 +17,8 @@ if(COMMAND ocv_define_module)
   # Second pass only from here on (the first pass returns inside ocv_define_module): targets exist.
   if(TARGET opencv_test_microdistort)
     target_compile_definitions(opencv_test_microdistort PRIVATE
-      MD_TEST_DATA_DIR="${CMAKE_CURRENT_LIST_DIR}/test/data")
+      MD_TEST_DATA_DIR="${CMAKE_CURRENT_LIST_DIR}/test/data"
+      MD_SHARED_DATA_DIR="${CMAKE_CURRENT_LIST_DIR}/../shared/data")
   endif()
   return()                             # never fall through into the standalone branch
 endif()
@@ -180,10 +181,20 @@ endif()
 if(BUILD_TESTING AND MD_BUILD_TESTS)
   file(GLOB_RECURSE md_test_sources CONFIGURE_DEPENDS
     "${CMAKE_CURRENT_LIST_DIR}/test/*.cpp" "${CMAKE_CURRENT_LIST_DIR}/test/*.hpp")
+  # The real-image tests read JPEGs: without imgcodecs they are not built.
+  if(NOT TARGET opencv_imgcodecs)
+    list(FILTER md_test_sources EXCLUDE REGEX "test_real_images\\.cpp$")
+    message(STATUS "microdistort: OpenCV imgcodecs not found, the real-image tests are not built")
+  endif()
   add_executable(opencv_test_microdistort ${md_test_sources})
   # Tests include internal headers (../src/*.hpp), some of which expose Eigen types.
   target_link_libraries(opencv_test_microdistort PRIVATE opencv_microdistort Eigen3::Eigen GTest::gtest)
-  target_compile_definitions(opencv_test_microdistort PRIVATE MD_TEST_DATA_DIR="${md_test_data_dir}")
+  if(TARGET opencv_imgcodecs)
+    target_link_libraries(opencv_test_microdistort PRIVATE opencv_imgcodecs)
+  endif()
+  # The real images stay outside the repository, in the project's shared/ folder beside it.
+  target_compile_definitions(opencv_test_microdistort PRIVATE MD_TEST_DATA_DIR="${md_test_data_dir}"
+    MD_SHARED_DATA_DIR="${CMAKE_CURRENT_LIST_DIR}/../shared/data")
   md_setup_target(opencv_test_microdistort)
   # PRE_TEST: list the cases when ctest runs, so a crashing test binary cannot break the build.
   # NO_PRETTY_VALUES: CTest names are gtest's own (Suite.test/<index>), usable in --gtest_filter.

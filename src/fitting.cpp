@@ -99,6 +99,8 @@ struct FitPass
 {
     ModelState state;            // everything but the residuals, masks and the verdict
     ModelConfig config;          // the chosen configuration
+    ScoredCandidate chosen;      // the selection's choice, which refitChosen() fits again
+    double prior = 0;            // the COD prior of the fit
     bool lensLike = true;
     double minDet = 0, requiredDet = 0;
     LinearSolveInfo info;
@@ -115,67 +117,148 @@ DistortionModel baseModel(Size imageSize, const GenericDistortion::Params& param
     return base;
 }
 
-/** The paper's steps 1 and 2: the COD by Hartley-Kang from the best-conditioned view (or fixed),
-    then the homographies from the nodes nearest it, where distortion is negligible; as the
-    normalised start of the refinement. Sets state.centerFallback and the report's COD line. */
-Theta initialGuess(const std::vector<ViewData>& views, const DistortionModel& base,
-                   const GenericDistortion::Params& params, ModelState& state)
+/** The paper's step 1: the COD by Hartley-Kang from the best-conditioned view (or fixed); sets
+    state.centerFallback and the report's COD line. */
+Point2d hartleyKangCenter(const std::vector<ViewData>& views, const DistortionModel& base,
+                          const GenericDistortion::Params& params, ModelState& state)
 {
     Point2d c0 = base.origin;
-    if (params.estimateCenter)
-    {
-        double bestRatio = std::numeric_limits<double>::infinity();
-        for (const ViewData& v : views)
-        {
-            if (v.target.size() < 8)
-                continue;
-            const CenterEstimate e = estimateCenterOfDistortion(v.target, v.image, base.imageSize);
-            if (!e.degenerate && e.nullRatio < bestRatio)
-            {
-                bestRatio = e.nullRatio;
-                c0 = e.center;
-            }
-        }
-        state.centerFallback = !std::isfinite(bestRatio);
-        if (state.centerFallback)
-            state.report += "COD: Hartley-Kang estimate degenerate (distortion too small to locate it); "
-                            "starting from the image centre with a weak prior\n";
-        else
-            state.report += format("COD: Hartley-Kang estimate (%.3f, %.3f) px, null-space ratio %.3g\n",
-                                   c0.x, c0.y, bestRatio);
-    }
-    else
+    if (!params.estimateCenter)
     {
         if (params.fixedCenter.x >= 0 && params.fixedCenter.y >= 0)
             c0 = params.fixedCenter;
         state.report += format("COD: fixed at (%.3f, %.3f) px\n", c0.x, c0.y);
+        return c0;
     }
-    const int central = std::max(params.numCentralNodes, 4);
+    double bestRatio = std::numeric_limits<double>::infinity();
+    for (const ViewData& v : views)
+    {
+        if (v.target.size() < 8)
+            continue;
+        const CenterEstimate e = estimateCenterOfDistortion(v.target, v.image, base.imageSize);
+        if (!e.degenerate && e.nullRatio < bestRatio)
+        {
+            bestRatio = e.nullRatio;
+            c0 = e.center;
+        }
+    }
+    state.centerFallback = !std::isfinite(bestRatio);
+    if (state.centerFallback)
+        state.report += "COD: Hartley-Kang estimate degenerate (distortion too small to locate it); "
+                        "starting from the image centre with a weak prior\n";
+    else
+        state.report += format("COD: Hartley-Kang estimate (%.3f, %.3f) px, null-space ratio %.3g\n",
+                               c0.x, c0.y, bestRatio);
+    return c0;
+}
+
+/** The paper's step 2 as the normalised start of the refinement: the COD c and the homographies
+    from the nodes nearest it, where distortion is negligible. */
+Theta startAt(const std::vector<ViewData>& views, const DistortionModel& base, Point2d c, int central)
+{
     Theta start;
     DistortionModel frameModel = base;
-    frameModel.center = c0;
-    start.center = (c0 - base.origin) * (1.0 / base.scale);
+    frameModel.center = c;
+    start.center = (c - base.origin) * (1.0 / base.scale);
     start.H.assign(views.size(), Matx33d::eye());
     // The problem object only provides the normalisations here.
     const VarProProblem frame(views, frameModel, ModelConfig(), start, false, 0);
     for (size_t v = 0; v < views.size(); v++)
         start.H[v] = frame.normalisedHomography(
-            homographyFromNodes(views[v].target, views[v].image, nearestNodes(views[v].image, c0, central)), (int)v);
+            homographyFromNodes(views[v].target, views[v].image, nearestNodes(views[v].image, c, central)), (int)v);
     return start;
 }
 
-/** Selects the configuration on `views` and makes its final model, at its own refined (COD, H). */
-FitPass fitOnce(const std::vector<ViewData>& views, const DistortionModel& base, const GenericDistortion::Params& params)
+/** Every step-th node of each view, so that a view keeps at least kMinNodesPerView. */
+std::vector<ViewData> everyNth(const std::vector<ViewData>& views, size_t limit)
+{
+    size_t total = 0;
+    for (const ViewData& v : views)
+        total += v.target.size();
+    const size_t step = std::max<size_t>(1, total / limit);
+    std::vector<ViewData> out(views.size());
+    for (size_t v = 0; v < views.size(); v++)
+    {
+        const size_t s = std::max<size_t>(1, std::min(step, views[v].target.size() / kMinNodesPerView));
+        for (size_t i = 0; i < views[v].target.size(); i += s)
+        {
+            out[v].target.push_back(views[v].target[i]);
+            out[v].image.push_back(views[v].image[i]);
+        }
+    }
+    return out;
+}
+
+/** The COD to start the selection from: of the Hartley-Kang estimate, the image centre and a 3 x 3
+    grid a quarter of the image apart, the one whose refinement of a probe model (3 radii and the
+    thin-prism tail, on at most 1 000 of the nodes) ends at the lowest cost. From one start the
+    refinement can stop in a local minimum when the nodes cover part of the image (measured:
+    Brown-Conrady, nodes over the central 80 %, the COD 130 px off and the correction twice
+    calibrateCamera's, while the true COD costs less). */
+Point2d bestStartingCenter(const std::vector<ViewData>& views, const DistortionModel& base,
+                           const GenericDistortion::Params& params, Point2d hartleyKang, int central)
+{
+    const std::vector<ViewData> probeViews = everyNth(views, 1000);
+    ModelConfig probe;
+    probe.numRadii = 3;
+    probe.quadratic = params.useAsymmetric;
+    std::vector<Point2d> starts(1, hartleyKang);
+    const Point2d quarter(0.25 * base.imageSize.width, 0.25 * base.imageSize.height);
+    for (int j = -1; j <= 1; j++)
+        for (int i = -1; i <= 1; i++)
+            starts.push_back(base.origin + Point2d(i * quarter.x, j * quarter.y));
+    Point2d best = hartleyKang;
+    double bestScore = std::numeric_limits<double>::infinity();
+    for (const Point2d& c : starts)
+    {
+        const Theta t = startAt(probeViews, base, c, central);
+        const VarProProblem problem(probeViews, base, probe, t, true, 0);
+        const Theta refined = problem.refine(t, params.criteria);
+        const double score = problem.gcvError(problem.buildSystem(refined), 0);
+        // Another start must do clearly better: from the same basin the scores tie.
+        if (score < bestScore * (1 - 1e-4))
+        {
+            bestScore = score;
+            best = base.origin + refined.center * base.scale;
+        }
+    }
+    return best;
+}
+
+/** The start of the refinement: the COD (Hartley-Kang, or the best of several starts, or fixed)
+    and the homographies from the nodes nearest it. Sets state.centerFallback and the report's
+    COD lines. */
+Theta initialGuess(const std::vector<ViewData>& views, const DistortionModel& base,
+                   const GenericDistortion::Params& params, ModelState& state)
+{
+    const int central = std::max(params.numCentralNodes, 4);
+    Point2d c0 = hartleyKangCenter(views, base, params, state);
+    // When Hartley-Kang finds no COD the data do not determine it: the image centre and its weak
+    // prior fix that gauge, and the lowest of several starts would only follow the noise (measured:
+    // decentring 1-5 px over a radial part of 0.1-1 px, the correction 1.3-1.8 times worse).
+    if (params.estimateCenter && !state.centerFallback)
+    {
+        const Point2d c = bestStartingCenter(views, base, params, c0, central);
+        if (c != c0)
+            state.report += format("COD: starting from (%.3f, %.3f) px, where a probe model costs least\n", c.x, c.y);
+        c0 = c;
+    }
+    return startAt(views, base, c0, central);
+}
+
+/** The final model of the candidate `best` on `views`, at its own refined (COD, H); `report` holds
+    the lines of the fit so far. */
+FitPass finishFit(const std::vector<ViewData>& views, const DistortionModel& base,
+                  const GenericDistortion::Params& params, const ScoredCandidate& best, double prior,
+                  const ModelState& report)
 {
     FitPass pass;
     ModelState& state = pass.state;
     state.params = params;
-    const Theta start = initialGuess(views, base, params, state);
-    const double prior = state.centerFallback ? kFallbackCenterPrior : 0.0;
-    std::string log;
-    const ScoredCandidate best = selectModel(views, base, start, params, prior, log);
-    state.report += "Candidates:\n" + log;
-
+    state.report = report.report;
+    state.centerFallback = report.centerFallback;
+    pass.chosen = best;
+    pass.prior = prior;
     Ptr<VarProProblem> problem =
         makePtr<VarProProblem>(views, base, best.config, best.theta, params.estimateCenter, prior);
     Theta theta = problem->refine(best.theta, params.criteria);
@@ -212,6 +295,25 @@ FitPass fitOnce(const std::vector<ViewData>& views, const DistortionModel& base,
         state.homographies.push_back(problem->pixelHomography(theta, (int)v));
     state.rms = std::sqrt(rss / problem->numNodes());
     return pass;
+}
+
+/** Selects the configuration on `views` and makes its final model. */
+FitPass fitOnce(const std::vector<ViewData>& views, const DistortionModel& base, const GenericDistortion::Params& params)
+{
+    ModelState state;
+    const Theta start = initialGuess(views, base, params, state);
+    const double prior = state.centerFallback ? kFallbackCenterPrior : 0.0;
+    std::string log;
+    const ScoredCandidate best = selectModel(views, base, start, params, prior, log);
+    state.report += "Candidates:\n" + log;
+    return finishFit(views, base, params, best, prior, state);
+}
+
+/** The configuration `previous` chose, fitted again on `views` (the same views, other nodes). */
+FitPass refitChosen(const std::vector<ViewData>& views, const DistortionModel& base,
+                    const GenericDistortion::Params& params, const FitPass& previous)
+{
+    return finishFit(views, base, params, previous.chosen, previous.prior, previous.state);
 }
 
 /** The views without the nodes marked in `outlier` (all views' nodes in order). */
@@ -251,6 +353,9 @@ void poolResiduals(const std::vector<ViewData>& views, const ModelState& state, 
 
 // Outlier passes after the first fit: each refits the whole selection without the nodes found.
 const int kMaxRefits = 2;
+// A refit is worth it for a node departing by this many times the threshold, or when more than
+// this share of the nodes are new outliers (worthRefit()).
+const double kGrossDepartures = 4, kFewChanges = 5e-3;
 // More than this share of the nodes departing from their neighbours is not a detector's stray
 // mistake but a failed detection or a non-planar target: they are not rejected.
 const double kMaxRejectedShare = 0.2;
@@ -258,6 +363,48 @@ const double kMaxRejectedShare = 0.2;
 // the noise of the nodes) means the model does not follow the distortion; below kFloorPx it does
 // not matter (noise-free nodes have sigma near 0).
 const double kMaxNoiseRatio = 3, kFloorPx = 0.01;
+
+// Before the fit only mistakes of this size (px) and beyond 5 sigma are rejected: a local quadratic
+// of the raw positions leaves a field's finer structure (measured: 0.08 px on noise-free bumps at a
+// 100 px pitch), which the check of the fit's residuals does not see.
+const double kGrossBeforeFitPx = 0.5;
+
+/** Nodes whose image position departs grossly from what their neighbours on the target predict (a
+    local quadratic map from the target to the image, scanOutliers() of degree 2), view by view,
+    before any fit: so the selection runs without them, and the check after the fit rarely asks
+    for another. */
+std::vector<uchar> prescreen(const std::vector<ViewData>& views)
+{
+    std::vector<uchar> outlier;
+    for (const ViewData& v : views)
+    {
+        const std::vector<Vec2d> image(v.image.begin(), v.image.end());
+        const OutlierScan scan = scanOutliers(v.target, image, std::vector<uchar>(), 2, kGrossBeforeFitPx);
+        outlier.insert(outlier.end(), scan.outlier.begin(), scan.outlier.end());
+    }
+    return outlier;
+}
+
+/** Whether the check after a fit (scan) finds outliers among the nodes fitted (not in `outlier`)
+    that are worth a new selection: one far beyond the threshold, or more than a few. Otherwise the
+    model would barely move, and a selection costs as much as the fit; `note` says what was left. */
+bool worthRefit(const OutlierScan& scan, const std::vector<uchar>& outlier, std::string& note)
+{
+    int added = 0;
+    double largest = 0;
+    for (size_t i = 0; i < outlier.size(); i++)
+        if (scan.outlier[i] && !outlier[i])
+        {
+            added++;
+            largest = std::max(largest, scan.departure[i]);
+        }
+    if (largest > kGrossDepartures * scan.rejectAbove || added > std::max(3.0, kFewChanges * outlier.size()))
+        return true;
+    if (added > 0)
+        note = format("After the fit %.0f more node(s) depart from their neighbours (at most %.4f px): too few to "
+                      "refit for\n", added, largest);
+    return false;
+}
 
 /** Whether the fit may drop the nodes marked in `outlier`: few enough, and every view keeps enough. */
 bool mayReject(const std::vector<ViewData>& views, const std::vector<uchar>& outlier)
@@ -336,14 +483,25 @@ ModelState fitGenericDistortion(const std::vector<ViewData>& views, Size imageSi
     for (const ViewData& v : views)
         total += v.target.size();
     std::vector<uchar> outlier(total, 0);
-    FitPass pass = fitOnce(views, base, params);
+    std::string passes;
+    if (params.rejectOutliers)
+    {
+        const std::vector<uchar> found = prescreen(views);
+        const int count = (int)std::count(found.begin(), found.end(), (uchar)1);
+        if (count > 0 && mayReject(views, found))
+        {
+            outlier = found;
+            passes += format("Outliers before the fit: %.0f node(s) depart from their neighbours on the target\n", count);
+        }
+    }
+    FitPass pass = fitOnce(keepNodes(views, outlier), base, params);
     std::vector<Point2d> positions;
     std::vector<Vec2d> residuals;
     poolResiduals(views, pass.state, positions, residuals);
     OutlierScan scan = scanOutliers(positions, residuals, outlier);
     bool refused = false;
-    std::string passes;
-    for (int round = 1; params.rejectOutliers && round <= kMaxRefits && scan.outlier != outlier; round++)
+    std::string leftOver;
+    for (int round = 1; params.rejectOutliers && round <= kMaxRefits && worthRefit(scan, outlier, leftOver); round++)
     {
         refused = !mayReject(views, scan.outlier);
         if (refused)
@@ -356,8 +514,25 @@ ModelState fitGenericDistortion(const std::vector<ViewData>& views, Size imageSi
         scan = scanOutliers(positions, residuals, outlier);
     }
 
+    // Nodes left out that agree with the model are taken back, with one more refinement of the
+    // chosen configuration (not a selection): a mistake of the check before the fit, next to an
+    // outlier, costs neither their data nor another selection.
+    std::vector<uchar> agreeing = outlier;
+    for (size_t i = 0; i < outlier.size(); i++)
+        agreeing[i] = outlier[i] && !scan.outlier[i];
+    if (params.rejectOutliers && !refused && std::count(agreeing.begin(), agreeing.end(), (uchar)1) > 0)
+    {
+        for (size_t i = 0; i < outlier.size(); i++)
+            outlier[i] = outlier[i] && !agreeing[i];
+        pass = refitChosen(keepNodes(views, outlier), base, params, pass);
+        poolResiduals(views, pass.state, positions, residuals);
+        scan = scanOutliers(positions, residuals, outlier);
+        passes += format("Taken back after the fit: %.0f node(s) left out that agree with the model\n",
+                         (double)std::count(agreeing.begin(), agreeing.end(), (uchar)1));
+    }
+
     ModelState state = pass.state;
-    state.report = passes + state.report;
+    state.report = passes + leftOver + state.report;
     size_t k = 0;
     for (const ViewData& v : views)
     {

@@ -253,10 +253,11 @@ public:
     // spurious radius often enough among many candidates, and one that fits noise at the outermost
     // radii costs several times the noise floor there. (With a lattice the nominal count says
     // little: fewer radii leave more of the field to the lattice.)
-    void consider(ScoredCandidate& best, const ScoredCandidate& cand)
+    void consider(ScoredCandidate& best, const ScoredCandidate& cand, double margin = -1)
     {
         const int extra = complexity(cand.config) - complexity(best.config);
-        const double margin = requiredMargin(best, cand);
+        if (margin < 0)
+            margin = requiredMargin(best, cand);
         const double bar = best.cvError * std::exp(extra > 0 ? -margin : margin);
         const int order = lensOrder(best, cand);
         if (order > 0 || (order == 0 && cand.cvError < bar))
@@ -307,9 +308,13 @@ public:
             consider(best, evaluate(c));
             if (!best.config.quartic)
             {
+                // Without the tail the COD mimics decentring, and its two parameters are not
+                // charged BIC's extra: dropping them must be all but free (measured: Brown-Conrady
+                // over the central 80 % of the image, the tail-free fit 0.5 % worse in GCV, its COD
+                // 130 px off and its correction 1.4 times that of the fit with the tail).
                 c.quartic = false;
                 c.quadratic = false;
-                consider(best, evaluate(c));
+                consider(best, evaluate(c), kSimplerWins);
             }
         }
         if (params_.polynomialDegree > 0)   // the field the user asked for, on the chosen radial part

@@ -4,6 +4,7 @@
 
 #include "precomp.hpp"
 #include "outlier_rejection.hpp"
+#include "nearest_neighbours.hpp"
 
 #include <algorithm>
 
@@ -13,90 +14,12 @@ namespace detail {
 
 namespace {
 
-// Neighbours whose residuals predict a node's: a plane through them follows a smooth misfit's
-// gradient (at the border of the nodes too, where they all lie on one side); fitted again without
-// the kTrimmed that fit it worst, so that up to that many other outliers among them do not move it.
-const int kNeighbours = 12, kTrimmed = 3;
+// Neighbours whose values predict a node's: a plane through them (residuals) or a quadratic
+// (positions) follows a smooth field's gradient and curvature, at the border of the nodes too,
+// where they all lie on one side; fitted again without the quarter that fits it worst, so that as
+// many other outliers among them do not move it.
+const int kPlaneNeighbours = 12, kQuadraticNeighbours = 20;
 const double kRejectSigmas = 5, kKeepSigmas = 4;
-const double kMinDeparturePx = 0.01;
-
-/** For every node, the k nearest other nodes among those with reference[i] != 0 (k per node,
-    row-major; k must not exceed the reference nodes less one), found in a uniform grid of buckets
-    of about two nodes each, ring by ring. */
-std::vector<int> nearestNeighbours(const std::vector<Point2d>& p, const std::vector<uchar>& reference, int k)
-{
-    const int n = (int)p.size();
-    std::vector<int> out((size_t)n * k);
-    double x0 = p[0].x, y0 = p[0].y, x1 = x0, y1 = y0;
-    for (const Point2d& q : p)
-    {
-        x0 = std::min(x0, q.x); x1 = std::max(x1, q.x);
-        y0 = std::min(y0, q.y); y1 = std::max(y1, q.y);
-    }
-    const int numRef = (int)std::count(reference.begin(), reference.end(), (uchar)1);
-    CV_Assert(k >= 1 && k < numRef);
-    const double cell = std::max(std::sqrt(std::max((x1 - x0) * (y1 - y0), 1.0) * 2.0 / numRef), 1e-9);
-    const int cols = std::min(cvFloor((x1 - x0) / cell) + 1, 4096), rows = std::min(cvFloor((y1 - y0) / cell) + 1, 4096);
-    auto cellOf = [&](const Point2d& q) {
-        return Point(std::min(cvFloor((q.x - x0) / cell), cols - 1), std::min(cvFloor((q.y - y0) / cell), rows - 1));
-    };
-    // Buckets in compressed form: start[c] .. start[c + 1] index into members.
-    std::vector<int> start(cols * rows + 1, 0), members(n);
-    for (int i = 0; i < n; i++)
-        if (reference[i])
-        {
-            const Point c = cellOf(p[i]);
-            start[c.y * cols + c.x + 1]++;
-        }
-    for (size_t c = 1; c < start.size(); c++)
-        start[c] += start[c - 1];
-    std::vector<int> fill(start.begin(), start.end() - 1);
-    for (int i = 0; i < n; i++)
-        if (reference[i])
-        {
-            const Point c = cellOf(p[i]);
-            members[fill[c.y * cols + c.x]++] = i;
-        }
-
-    std::vector<std::pair<double, int> > best;
-    for (int i = 0; i < n; i++)
-    {
-        best.clear();
-        const Point c = cellOf(p[i]);
-        for (int ring = 0; ring <= std::max(cols, rows); ring++)
-        {
-            for (int cy = c.y - ring; cy <= c.y + ring; cy++)
-            {
-                if (cy < 0 || cy >= rows)
-                    continue;
-                const bool edgeRow = cy == c.y - ring || cy == c.y + ring;
-                for (int cx = c.x - ring; cx <= c.x + ring; cx += edgeRow ? 1 : 2 * std::max(ring, 1))
-                {
-                    if (cx < 0 || cx >= cols)
-                        continue;
-                    for (int m = start[cy * cols + cx]; m < start[cy * cols + cx + 1]; m++)
-                        if (members[m] != i)
-                        {
-                            const Point2d d = p[members[m]] - p[i];
-                            best.emplace_back(d.dot(d), members[m]);
-                        }
-                }
-            }
-            if ((int)best.size() >= k)
-            {
-                std::nth_element(best.begin(), best.begin() + (k - 1), best.end());
-                best.resize(k);
-                const double kth = std::max_element(best.begin(), best.end())->first;
-                // A node in the next ring is at least ring * cell away.
-                if (kth <= (ring * cell) * (ring * cell))
-                    break;
-            }
-        }
-        for (int j = 0; j < k; j++)
-            out[(size_t)i * k + j] = best[j].second;
-    }
-    return out;
-}
 
 double median(std::vector<double>& v)
 {
@@ -107,103 +30,155 @@ double median(std::vector<double>& v)
     return 0.5 * (v[h] + *std::max_element(v.begin(), v.begin() + h));
 }
 
-/** Least-squares plane per coordinate through the residuals r[j], j in use, of the nodes q, in
-    coordinates centred on p: its value at p in row 0, its gradient in rows 1 and 2. Collinear
-    nodes (a single row) give the mean and no gradient. */
-Matx32d fitPlane(const Point2d& p, const std::vector<Point2d>& q, const std::vector<Vec2d>& r,
-                 const std::vector<int>& use)
+/** A least-squares polynomial of degree 1 or 2 per coordinate through values at points, in
+    coordinates centred on a point and scaled to the points' spread; a rank-deficient fit
+    (collinear points) takes the minimum-norm solution. */
+class LocalPolynomial
 {
-    Matx33d A = Matx33d::zeros();
-    Matx32d b = Matx32d::zeros(), coef;
-    for (int j : use)
+public:
+    LocalPolynomial(const Point2d& centre, const std::vector<Point2d>& q, const std::vector<Vec2d>& r,
+                    const std::vector<int>& use, int degree)
+        : centre_(centre), terms_(degree == 1 ? 3 : 6)
     {
-        const Vec3d x(1, q[j].x - p.x, q[j].y - p.y);
-        A += x * x.t();
-        b += x * Matx12d(r[j][0], r[j][1]);
+        spread_ = 0;
+        for (int j : use)
+            spread_ += cv::norm(q[j] - centre);
+        spread_ = std::max(spread_ / use.size(), 1e-12);
+        Mat A((int)use.size(), terms_, CV_64F), B((int)use.size(), 2, CV_64F);
+        for (int row = 0; row < (int)use.size(); row++)
+        {
+            monomials(q[use[row]], A.ptr<double>(row));
+            B.at<double>(row, 0) = r[use[row]][0];
+            B.at<double>(row, 1) = r[use[row]][1];
+        }
+        solve(A, B, coef_, DECOMP_SVD);
     }
-    if (cv::determinant(A) > 1e-12 * std::pow(cv::trace(A), 3) && cv::solve(A, b, coef, DECOMP_CHOLESKY))
-        return coef;
-    coef = Matx32d::zeros();
-    for (int j : use)
-    {
-        coef(0, 0) += r[j][0] / use.size();
-        coef(0, 1) += r[j][1] / use.size();
-    }
-    return coef;
-}
 
-/** The indices of all but the kTrimmed largest of `cost`. */
-std::vector<int> allButWorst(const std::vector<double>& cost)
+    Vec2d at(const Point2d& p) const
+    {
+        double m[6];
+        monomials(p, m);
+        Vec2d v(0, 0);
+        for (int t = 0; t < terms_; t++)
+            v += m[t] * Vec2d(coef_.at<double>(t, 0), coef_.at<double>(t, 1));
+        return v;
+    }
+
+private:
+    void monomials(const Point2d& p, double* m) const
+    {
+        const double x = (p.x - centre_.x) / spread_, y = (p.y - centre_.y) / spread_;
+        m[0] = 1;
+        m[1] = x;
+        m[2] = y;
+        if (terms_ == 6)
+        {
+            m[3] = x * x;
+            m[4] = x * y;
+            m[5] = y * y;
+        }
+    }
+
+    Point2d centre_;
+    int terms_;
+    double spread_;
+    Mat coef_;
+};
+
+/** The indices of all but the `trimmed` largest of `cost`. */
+std::vector<int> allButWorst(const std::vector<double>& cost, int trimmed)
 {
     std::vector<int> order(cost.size());
     for (size_t j = 0; j < order.size(); j++)
         order[j] = (int)j;
     std::sort(order.begin(), order.end(), [&](int a, int b) { return cost[a] < cost[b]; });
-    order.resize(order.size() - kTrimmed);
+    order.resize(order.size() - trimmed);
     return order;
 }
 
-/** The residual at p predicted by the neighbours q with residuals r: a plane through all but the
-    kTrimmed farthest from their median, then through all but the kTrimmed that plane fits worst. */
-Vec2d planePrediction(const Point2d& p, const std::vector<Point2d>& q, const std::vector<Vec2d>& r)
+/** The value at p predicted by the neighbours q with values r: a local polynomial through all but
+    the `trimmed` it fits worst, twice. Residuals (degree 1) start from all but the `trimmed`
+    farthest from their median, which no outlier moves; positions (degree 2) vary across the
+    neighbourhood, and start from all but the `trimmed` that a plane through all of them fits
+    worst: a plane has too few terms to bend towards an outlier, as a quadratic can. */
+Vec2d localPrediction(const Point2d& p, const std::vector<Point2d>& q, const std::vector<Vec2d>& r, int degree,
+                      int trimmed)
 {
-    std::vector<double> xs(r.size()), ys(r.size()), cost(r.size());
+    std::vector<double> cost(r.size(), 0.0);
+    std::vector<int> use(r.size());
     for (size_t j = 0; j < r.size(); j++)
+        use[j] = (int)j;
+    if (degree == 1)
     {
-        xs[j] = r[j][0];
-        ys[j] = r[j][1];
+        std::vector<double> xs(r.size()), ys(r.size());
+        for (size_t j = 0; j < r.size(); j++)
+        {
+            xs[j] = r[j][0];
+            ys[j] = r[j][1];
+        }
+        const Vec2d level(median(xs), median(ys));
+        for (size_t j = 0; j < r.size(); j++)
+            cost[j] = cv::norm(r[j] - level);
+        use = allButWorst(cost, trimmed);
     }
-    const Vec2d level(median(xs), median(ys));
-    for (size_t j = 0; j < r.size(); j++)
-        cost[j] = cv::norm(r[j] - level);
-    const Matx32d first = fitPlane(p, q, r, allButWorst(cost));
-    for (size_t j = 0; j < r.size(); j++)
+    else
     {
-        const Vec3d x(1, q[j].x - p.x, q[j].y - p.y);
-        cost[j] = cv::norm(r[j] - Vec2d(x.dot(Vec3d(first(0, 0), first(1, 0), first(2, 0))),
-                                        x.dot(Vec3d(first(0, 1), first(1, 1), first(2, 1)))));
+        const LocalPolynomial plane(p, q, r, use, 1);
+        for (size_t j = 0; j < r.size(); j++)
+            cost[j] = cv::norm(r[j] - plane.at(q[j]));
+        use = allButWorst(cost, trimmed);
     }
-    const Matx32d plane = fitPlane(p, q, r, allButWorst(cost));
-    return Vec2d(plane(0, 0), plane(0, 1));
+    for (int round = 0; round < 2; round++)
+    {
+        const LocalPolynomial fit(p, q, r, use, degree);
+        for (size_t j = 0; j < r.size(); j++)
+            cost[j] = cv::norm(r[j] - fit.at(q[j]));
+        use = allButWorst(cost, trimmed);
+    }
+    return LocalPolynomial(p, q, r, use, degree).at(p);
 }
 
 } // namespace
 
-OutlierScan scanOutliers(const std::vector<Point2d>& positions, const std::vector<Vec2d>& residuals,
-                         const std::vector<uchar>& previous)
+OutlierScan scanOutliers(const std::vector<Point2d>& positions, const std::vector<Vec2d>& values,
+                         const std::vector<uchar>& previous, int degree, double minDeparture)
 {
-    CV_Assert(positions.size() == residuals.size());
+    CV_Assert(positions.size() == values.size());
     CV_Assert(previous.empty() || previous.size() == positions.size());
+    CV_Assert(degree == 1 || degree == 2);
+    const int k = degree == 1 ? kPlaneNeighbours : kQuadraticNeighbours, trimmed = k / 4;
     const int n = (int)positions.size();
     OutlierScan scan;
     scan.outlier.assign(n, 0);
     scan.departure.assign(n, 0.0);
-    // Neighbours come from the nodes that were not outliers, so that those do not pull the planes.
+    // Neighbours come from the nodes that were not outliers, so that those do not pull the fits.
     std::vector<uchar> reference(n, 1);
     for (size_t i = 0; i < previous.size(); i++)
         reference[i] = !previous[i];
-    if (std::count(reference.begin(), reference.end(), (uchar)1) <= kNeighbours)
+    if (std::count(reference.begin(), reference.end(), (uchar)1) <= k)
         return scan;
-    const std::vector<int> nb = nearestNeighbours(positions, reference, kNeighbours);
-    std::vector<Point2d> q(kNeighbours);
-    std::vector<Vec2d> r(kNeighbours);
-    for (int i = 0; i < n; i++)
-    {
-        for (int j = 0; j < kNeighbours; j++)
+    const std::vector<int> nb = nearestNeighbours(positions, reference, k);
+    parallel_for_(Range(0, n), [&](const Range& range) {
+        std::vector<Point2d> q(k);
+        std::vector<Vec2d> r(k);
+        for (int i = range.start; i < range.end; i++)
         {
-            q[j] = positions[nb[(size_t)i * kNeighbours + j]];
-            r[j] = residuals[nb[(size_t)i * kNeighbours + j]];
+            for (int j = 0; j < k; j++)
+            {
+                q[j] = positions[nb[(size_t)i * k + j]];
+                r[j] = values[nb[(size_t)i * k + j]];
+            }
+            scan.departure[i] = cv::norm(values[i] - localPrediction(positions[i], q, r, degree, trimmed));
         }
-        scan.departure[i] = cv::norm(residuals[i] - planePrediction(positions[i], q, r));
-    }
+    });
     // For Gaussian noise of sigma per coordinate the departure is about Rayleigh with scale
-    // sigma sqrt(1 + 1 / m) (the plane through m nodes adds its own variance), whose median is that
-    // scale times sqrt(2 ln 2); it passes 5 of its scales with probability exp(-12.5) = 4e-6.
+    // sigma sqrt(1 + terms / m) (the fit through m nodes adds its own variance), whose median is
+    // that scale times sqrt(2 ln 2); it passes 5 of its scales with probability exp(-12.5) = 4e-6.
     std::vector<double> sorted = scan.departure;
     const double scale = median(sorted) / std::sqrt(2 * std::log(2.0));
-    scan.sigma = scale / std::sqrt(1 + 1.0 / (kNeighbours - kTrimmed));
-    scan.rejectAbove = std::max(kRejectSigmas * scale, kMinDeparturePx);
-    scan.keepBelow = std::max(kKeepSigmas * scale, kMinDeparturePx);
+    scan.sigma = scale / std::sqrt(1 + (degree == 1 ? 3.0 : 6.0) / (k - trimmed));
+    scan.rejectAbove = std::max(kRejectSigmas * scale, minDeparture);
+    scan.keepBelow = std::max(kKeepSigmas * scale, minDeparture);
     for (int i = 0; i < n; i++)
     {
         const bool was = !previous.empty() && previous[i];

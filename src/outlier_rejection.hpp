@@ -27,17 +27,21 @@ struct OutlierScan
     double keepBelow = 0;         //!< an outlier comes back when its departure falls below this (px)
 };
 
-/** Compares each node's residual with the one its nearest neighbours in the image predict (a
-    plane through theirs, robust to a few outliers among them; all views pooled: the distortion is
-    a function of the image position): a detector's mistake departs from it by far more than the
-    noise, while a model too stiff for the field leaves residuals that vary smoothly and cancel in
-    the difference. A node is an outlier when its
-    departure exceeds 5 sigma, or it was one (`previous`, may be empty) and its departure is still
-    above 4 sigma, so that the set settles; departures below 0.01 px never count (noise-free nodes).
-    @param positions nodes in the distorted image (px).
-    @param residuals observed - predicted (px), one per position. */
-CV_EXPORTS OutlierScan scanOutliers(const std::vector<Point2d>& positions, const std::vector<Vec2d>& residuals,
-                                    const std::vector<uchar>& previous);
+/** Compares each node's value with the one its nearest neighbours predict: a local polynomial of
+    `degree` through theirs, robust to a few outliers among them. Residuals after a fit (degree 1,
+    positions in the image, all views pooled: the distortion is a function of the image position):
+    a detector's mistake departs by far more than the noise, while a model too stiff for the field
+    leaves residuals that vary smoothly and cancel in the difference. Image positions before any
+    fit (degree 2, positions on the target, one view): the distortion and the view's homography are
+    smooth, and a local quadratic follows them to well below the noise. A node is an outlier when
+    its departure exceeds 5 sigma, or it was one (`previous`, may be empty) and its departure is
+    still above 4 sigma, so that the set settles; departures below minDeparture never count
+    (noise-free nodes; before a fit, where the quadratic leaves a field's finer structure, only
+    gross mistakes should).
+    @param positions where the nodes are (image px, or target units).
+    @param values what is compared (px), one per position. */
+CV_EXPORTS OutlierScan scanOutliers(const std::vector<Point2d>& positions, const std::vector<Vec2d>& values,
+                                    const std::vector<uchar>& previous, int degree = 1, double minDeparture = 0.01);
 
 }}} // namespace cv::microdistort::detail
 

@@ -275,7 +275,7 @@ int runStress(const StressOptions& o)
             missed += r.missed;
             csv << cell.family << ",\"" << cell.label << "\"," << k << "," << r.nodes << "," << r.ours << ","
                 << r.bestName << "," << r.best << "," << r.ours / r.best << "," << (int)r.reliable << "," << r.clean << ","
-                << r.moved << "," << r.missed << ",\"" << r.summary << "\"\n";
+                << r.moved << "," << r.missed << ",\"" << r.summary << "\"\n" << std::flush;
         }
         const std::string bestName = std::max_element(bestNames.begin(), bestNames.end(),
             [](const std::pair<const std::string, int>& a, const std::pair<const std::string, int>& b) {

@@ -59,6 +59,62 @@ CV_EXPORTS_W int refineDotCenters(InputArray image, InputOutputArray centers, do
                                   TermCriteria criteria = TermCriteria(TermCriteria::COUNT + TermCriteria::EPS, 10, 1e-4),
                                   OutputArray status = noArray());
 
+//! What findDotGrid() made of each dot candidate.
+enum DotStatus
+{
+    DOT_INDEXED = 0,      //!< a dot of the lattice, with its index
+    DOT_NOT_INDEXED = 1,  //!< a dot, but not connected to the lattice grown from the centre (or a duplicate index)
+    DOT_CLIPPED = 2,      //!< touches the image border or a region without background (vignetting): its centre is biased
+    DOT_REJECTED = 3      //!< not a dot: its area or shape is not a dot's (dust, scratches, merged dots)
+};
+
+/** @brief Parameters of findDotGrid(). */
+struct CV_EXPORTS_W_SIMPLE DotGridParams
+{
+    CV_WRAP DotGridParams();
+    //! One of #DotPolarity (default #DOTS_DARK).
+    CV_PROP_RW int polarity;
+    /** Largest dot diameter expected, px; 0 (default) = 1/30 of the larger image side. It sizes the
+    background estimate, which must not follow the dots. */
+    CV_PROP_RW double maxDotDiameter;
+    /** Refine the centres with refineDotCenters() (default false: the centroid of the dot's contrast
+    over its own window, which is as good on the real images measured, and needs no ring around
+    the dot). */
+    CV_PROP_RW bool refineCenters;
+};
+
+/** @brief Finds the dots of a dot-grid target, which may overfill the view, and indexes the part
+of its lattice that is visible.
+
+The background is estimated at a quarter of the resolution by a morphological closing (dark dots;
+an opening for bright ones) with a kernel larger than a dot, and each pixel's contrast against it,
+\f$1 - I / b\f$ for dark dots, is thresholded (Otsu). Connected components whose area is within
+0.4-2.0 times the median area and whose shape is a disc's are dots; larger or irregular ones
+(dust, scratches, merged dots) are rejected, and dots that touch the image border or a region
+without background (a vignetted corner) are marked clipped. A dot's centre is the centroid of its
+contrast over a disc of 1.25 r + 2 px about it (iterated), r estimated from the median area,
+pixels of other components excluded. The lattice is grown from the dot nearest the image centre:
+each indexed dot predicts its four lattice neighbours from its own local lattice vectors, which
+every step updates, so that it follows strong distortion (25 % barrel) and any rotation of the
+target, and gaps of missing dots are crossed from other directions. A dot whose position departs
+by more than a quarter of a lattice step from the affine map of its indexed neighbours is not
+indexed.
+
+@param image single-channel image, CV_8U, CV_16U or CV_32F.
+@param imagePoints output N×1 CV_64FC2: the centres of the indexed dots, px.
+@param gridIndices output N×1 CV_32SC2: their lattice indices (column, row), the dot nearest the
+image centre at (0, 0), columns along the lattice axis nearer to the image x axis; object points
+are these times the pitch.
+@param params see DotGridParams.
+@param candidates optional output M×1 CV_64FC2: every dot candidate's centre, px.
+@param candidateStatus optional output M×1 CV_8U: a #DotStatus per candidate.
+@return the number of indexed dots N (0 when no lattice is found).
+@sa refineDotCenters, GenericDistortion::fit
+*/
+CV_EXPORTS_W int findDotGrid(InputArray image, OutputArray imagePoints, OutputArray gridIndices,
+                             const DotGridParams& params = DotGridParams(), OutputArray candidates = noArray(),
+                             OutputArray candidateStatus = noArray());
+
 //! @}
 
 }} // namespace cv::microdistort

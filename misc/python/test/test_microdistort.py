@@ -286,6 +286,38 @@ class microdistort_test(NewOpenCVTests):
             cv.microdistort.refineDotCenters(cv.merge([img, img, img]), start, r)
 
 
+    def test_find_dot_grid(self):
+        # A rotated dot lattice (pitch 30 px) that overfills a 640 x 480 view, one dot missing.
+        h, w, pitch, a = 480, 640, 30.0, np.deg2rad(8.0)
+        img = np.full((h, w), 210, np.uint8)
+        R = np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
+        drawn = {}
+        for j in range(-15, 16):
+            for i in range(-15, 16):
+                if (i, j) == (3, 2):
+                    continue
+                x, y = R.dot([i * pitch, j * pitch]) + [w / 2.0, h / 2.0]
+                if 0 <= x < w and 0 <= y < h:
+                    cv.circle(img, (int(round(x * 16)), int(round(y * 16))), 7 * 16, 30, -1, cv.LINE_AA, 4)
+                    drawn[(i, j)] = (x, y)
+        img = cv.GaussianBlur(img, (0, 0), 1.0)
+        n, points, indices = cv.microdistort.findDotGrid(img)
+        self.assertEqual(points.shape[0], n)
+        self.assertEqual(indices.shape[0], n)
+        self.assertGreater(n, 250)
+        # Indices are lattice coordinates up to the grid's origin (and a quarter turn): differences
+        # between indexed dots are those of their true lattice positions.
+        pts = points.reshape(-1, 2)
+        idx = indices.reshape(-1, 2)
+        truth_pts = np.array(list(drawn.values()))
+        truth_idx = np.array(list(drawn.keys()))
+        nearest = [int(np.argmin(np.sum((truth_pts - p) ** 2, axis=1))) for p in pts]
+        self.assertLess(max(np.hypot(*(truth_pts[k] - p)) for k, p in zip(nearest, pts)), 0.2)
+        d_found = idx - idx[0]
+        d_true = truth_idx[nearest] - truth_idx[nearest[0]]
+        self.assertTrue(np.array_equal(d_found, d_true) or np.array_equal(d_found[:, ::-1] * [1, -1], d_true)
+                        or np.array_equal(d_found[:, ::-1] * [-1, 1], d_true))
+
     def test_save_load_yml(self):
         model = fitted_model()['model']
         fname = os.path.join(self.tmpdir, "model.yml")
