@@ -192,6 +192,10 @@ if(BUILD_TESTING AND MD_BUILD_TESTS)
   if(TARGET opencv_imgcodecs)
     target_link_libraries(opencv_test_microdistort PRIVATE opencv_imgcodecs)
   endif()
+  if(MD_ENABLE_SANITIZERS)
+    # The long real-image tests (a dozen multi-view fits) run in the Release tree only.
+    target_compile_definitions(opencv_test_microdistort PRIVATE MD_SANITIZED_BUILD=1)
+  endif()
   # The real images stay outside the repository, in the project's shared/ folder beside it.
   target_compile_definitions(opencv_test_microdistort PRIVATE MD_TEST_DATA_DIR="${md_test_data_dir}"
     MD_SHARED_DATA_DIR="${CMAKE_CURRENT_LIST_DIR}/../shared/data")

@@ -88,9 +88,13 @@ VarProProblem::VarProProblem(const std::vector<ViewData>& views, const Distortio
     // more beyond the image corners, where the spline would only extrapolate (quadratically, for
     // the cubic kernel) and could not follow the profile.
     double rmaxNodes = 0;
-    for (size_t v = 0; v < views_.size(); v++)
-        for (const Point2d& a : targetN_[v])
-            rmaxNodes = std::max(rmaxNodes, cv::norm(applyH(start.H[v], a) - start.center));
+    if (config.numRadii > 0)
+    {
+        CV_CheckEQ(start.H.size(), views_.size(), "one start homography per view");
+        for (size_t v = 0; v < views_.size(); v++)
+            for (const Point2d& a : targetN_[v])
+                rmaxNodes = std::max(rmaxNodes, cv::norm(applyH(start.H[v], a) - start.center));
+    }
     base_.setRadii(config.numRadii, base.radialKernel, rmaxNodes);
 
     const int K = base_.numControl();

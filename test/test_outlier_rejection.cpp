@@ -14,10 +14,18 @@ using cv::microdistort::detail::scanOutliers;
 
 /** A 40 x 30 grid of nodes (pitch 50 px) with residuals: a smooth field of 1 px (what a model too
     stiff for the distortion leaves) plus noise of sigma per coordinate. */
-void makeNodes(double sigma, RNG& rng, std::vector<Point2d>& pos, std::vector<Vec2d>& res)
+struct Nodes
 {
-    pos.clear();
-    res.clear();
+    std::vector<Point2d> pos;
+    std::vector<Vec2d> res;
+};
+
+Nodes makeNodes(double sigma, uint64 seed)
+{
+    RNG rng(seed);
+    Nodes nodes;
+    std::vector<Point2d>& pos = nodes.pos;
+    std::vector<Vec2d>& res = nodes.res;
     for (int y = 0; y < 30; y++)
         for (int x = 0; x < 40; x++)
         {
@@ -25,14 +33,14 @@ void makeNodes(double sigma, RNG& rng, std::vector<Point2d>& pos, std::vector<Ve
             pos.push_back(p);
             res.push_back(Vec2d(std::sin(p.x / 400) + rng.gaussian(sigma), std::cos(p.y / 300) + rng.gaussian(sigma)));
         }
+    return nodes;
 }
 
 TEST(Microdistort_OutlierRejection, smooth_misfit_is_not_an_outlier)
 {
-    RNG rng(0x0a1);
-    std::vector<Point2d> pos;
-    std::vector<Vec2d> res;
-    makeNodes(0.05, rng, pos, res);
+    Nodes nodes = makeNodes(0.05, 0x0a1);
+    std::vector<Point2d>& pos = nodes.pos;
+    std::vector<Vec2d>& res = nodes.res;
     const OutlierScan scan = scanOutliers(pos, res, std::vector<uchar>());
     EXPECT_EQ(0, countNonZero(scan.outlier));
     EXPECT_NEAR(0.05, scan.sigma, 0.01);   // the noise, not the 1 px field
@@ -40,10 +48,9 @@ TEST(Microdistort_OutlierRejection, smooth_misfit_is_not_an_outlier)
 
 TEST(Microdistort_OutlierRejection, departures_beyond_five_sigma_are_outliers)
 {
-    RNG rng(0x0a2);
-    std::vector<Point2d> pos;
-    std::vector<Vec2d> res;
-    makeNodes(0.05, rng, pos, res);
+    Nodes nodes = makeNodes(0.05, 0x0a2);
+    std::vector<Point2d>& pos = nodes.pos;
+    std::vector<Vec2d>& res = nodes.res;
     const int spikes[] = { 0, 39, 600, 601, 1199 };   // corners, and two neighbours
     for (int i : spikes)
         res[i] += Vec2d(0.6, -0.5);   // 0.78 px, 14 sigma
@@ -56,10 +63,9 @@ TEST(Microdistort_OutlierRejection, departures_beyond_five_sigma_are_outliers)
 
 TEST(Microdistort_OutlierRejection, an_outlier_stays_one_until_below_four_sigma)
 {
-    RNG rng(0x0a3);
-    std::vector<Point2d> pos;
-    std::vector<Vec2d> res;
-    makeNodes(0.05, rng, pos, res);
+    Nodes nodes = makeNodes(0.05, 0x0a3);
+    std::vector<Point2d>& pos = nodes.pos;
+    std::vector<Vec2d>& res = nodes.res;
     const OutlierScan clean = scanOutliers(pos, res, std::vector<uchar>());
     // Node 300 departs by 4.5 departure scales: not new, but a known outlier stays one.
     const double scale = clean.rejectAbove / 5;
@@ -75,10 +81,9 @@ TEST(Microdistort_OutlierRejection, an_outlier_stays_one_until_below_four_sigma)
 
 TEST(Microdistort_OutlierRejection, noise_free_nodes_keep_a_floor)
 {
-    RNG rng(0x0a4);
-    std::vector<Point2d> pos;
-    std::vector<Vec2d> res;
-    makeNodes(0.0, rng, pos, res);
+    Nodes nodes = makeNodes(0.0, 0x0a4);
+    std::vector<Point2d>& pos = nodes.pos;
+    std::vector<Vec2d>& res = nodes.res;
     res[500] += Vec2d(0.005, 0);   // far beyond the (zero) noise, but immaterial
     res[700] += Vec2d(0.05, 0);
     const OutlierScan scan = scanOutliers(pos, res, std::vector<uchar>());

@@ -102,6 +102,9 @@ double homographyResidual(const std::vector<Point2d>& object, const std::vector<
 
 TEST(Microdistort_RealChessboards, leave_one_view_out_against_calibrateCamera)
 {
+#ifdef MD_SANITIZED_BUILD
+    MD_TEST_SKIP("13 fits of 12 views take many minutes under the sanitizers: run in the Release build");
+#endif
     const std::string first = sharedPath("opencv-chessboard/left01.jpg");
     MD_SKIP_WITHOUT(first);
     std::vector<std::vector<Point3f> > object;
