@@ -301,10 +301,12 @@ class microdistort_test(NewOpenCVTests):
                     cv.circle(img, (int(round(x * 16)), int(round(y * 16))), 7 * 16, 30, -1, cv.LINE_AA, 4)
                     drawn[(i, j)] = (x, y)
         img = cv.GaussianBlur(img, (0, 0), 1.0)
-        n, points, indices = cv.microdistort.findDotGrid(img)
+        n, points, indices, candidates, status = cv.microdistort.findDotGrid(img)
         self.assertEqual(points.shape[0], n)
         self.assertEqual(indices.shape[0], n)
         self.assertGreater(n, 250)
+        self.assertEqual(candidates.shape[0], status.shape[0])
+        self.assertEqual(int(np.sum(status == cv.microdistort.DOT_INDEXED)), n)
         # Indices are lattice coordinates up to the grid's origin (and a quarter turn): differences
         # between indexed dots are those of their true lattice positions.
         pts = points.reshape(-1, 2)
