@@ -53,12 +53,16 @@ std::string largeResidualWarning(const std::vector<ViewData>& views, const std::
     const double limit = std::max(6 * sigma, 1e-3);
     int count = 0;
     size_t worst = 0;
+    double worstLength = 0;
     for (size_t k = 0; k < residuals.size(); k++)
         if (!outlier[k] && cv::norm(residuals[k]) > limit)
         {
             count++;
-            if (cv::norm(residuals[k]) > cv::norm(residuals[worst]) || outlier[worst])
+            if (cv::norm(residuals[k]) > worstLength)
+            {
+                worstLength = cv::norm(residuals[k]);
                 worst = k;
+            }
         }
     if (count == 0)
         return std::string();
@@ -66,7 +70,7 @@ std::string largeResidualWarning(const std::vector<ViewData>& views, const std::
     char buf[256];
     std::snprintf(buf, sizeof(buf), "warning: %d node(s) with a residual over 6 sigma (%.4f px, sigma from the median "
                   "residual), the largest %.4f px at view %d, node %d: mis-detected, or a misfit there\n",
-                  count, limit, cv::norm(residuals[worst]), w.x, w.y);
+                  count, limit, worstLength, w.x, w.y);
     return buf;
 }
 
@@ -98,7 +102,6 @@ std::string rejectionLine(const std::vector<ViewData>& views, const std::vector<
 struct FitPass
 {
     ModelState state;            // everything but the residuals, masks and the verdict
-    ModelConfig config;          // the chosen configuration
     ScoredCandidate chosen;      // the selection's choice, which refitChosen() fits again
     double prior = 0;            // the COD prior of the fit
     bool lensLike = true;
@@ -277,7 +280,6 @@ FitPass finishFit(const std::vector<ViewData>& views, const DistortionModel& bas
         state.model = problem->makeModel(theta, sys, best.config.smoothing, &rss, &pass.info);
         pass.lensLike = isLensLike(state.model, problem->idealNodes(theta), &pass.minDet, &pass.requiredDet);
     }
-    pass.config = best.config;
     pass.numLinear = (int)sys.N.rows();
     state.smoothing = best.config.smoothing;
     state.cvError = crossValidationError(*problem, sys, best.config.smoothing, params.cvFolds);
@@ -431,10 +433,10 @@ void finishReport(const std::vector<ViewData>& views, const FitPass& pass, const
     std::string& report = state.report;
     const GenericDistortion::Params& params = state.params;
     const Point2d c = state.model.center, sd = state.centerStdDev;
-    report += "Chosen: " + describeStructure(pass.config) + "\n";
+    report += "Chosen: " + describeStructure(pass.chosen.config) + "\n";
     if (!params.estimateCenter)
         report += format("COD: (%.3f, %.3f) px, held fixed\n", c.x, c.y);
-    else if (pass.config.refineCenter)
+    else if (pass.chosen.config.refineCenter)
         report += format("COD: refined (%.3f, %.3f) px, standard deviation (%.3f, ", c.x, c.y, sd.x) +
                   format("%.3f) px\n", sd.y);
     else
