@@ -6,7 +6,7 @@
 #define OPENCV_MICRODISTORT_TEST_ANCHORS_HPP
 
 // The parametric and interpolating alternatives ("anchors") GenericDistortion is measured against
-// (issue 4), fitted on the same nodes: OpenCV's single-view calibrateCamera with 5/8/12/14
+// fitted on the same nodes: OpenCV's single-view calibrateCamera with 5/8/12/14
 // coefficients, global polynomial warps of orders 3/5/7 and thin-plate-spline interpolation. Each
 // maps distorted pixels to its own corrected frame (OpenCV: ideal pixels; warps and TPS: target
 // units); the frame-free error compares them on equal terms. Used by the accuracy benchmark
@@ -85,7 +85,7 @@ minimising GCV over a log grid (a small, data-driven smoothing that gives TPS it
 */
 cv::Ptr<Anchor> makeThinPlateAnchor(bool gcvSmoothing);
 
-/** @brief The anchors of issue 4, in table order: opencv5, opencv8, opencv12, opencv14 (500
+/** @brief The anchors of the accuracy benchmark, in table order: opencv5, opencv8, opencv12, opencv14 (500
 iterations in undistortPoints), the same four with OpenCV's default 5 iterations, poly3, poly5,
 poly7, tps (lambda 0), tps-gcv. */
 std::vector<cv::Ptr<Anchor>> makeAllAnchors();

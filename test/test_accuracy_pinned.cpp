@@ -2,7 +2,7 @@
 // It is subject to the license terms in the LICENSE file found in the top-level directory
 // of this distribution and at http://opencv.org/license.html.
 
-// Pinned rows of the accuracy benchmark (bench/accuracy, issue 4): a few fast scenarios asserting
+// Pinned rows of the accuracy benchmark (bench/accuracy): a few fast scenarios asserting
 // the issue's acceptance ratios against the anchors fitted on the same nodes, so that accuracy
 // regressions fail CI. 1224x1024 image with the truths scaled to it, pitch 50 px (~480 nodes, the
 // node density of the benchmark's 2448x2048 at 100 px), sigma 0.05 px. The tolerances are the
@@ -75,7 +75,7 @@ TEST_P(Microdistort_AccuracyPinnedParametric, within_1_25_of_best_anchor)
     ASSERT_EQ(0, scores[0].error.numNonFinite);
     const int best = bestScore(scores, ANCHOR_FAMILY_ANY);
     ASSERT_GE(best, 1);
-    EXPECT_LE(scores[0].error.rmsInside, 1.25 * scores[best].error.rmsInside);   // px / px: issue 4
+    EXPECT_LE(scores[0].error.rmsInside, 1.25 * scores[best].error.rmsInside);   // px / px: within 1.25 x the best anchor
 }
 
 const int kPinnedParametric[] = { TRUTH_BROWN_CONRADY, TRUTH_RATIONAL_PRISM, TRUTH_STRONG_BARREL };
@@ -84,7 +84,7 @@ INSTANTIATE_TEST_CASE_P(/**/, Microdistort_AccuracyPinnedParametric, testing::Va
 typedef testing::TestWithParam<int> Microdistort_AccuracyPinnedNonParametric;
 
 // Non-parametric truths: ours at most half the best OpenCV model (today ~0.2-0.35, so one seed).
-// Issue 4 also asks for <= 0.8 x the best anchor of any kind there; not met yet (TPS with GCV
+// The benchmark's stricter line is <= 0.8 x the best anchor of any kind there; not met yet (TPS with GCV
 // smoothing and the 5th-order polynomial come within 0.9-1.15 x of ours), so not pinned.
 TEST_P(Microdistort_AccuracyPinnedNonParametric, half_of_best_opencv)
 {
@@ -95,7 +95,7 @@ TEST_P(Microdistort_AccuracyPinnedNonParametric, half_of_best_opencv)
     ASSERT_EQ(0, scores[0].error.numNonFinite);
     const int bestOpenCV = bestScore(scores, ANCHOR_FAMILY_OPENCV);
     ASSERT_GE(bestOpenCV, 1);
-    EXPECT_LE(scores[0].error.rmsInside, 0.5 * scores[bestOpenCV].error.rmsInside);   // px / px: issue 4
+    EXPECT_LE(scores[0].error.rmsInside, 0.5 * scores[bestOpenCV].error.rmsInside);   // px / px: half the best OpenCV model
 }
 
 const int kPinnedNonParametric[] = { TRUTH_RADIAL_BUMPS, TRUTH_RADIAL_WAVES };
@@ -110,7 +110,7 @@ TEST(Microdistort_AccuracyPinned, no_distortion_below_0_01px)
         const std::vector<ModelScore> scores = scorePinned(TRUTH_NONE, std::vector<uint64>(1, seed), false, trace);
         SCOPED_TRACE(trace);
         ASSERT_EQ(0, scores[0].error.numNonFinite);
-        EXPECT_LE(scores[0].error.rmsInside, 0.01);   // px: issue 4
+        EXPECT_LE(scores[0].error.rmsInside, 0.01);   // px: no distortion in, none out
     }
 }
 

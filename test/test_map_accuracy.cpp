@@ -109,7 +109,7 @@ TEST_P(Microdistort_MapAccuracyFitted, truth)
     SCOPED_TRACE(truth->name() + ": " + fitted->getFitReport());
 
     // Identity projection: the displacement from the pixel is interpolated; the default tolerance
-    // (the CV_32F maps within 1e-4 px below 1024 px) and the loose one of issue 5 (within 1e-3 px).
+    // (the CV_32F maps within 1e-4 px below 1024 px) and the loose one the maps promise at the largest sizes (within 1e-3 px).
     Mat mx, my;
     MapBuildInfo info;
     for (double tol : { MAP_INTERP_TOL_PX, 7.5e-4 })

@@ -5,7 +5,7 @@
 #ifndef OPENCV_MICRODISTORT_TEST_RENDERER_HPP
 #define OPENCV_MICRODISTORT_TEST_RENDERER_HPP
 
-// Rendered calibration images seen through a known distortion (issue 4, item 6): a chessboard or a
+// Rendered calibration images seen through a known distortion (so that detection error is part of the accuracy measured): a chessboard or a
 // dot grid on a planar target, imaged by a homography and a DistortionTruth, area-sampled, blurred
 // by a Gaussian PSF, darkened by vignetting, with photon (Poisson) and read noise, quantised to 8
 // bits. Then detected (OpenCV's detectors, the dot centres refined by the module), so that detection

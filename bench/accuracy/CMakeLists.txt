@@ -1,4 +1,4 @@
-# Accuracy benchmark (issue 4); standalone build only (added by the top-level standalone branch).
+# Accuracy benchmark against OpenCV's models, polynomial warps and TPS; standalone build only.
 # It compiles the gtest-free test helpers itself. test_truths.cpp and test_frame_free_error.cpp
 # include test_precomp.hpp, which includes <gtest/gtest.h> standalone: hence GTest (headers only;
 # no gtest symbol is used).

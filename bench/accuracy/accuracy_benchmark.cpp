@@ -2,7 +2,7 @@
 // It is subject to the license terms in the LICENSE file found in the top-level directory
 // of this distribution and at http://opencv.org/license.html.
 
-// Accuracy benchmark of cv::microdistort::GenericDistortion (issue 4): the model and its
+// Accuracy benchmark of cv::microdistort::GenericDistortion: the model and its
 // alternatives (OpenCV's calibrateCamera with 5/8/12/14 coefficients, polynomial warps, thin-plate
 // splines; test/anchors.hpp) fitted on the same nodes in the same run and scored with the
 // frame-free error (test/test_frame_free_error.hpp) on known distortion fields
@@ -52,7 +52,7 @@ const char* keys =
     "{ mode         | table    | comma-separated: table, sweeps, rendered, all (= those three), stress }"
     "{ families     | all      | stress families: all, or comma-separated radial, centre, decentring, outliers, density, coverage, local }"
     "{ sigma        | 0.05     | node noise sigma for table and the radii/lattice sweeps, px }"
-    "{ pitch        | 100      | grid pitch, px (60, 100, 160 in issue 4) }"
+    "{ pitch        | 100      | grid pitch, px (60, 100 and 160 are the sweeps' densities) }"
     "{ width        | 2448     | image width, px }"
     "{ height       | 2048     | image height, px }"
     "{ truths       | all      | truths of the table and rendered modes: all, or comma-separated names }"
@@ -167,10 +167,10 @@ Scenario aggregate(const std::vector<Scenario>& trials)
     return s;
 }
 
-//! The truths with a non-parametric asymmetric part (issue 4's stricter criteria).
+//! The truths with a non-parametric asymmetric part (held to the stricter checks: <= 0.5 x the best OpenCV model, <= 0.8 x the best anchor).
 bool isNonParametric(const std::string& truth) { return truth == "radial_bumps" || truth == "radial_waves"; }
 
-//! Issue 4's acceptance checks on one scenario.
+//! The acceptance checks on one scenario.
 struct Verdict
 {
     int bestAnchor, bestOpenCV;
@@ -201,7 +201,7 @@ Verdict judge(const Scenario& s, double anchorFactor)
 }
 
 /** Prints the truth x model table (models as rows, scenarios as columns, "RMS inside/whole",
-    '*' = best anchor of the column) and the per-scenario verdicts of issue 4: for synthetic
+    '*' = best anchor of the column) and the per-scenario verdicts: for synthetic
     grids all its checks, for rendered images its one check there (ours <= best anchor; the
     rendered pattern lies inside the image, so the whole-image figure is mostly extrapolation).
     Returns the number of failed checks. */
@@ -227,7 +227,7 @@ int printTable(const std::string& title, const std::vector<Scenario>& rows, bool
         std::printf("\n");
     }
     std::printf("\n%-14s %-8s %-17s %-10s %-17s %-11s %-7s %s\n", "truth", "ours", "best anchor", "ours/best", "best OpenCV",
-                "ours/bestCV", "all/in", "checks (issue 4)");
+                "ours/bestCV", "all/in", "checks");
     int failed = 0;
     for (const Scenario& s : rows)
     {
@@ -496,7 +496,7 @@ struct RenderedDetection
 };
 
 //! Mode "rendered": chessboard and dot-grid images through every truth, detected, fitted, scored.
-//! Each dot image is scored twice, with the module's refined centres (what issue 4 checks) and with
+//! Each dot image is scored twice, with the module's refined centres (what the checks judge) and with
 //! OpenCV's blob centres as they come (a diagnostic: what the refinement is worth).
 void runRendered(const Config& c)
 {

@@ -1,5 +1,5 @@
-# Side-by-side speed benchmark of map generation and point correction against calib3d (issue 5);
-# standalone build only (added by the top-level standalone branch).
+# Side-by-side speed benchmark of map generation and point correction against calib3d;
+# standalone build only.
 add_executable(microdistort_bench_perf perf_benchmark.cpp "${CMAKE_CURRENT_LIST_DIR}/../../perf/perf_models.hpp")
 target_include_directories(microdistort_bench_perf PRIVATE "${CMAKE_CURRENT_LIST_DIR}/../../perf" "${CMAKE_CURRENT_LIST_DIR}/../..")
 target_link_libraries(microdistort_bench_perf PRIVATE opencv_microdistort opencv_calib3d)

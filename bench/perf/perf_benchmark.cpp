@@ -239,7 +239,7 @@ int main(int argc, char** argv)
                 [&](int m1type, Mat& m1, Mat& m2) { model->initUndistortRectifyMap(size, m1type, m1, m2); });
     }
 
-    // The looser tolerance of issue 5 (maps within 1e-3 px of the model).
+    // The looser tolerance the maps promise at the largest sizes (within 1e-3 px of the model).
     {
         const Size size(2448, 2048);
         const double tol = 7.5e-4;
