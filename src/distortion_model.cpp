@@ -103,6 +103,18 @@ void DistortionModel::setPolynomial(int degree)
     polyCoeffs.assign(polyTerms.size(), 0.0);
 }
 
+void DistortionModel::radialProfile(double rho, double& delta, double& ddelta) const
+{
+    delta = ddelta = 0;
+    if (rho <= kTinyRadius)
+        return;
+    for (size_t j = 0; j < radii.size(); j++)
+    {
+        delta += radialWeights[j] * radialPsi(radialKernel, radialShape, rho, radii[j]);
+        ddelta += radialWeights[j] * radialPsiPrime(radialKernel, radialShape, rho, radii[j]);
+    }
+}
+
 Point2d DistortionModel::forward(Point2d u) const
 {
     Matx22d J;
@@ -119,12 +131,8 @@ Point2d DistortionModel::forward(Point2d u, Matx22d& J) const
     const double rho = std::sqrt(v.dot(v));
     if (!radii.empty() && rho > kTinyRadius)
     {
-        double delta = 0, ddelta = 0;
-        for (size_t j = 0; j < radii.size(); j++)
-        {
-            delta += radialWeights[j] * radialPsi(radialKernel, radialShape, rho, radii[j]);
-            ddelta += radialWeights[j] * radialPsiPrime(radialKernel, radialShape, rho, radii[j]);
-        }
+        double delta, ddelta;
+        radialProfile(rho, delta, ddelta);
         const Point2d n = v * (1.0 / rho);
         const double g = delta / rho;
         d += n * delta;

@@ -87,6 +87,8 @@ struct CV_EXPORTS DistortionModel
         the radii present, coefficients 0. */
     void setPolynomial(int degree);
 
+    /** The radial part delta(rho) and its derivative, both normalised; 0 at rho <= 1e-12. */
+    void radialProfile(double rho, double& delta, double& ddelta) const;
     /** Forward model at a pixel. */
     Point2d forward(Point2d u) const;
     /** Forward model with its Jacobian dD/du. */

@@ -215,6 +215,24 @@ public:
         CV_CheckLT(view, (int)state_.inlierMasks.size(), "view index out of range");
         state_.inlierMasks[view].copyTo(mask);
     }
+    void computeRadialProfile(InputArray radii, OutputArray displacement) const CV_OVERRIDE
+    {
+        checkFitted();
+        CV_CheckEQ(radii.channels(), 1, "radii must be single-channel");
+        CV_CheckDepth(radii.depth(), radii.depth() == CV_32F || radii.depth() == CV_64F, "radii must be CV_32F or CV_64F");
+        Mat rho;
+        radii.getMat().convertTo(rho, CV_64F);
+        const DistortionModel& m = state_.model;
+        Mat out(rho.size(), CV_64F);
+        for (int i = 0; i < rho.rows; i++)
+            for (int j = 0; j < rho.cols; j++)
+            {
+                double delta, ddelta;
+                m.radialProfile(rho.at<double>(i, j) / m.scale, delta, ddelta);
+                out.at<double>(i, j) = delta * m.scale;
+            }
+        out.copyTo(displacement);
+    }
     bool isReliable() const CV_OVERRIDE { checkFitted(); return state_.reliable; }
     bool isCenterFallback() const CV_OVERRIDE { return state_.centerFallback; }
     Point2d getCenterStdDev() const CV_OVERRIDE { return state_.centerStdDev; }

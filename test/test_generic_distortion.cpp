@@ -115,6 +115,46 @@ TEST(Microdistort_GenericDistortion, accessors_describe_the_fit)
     EXPECT_FALSE(f.model->getFitReport().empty());
 }
 
+TEST(Microdistort_GenericDistortion, radial_profile_is_the_radial_part_of_the_model)
+{
+    // Without the asymmetric part the model is u + n delta(|u - c|): the profile must reproduce
+    // distortPoints along any ray from the centre.
+    GenericDistortion::Params p = fixedParams();
+    p.useAsymmetric = false;
+    p.polynomialDegree = 0;
+    Fixture f(TRUTH_DIVISION, 0.05, p);
+    const Point2d c = f.model->getCenter();
+    std::vector<double> rho;
+    std::vector<Point2d> u;
+    for (int a = 0; a < 8; a++)
+        for (double r = 0; r <= 1500; r += 50)
+        {
+            rho.push_back(r);
+            u.push_back(c + r * Point2d(std::cos(a * CV_PI / 4 + 0.3), std::sin(a * CV_PI / 4 + 0.3)));
+        }
+    std::vector<Point2d> d;
+    f.model->distortPoints(u, d);
+    Mat delta;
+    f.model->computeRadialProfile(rho, delta);
+    ASSERT_EQ(CV_64F, delta.type());
+    ASSERT_EQ(rho.size(), delta.total());
+    double largest = 0;
+    for (size_t i = 0; i < u.size(); i++)
+    {
+        const Point2d n = rho[i] > 0 ? (u[i] - c) * (1.0 / rho[i]) : Point2d(0, 0);
+        EXPECT_LE(cv::norm(d[i] - u[i] - delta.at<double>((int)i) * n), 1e-9) << "rho " << rho[i];
+        largest = std::max(largest, std::abs(delta.at<double>((int)i)));
+    }
+    EXPECT_GT(largest, 1.0);   // the division truth is a real barrel: the profile is not zero
+
+    GenericDistortion::Params none = fixedParams();
+    none.numControlRadii = -1;
+    Fixture g(TRUTH_DIVISION, 0.05, none);
+    g.model->computeRadialProfile(rho, delta);
+    EXPECT_EQ(0.0, cvtest::norm(delta, NORM_INF));
+    EXPECT_THROW(GenericDistortion::create()->computeRadialProfile(rho, delta), cv::Exception);
+}
+
 TEST(Microdistort_GenericDistortion, fit_accepts_calibrateCamera_layouts)
 {
     Fixture& f = sharedFit();

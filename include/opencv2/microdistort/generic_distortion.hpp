@@ -299,6 +299,19 @@ public:
     @sa getNodeResiduals, isReliable
     */
     CV_WRAP virtual void getInlierMask(int view, OutputArray mask) const = 0;
+    /** @brief The radially symmetric part of the fitted distortion: its displacement along the
+    radius at given distances from the centre of distortion.
+
+    A node at distance \f$\rho\f$ from getCenter() in the ideal frame is moved outwards by
+    \f$\delta(\rho)\f$ (inwards where negative) before the asymmetric part is added. Zero
+    everywhere when the model has no radial part (getNumControlRadii() is 0).
+    @param radii distances from the centre, ideal-frame px (any shape, CV_32F or CV_64F, one
+    channel).
+    @param displacement output, same shape, CV_64F: \f$\delta\f$ in px.
+    @throws cv::Exception when the model is not fitted or loaded.
+    @sa getCenter, distortPoints
+    */
+    CV_WRAP virtual void computeRadialProfile(InputArray radii, OutputArray displacement) const = 0;
     /** @brief Standard deviation (px) of the COD in x and y, from the refinement's Gauss-Newton
     covariance; (0, 0) when the COD was fixed or not refined (with a lattice it keeps the value of
     the lattice-free fit, whose deviation is reported). Under noise the COD is much less well
