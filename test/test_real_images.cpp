@@ -100,6 +100,86 @@ double homographyResidual(const std::vector<Point2d>& object, const std::vector<
     return s;
 }
 
+/** Whether full = T crop + t for one of the 8 lattice symmetries T and one shift t. */
+bool sameBoardCoordinates(const std::vector<Vec2i>& crop, const std::vector<Vec2i>& full)
+{
+    for (int s = 0; s < 8; s++)
+    {
+        const int a = (s & 1) ? -1 : 1, b = (s & 2) ? -1 : 1;
+        const bool swap = (s & 4) != 0;
+        const auto apply = [&](const Vec2i& i) { return swap ? Vec2i(a * i[1], b * i[0]) : Vec2i(a * i[0], b * i[1]); };
+        const Vec2i t = full[0] - apply(crop[0]);
+        bool all = true;
+        for (size_t k = 0; k < crop.size() && all; k++)
+            all = apply(crop[k]) + t == full[k];
+        if (all)
+            return true;
+    }
+    return false;
+}
+
+TEST(Microdistort_RealChessboards, a_board_cut_by_the_view_keeps_its_board_coordinates)
+{
+    // Views cut through the board at a half, a third and a quarter of it, with several least
+    // pattern sizes: whatever is returned must be a corner of the board with its board
+    // coordinates (up to one shift and lattice symmetry). On the two boards seen nearly square on,
+    // each cut must yield most of the corners left in view by at least one pattern size; the
+    // detector finds little of the board turned by 40 degrees (left07) once it is cut.
+    for (const char* name : { "left01", "left03", "left07" })
+    {
+        const bool coverageExpected = std::string(name) != "left07";
+        const std::string path = sharedPath(cv::format("opencv-chessboard/%s.jpg", name));
+        MD_SKIP_WITHOUT(path);
+        const Mat im = imread(path, IMREAD_GRAYSCALE);
+        ASSERT_FALSE(im.empty());
+        Mat points, indices;
+        ASSERT_EQ(54, cv::microdistort::findChessboardGrid(im, Size(9, 6), points, indices, CALIB_CB_ACCURACY)) << name;
+        ASSERT_EQ(CV_64FC2, points.type());
+        ASSERT_EQ(CV_32SC2, indices.type());
+        const Rect box = boundingRect(Mat_<Point2f>(points));
+        for (int part : { 2, 3, 4 })
+        {
+            const Rect view(box.x + box.width / part, 0, im.cols - box.x - box.width / part, im.rows);
+            int inView = 0, best = 0;
+            for (int j = 0; j < points.rows; j++)
+                inView += view.contains(Point(points.at<Point2d>(j))) ? 1 : 0;
+            for (Size least : { Size(3, 3), Size(4, 3), Size(5, 4), Size(6, 4) })
+            {
+                Mat cutPoints, cutIndices;
+                const int n = cv::microdistort::findChessboardGrid(im(view), least, cutPoints, cutIndices);
+                best = std::max(best, n);
+                std::vector<Vec2i> crop, full;
+                for (int i = 0; i < n; i++)
+                {
+                    const Point2d p = cutPoints.at<Point2d>(i) + Point2d(view.x, view.y);
+                    int nearest = -1;
+                    for (int j = 0; j < points.rows; j++)
+                        if (cv::norm(points.at<Point2d>(j) - p) < 0.5)
+                            nearest = j;
+                    ASSERT_GE(nearest, 0) << name << " cut at 1/" << part << ", " << least << ": corner " << p
+                                          << " is not a corner of the board";
+                    crop.push_back(cutIndices.at<Vec2i>(i));
+                    full.push_back(indices.at<Vec2i>(nearest));
+                }
+                if (n > 0)
+                {
+                    EXPECT_TRUE(sameBoardCoordinates(crop, full)) << name << " cut at 1/" << part << ", " << least;
+                }
+            }
+            std::cout << cv::format("%s cut at 1/%d of the board: %d corners in view, up to %d found\n", name, part,
+                                    inView, best);
+            if (coverageExpected)
+            {
+                EXPECT_GE(best, inView * 2 / 3) << name << " cut at 1/" << part;
+            }
+        }
+    }
+    Mat points, indices;
+    EXPECT_EQ(0, cv::microdistort::findChessboardGrid(Mat(480, 640, CV_8U, Scalar(128)), Size(9, 6), points, indices));
+    EXPECT_EQ(0, points.rows);
+    EXPECT_THROW(cv::microdistort::findChessboardGrid(Mat(480, 640, CV_8U), Size(2, 6), points, indices), cv::Exception);
+}
+
 TEST(Microdistort_RealChessboards, leave_one_view_out_against_calibrateCamera)
 {
 #ifdef MD_SANITIZED_BUILD

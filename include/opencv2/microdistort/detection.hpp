@@ -115,6 +115,31 @@ CV_EXPORTS_W int findDotGrid(InputArray image, OutputArray imagePoints, OutputAr
                              const DotGridParams& params = DotGridParams(), OutputArray candidates = noArray(),
                              OutputArray candidateStatus = noArray());
 
+/** @brief Finds the inner corners of a chessboard that may overfill the view, with their board
+coordinates.
+
+A wrapper of cv::findChessboardCornersSBWithMeta with CALIB_CB_LARGER: the board may be larger
+than patternSize, which is the least part of it that must be visible, and every inner corner of the
+detected part is returned with its (column, row) on the board, so that the partly visible boards
+of a microscope's views can be calibrated.
+
+@param image 8-bit single-channel or BGR image.
+@param patternSize least number of inner corners (columns, rows) that must be visible; each at
+least 3.
+@param imagePoints output N×1 CV_64FC2: the corners, px.
+@param gridIndices output N×1 CV_32SC2: their (column, row) on the board; object points are these
+times the square size. With CALIB_CB_MARKER in flags, (0, 0) is the board's origin, the corner of
+the cell with the black marker dot, so that the coordinates agree between views; without it,
+(0, 0) is the first corner of the detected part, and views may differ by a shift or a turn of the
+board, which is harmless to GenericDistortion::fit (each view has its own homography).
+@param flags CALIB_CB_* flags of cv::findChessboardCornersSB (CALIB_CB_NORMALIZE_IMAGE,
+CALIB_CB_EXHAUSTIVE, CALIB_CB_ACCURACY, CALIB_CB_MARKER); CALIB_CB_LARGER is always added.
+@return the number of corners N (0 when no board is found).
+@sa findDotGrid, GenericDistortion::fit
+*/
+CV_EXPORTS_W int findChessboardGrid(InputArray image, Size patternSize, OutputArray imagePoints,
+                                    OutputArray gridIndices, int flags = 0);
+
 //! @}
 
 }} // namespace cv::microdistort
