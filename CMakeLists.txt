@@ -33,7 +33,7 @@ project(microdistort VERSION 0.1.0 LANGUAGES CXX)
 option(BUILD_SHARED_LIBS "Build opencv_microdistort as a shared library (as in-tree)" ON)
 option(MD_BUILD_TESTS "Build the accuracy tests (needs GoogleTest)" ON)
 option(MD_BUILD_PERF_TESTS "Build the perf tests on the ts_perf shim (needs GoogleTest)" ON)
-option(MD_BUILD_EXAMPLES "Build the samples (needs imgcodecs)" ON)
+option(MD_BUILD_EXAMPLES "Build the samples (needs imgcodecs and videoio)" ON)
 option(MD_WARNINGS_AS_ERRORS "Turn compiler warnings in our targets into errors" OFF)
 option(MD_ENABLE_SANITIZERS "Build our targets with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(MD_USE_CCACHE "Compile through ccache when it is installed" ON)
@@ -69,7 +69,7 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/lib")
 set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/lib")
 
-find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc calib3d OPTIONAL_COMPONENTS imgcodecs highgui)
+find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc calib3d OPTIONAL_COMPONENTS imgcodecs videoio highgui)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
 # OpenCV's GCC/Clang warning set (cmake/OpenCVCompilerOptions.cmake in opencv), plus the switches
@@ -236,20 +236,34 @@ endif()
 
 # ---- samples ----
 if(MD_BUILD_EXAMPLES)
-  if(TARGET opencv_imgcodecs)
+  # As OpenCV's own module samples (ocv_add_samples): imgcodecs, videoio and highgui.
+  if(TARGET opencv_imgcodecs AND TARGET opencv_videoio)
     file(GLOB md_sample_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_LIST_DIR}/samples/*.cpp")  # not recursive, as OpenCV
     foreach(md_sample ${md_sample_sources})
       get_filename_component(md_sample_name "${md_sample}" NAME_WE)
       set(md_sample_target example_microdistort_${md_sample_name})
       add_executable(${md_sample_target} "${md_sample}")
-      target_link_libraries(${md_sample_target} PRIVATE opencv_microdistort opencv_imgcodecs)
+      target_link_libraries(${md_sample_target} PRIVATE opencv_microdistort opencv_imgcodecs opencv_videoio)
       if(TARGET opencv_highgui)
         target_link_libraries(${md_sample_target} PRIVATE opencv_highgui)
       endif()
       md_setup_target(${md_sample_target})
     endforeach()
+    # The apps end to end, as a user runs them (cmake/md_sample_apps_test.cmake). The real-image
+    # part is left to the Release tree: its fit takes minutes under the sanitizers.
+    if(BUILD_TESTING)
+      set(md_shared_image "")
+      if(NOT MD_ENABLE_SANITIZERS)
+        set(md_shared_image "${CMAKE_CURRENT_LIST_DIR}/../shared/data/dot-grids/dot_pattern_05.jpg")
+      endif()
+      add_test(NAME microdistort_sample_apps
+        COMMAND "${CMAKE_COMMAND}" "-DMD_BIN_DIR=${PROJECT_BINARY_DIR}/bin"
+          "-DMD_WORK_DIR=${PROJECT_BINARY_DIR}/sample-apps-test" "-DMD_SHARED_IMAGE=${md_shared_image}"
+          -P "${CMAKE_CURRENT_LIST_DIR}/cmake/md_sample_apps_test.cmake")
+      set_tests_properties(microdistort_sample_apps PROPERTIES LABELS "samples")
+    endif()
   else()
-    message(STATUS "microdistort: OpenCV imgcodecs not found, samples are not built")
+    message(STATUS "microdistort: OpenCV imgcodecs or videoio not found, samples are not built")
   endif()
 endif()
 

@@ -18,6 +18,8 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/microdistort.hpp>
 
+#include "distortion_pictures.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -147,67 +149,6 @@ std::string summary(const std::vector<double>& residuals, const std::vector<ucha
            (nonFinite ? format(" (%d points not converged)", nonFinite) : std::string());
 }
 
-//! [field]
-// Picture of the fitted field D(u) - u: heat map of its magnitude, arrows for its direction, the
-// centre of distortion as a cross, and a colour bar with its scale in px. Drawn at 1/4 resolution.
-Mat drawDistortionField(const microdistort::GenericDistortion& model, Size imageSize)
-{
-    const int down = 4, cell = 48, barWidth = 24, legendWidth = 215;
-    const Size small(imageSize.width / down, imageSize.height / down);
-    std::vector<Point2d> ideal, distorted;
-    for (int y = 0; y < small.height; y++)
-        for (int x = 0; x < small.width; x++)
-            ideal.push_back(Point2d((x + 0.5) * down - 0.5, (y + 0.5) * down - 0.5));
-    model.distortPoints(ideal, distorted);
-
-    Mat magnitude(small, CV_32F);
-    for (int i = 0; i < (int)ideal.size(); i++)
-        magnitude.at<float>(i / small.width, i % small.width) = (float)norm(distorted[i] - ideal[i]);
-    double maxMag = 0;
-    minMaxLoc(magnitude, nullptr, &maxMag);
-    maxMag = std::max(maxMag, 1e-3);
-
-    Mat magnitude8u, heat;
-    magnitude.convertTo(magnitude8u, CV_8U, 255.0 / maxMag);
-    applyColorMap(magnitude8u, heat, COLORMAP_VIRIDIS);
-
-    const double arrowScale = 0.9 * cell / maxMag;   // the longest arrow spans 0.9 cell
-    for (int y = cell / 2; y < small.height; y += cell)
-        for (int x = cell / 2; x < small.width; x += cell)
-        {
-            const int i = y * small.width + x;
-            const Point2d from(x, y), to = from + (distorted[i] - ideal[i]) * arrowScale;
-            arrowedLine(heat, from, to, Scalar::all(255), 1, LINE_AA, 0, 0.25);
-        }
-    drawMarker(heat, model.getCenter() * (1.0 / down), Scalar(0, 0, 255), MARKER_CROSS, 24, 2, LINE_AA);
-
-    Mat canvas(small.height, small.width + legendWidth, CV_8UC3, Scalar::all(255));
-    heat.copyTo(canvas(Rect(0, 0, small.width, small.height)));
-    const int x0 = small.width + 20, top = 50, bottom = small.height - 110;
-    for (int y = top; y <= bottom; y++)
-    {
-        Mat level(1, 1, CV_8U, Scalar(255.0 * (bottom - y) / (bottom - top))), color;
-        applyColorMap(level, color, COLORMAP_VIRIDIS);
-        line(canvas, Point(x0, y), Point(x0 + barWidth, y), Scalar(color.at<Vec3b>(0)));
-    }
-    const Scalar ink = Scalar::all(0);
-    putText(canvas, "|D(u) - u|", Point(x0, top - 25), FONT_HERSHEY_SIMPLEX, 0.5, ink, 1, LINE_AA);
-    for (int k = 0; k <= 4; k++)
-    {
-        const int y = bottom - (bottom - top) * k / 4;
-        line(canvas, Point(x0 + barWidth, y), Point(x0 + barWidth + 5, y), ink);
-        putText(canvas, format("%.2f px", maxMag * k / 4), Point(x0 + barWidth + 10, y + 5),
-                FONT_HERSHEY_SIMPLEX, 0.45, ink, 1, LINE_AA);
-    }
-    const double legendPx = std::max(0.01, std::pow(10.0, std::floor(std::log10(maxMag))));   // a round length
-    const Point arrowFrom(x0, bottom + 50);
-    arrowedLine(canvas, arrowFrom, arrowFrom + Point(cvRound(legendPx * arrowScale), 0), ink, 1, LINE_AA, 0, 0.25);
-    putText(canvas, format("arrow: %g px", legendPx), Point(x0, bottom + 80),
-            FONT_HERSHEY_SIMPLEX, 0.45, ink, 1, LINE_AA);
-    putText(canvas, "red +: centre of distortion", Point(x0, bottom + 100), FONT_HERSHEY_SIMPLEX, 0.4, ink, 1, LINE_AA);
-    return canvas;
-}
-//! [field]
 
 } // namespace
 
@@ -295,7 +236,7 @@ int main(int argc, char** argv)
     //! [correct]
     imwrite(utils::fs::join(outDir, "distorted.png"), image);
     imwrite(utils::fs::join(outDir, "corrected.png"), corrected);
-    imwrite(utils::fs::join(outDir, "distortion_field.png"), drawDistortionField(*model, imageSize));
+    imwrite(utils::fs::join(outDir, "distortion_field.png"), distortion_pictures::drawDistortionField(*model));
 
     // Error against the truth, before and after correction. At the nodes: the corrected detections
     // against the true node positions (this includes the detector's noise). Dense: the correction

@@ -343,6 +343,69 @@ class microdistort_test(NewOpenCVTests):
         self.check_same_model(model, restored)
         self.check_same_model(model, cv.microdistort.GenericDistortion.load(fname, "md_model"))
 
+    def test_points_file_round_trip(self):
+        obj, img = make_target()
+        fname = os.path.join(self.tmpdir, "points.json")
+        cv.microdistort.writeCalibrationPoints(fname, [obj, obj[:100]], [img, img[:100]], IMAGE_SIZE)
+        size, obj2, img2 = cv.microdistort.readCalibrationPoints(fname)
+        self.assertEqual(tuple(size), IMAGE_SIZE)
+        self.assertEqual(len(obj2), 2)
+        self.assertTrue(np.array_equal(obj2[0], obj))
+        self.assertTrue(np.array_equal(img2[1], img[:100]))
+
+    def test_radial_profile(self):
+        model = fitted_model()['model']
+        rho = np.linspace(0.0, 900.0, 10)
+        delta = model.computeRadialProfile(rho).ravel()
+        self.assertEqual(delta.shape, rho.shape)
+        self.assertEqual(delta[0], 0.0)
+        # The target's barrel-free rho^3 field moves nodes outwards: the profile grows with rho.
+        self.assertTrue(np.all(np.diff(delta[3:]) > 0))
+
+    def test_calibrate_sample_on_a_rendered_dot_grid(self):
+        # A dot grid (pitch 30 px) that overfills a 1000 x 800 view, seen through 2 % barrel about
+        # an off-centre point; the sample detects, fits, writes the model and corrects the image.
+        w, h, pitch, cod, k = 1000, 800, 30.0, np.array([530.0, 380.0]), -0.02
+        ideal = np.full((h, w), 220, np.uint8)
+        for y in np.arange(-pitch, h + pitch, pitch) + 7.3:
+            for x in np.arange(-pitch, w + pitch, pitch) + 11.1:
+                cv.circle(ideal, (int(round(x * 16)), int(round(y * 16))), 8 * 16, 40, -1, cv.LINE_AA, 4)
+        ideal = cv.GaussianBlur(ideal, (0, 0), 0.8)
+
+        def to_ideal(d):
+            """distorted -> ideal pixels: 2 % barrel at the farthest corner."""
+            v = (d - cod) / 640.0
+            return cod + (d - cod) * (1 + k * np.sum(v * v, axis=-1, keepdims=True))
+
+        xs, ys = np.meshgrid(np.arange(w, dtype=np.float64), np.arange(h, dtype=np.float64))
+        m = to_ideal(np.stack([xs, ys], -1)).astype(np.float32)
+        image = cv.remap(ideal, m[..., 0], m[..., 1], cv.INTER_CUBIC)
+        fname = os.path.join(self.tmpdir, "grid.png")
+        cv.imwrite(fname, image)
+
+        import importlib.util
+        here = os.path.dirname(os.path.abspath(__file__))
+        spec = importlib.util.spec_from_file_location(
+            "calibrate_sample", os.path.join(here, "..", "..", "..", "samples", "calibrate.py"))
+        sample = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(sample)
+        out = os.path.join(self.tmpdir, "out")
+        self.assertEqual(sample.main([fname, "--out", out]), 0)
+
+        model = cv.microdistort.GenericDistortion_load(os.path.join(out, "model.yml"))
+        self.assertTrue(model.isReliable())
+        self.assertTrue(os.path.exists(os.path.join(out, "residuals.png")))
+        corrected = cv.imread(os.path.join(out, "corrected_grid.png"), cv.IMREAD_UNCHANGED)
+        self.assertEqual(corrected.shape, image.shape)
+        # The correction against the truth, after the best homography, inside the image.
+        grid = np.stack(np.meshgrid(np.linspace(100, 900, 9), np.linspace(100, 700, 7)), -1).reshape(-1, 2)
+        ours = model.undistortPoints(grid).reshape(-1, 2)
+        err = homography_rms(ours, to_ideal(grid))
+        uncorrected = homography_rms(grid, to_ideal(grid))
+        print("rendered dot grid: correction error %.4f px, uncorrected %.4f px" % (err, uncorrected))
+        self.assertGreater(uncorrected, 0.5)   # the barrel is real
+        self.assertLess(err, uncorrected / 20)
+
 
 if __name__ == '__main__':
     NewOpenCVTests.bootstrap()
