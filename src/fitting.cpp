@@ -353,8 +353,12 @@ void poolResiduals(const std::vector<ViewData>& views, const ModelState& state, 
         }
 }
 
-// Outlier passes after the first fit: each refits the whole selection without the nodes found.
+// Outlier passes after the first fit: each refits the chosen configuration without the nodes
+// found. The whole selection runs again, once, only when the nodes left out since it ran are more
+// than kReselectShare of all: fewer barely move the choice, and a selection costs as much as the
+// rest of the fit.
 const int kMaxRefits = 2;
+const double kReselectShare = 0.01;
 // A refit is worth it for a node departing by this many times the threshold, or when more than
 // this share of the nodes are new outliers (worthRefit()).
 const double kGrossDepartures = 4, kFewChanges = 5e-3;
@@ -388,8 +392,8 @@ std::vector<uchar> prescreen(const std::vector<ViewData>& views)
 }
 
 /** Whether the check after a fit (scan) finds outliers among the nodes fitted (not in `outlier`)
-    that are worth a new selection: one far beyond the threshold, or more than a few. Otherwise the
-    model would barely move, and a selection costs as much as the fit; `note` says what was left. */
+    that are worth another fit: one far beyond the threshold, or more than a few. Otherwise the
+    model would barely move; `note` says what was left. */
 bool worthRefit(const OutlierScan& scan, const std::vector<uchar>& outlier, std::string& note)
 {
     int added = 0;
@@ -497,6 +501,7 @@ ModelState fitGenericDistortion(const std::vector<ViewData>& views, Size imageSi
         }
     }
     FitPass pass = fitOnce(keepNodes(views, outlier), base, params);
+    const std::vector<uchar> selectedWithout = outlier;
     std::vector<Point2d> positions;
     std::vector<Vec2d> residuals;
     poolResiduals(views, pass.state, positions, residuals);
@@ -509,8 +514,18 @@ ModelState fitGenericDistortion(const std::vector<ViewData>& views, Size imageSi
         if (refused)
             break;
         outlier = scan.outlier;
-        passes += format("Outlier pass %.0f: refitting without %.0f node(s)\n", round,
+        passes += format("Outlier pass %.0f: refitting the chosen configuration without %.0f node(s)\n", round,
                          (double)std::count(outlier.begin(), outlier.end(), (uchar)1));
+        pass = refitChosen(keepNodes(views, outlier), base, params, pass);
+        poolResiduals(views, pass.state, positions, residuals);
+        scan = scanOutliers(positions, residuals, outlier);
+    }
+    size_t sinceSelection = 0;
+    for (size_t i = 0; i < outlier.size(); i++)
+        sinceSelection += outlier[i] && !selectedWithout[i];
+    if (!refused && sinceSelection > kReselectShare * outlier.size())
+    {
+        passes += format("Selection run again without the %.0f node(s) rejected since it ran\n", (double)sinceSelection);
         pass = fitOnce(keepNodes(views, outlier), base, params);
         poolResiduals(views, pass.state, positions, residuals);
         scan = scanOutliers(positions, residuals, outlier);
