@@ -10,7 +10,7 @@
 //   residuals.png         the residual vectors of the nodes, the rejected ones marked
 //   uncertainty.png       the standard deviation of the correction, with the hull of the nodes
 // Example:
-//   example_microdistort_calibrate dot_pattern_01.jpg --pitch=1 --model=model.yml --out=calibration
+//   example_microdistort_calibrate dot_pattern_01.jpg --pitch=1 --out=calibration
 
 #include <opencv2/core.hpp>
 #include <opencv2/core/utility.hpp>
@@ -42,7 +42,7 @@ const char* keys =
     "{ polarity | dark             | dots: dark (on a bright background) or bright (on a dark one) }"
     "{ board    | 5x4              | chessboard: least number of inner corners (columns x rows) visible in each view }"
     "{ pitch    | 1                | lattice step of the target (dot pitch or square size), target units }"
-    "{ model m  | model.yml        | model file to write (.yml, .json or .xml) }"
+    "{ model m  |                  | model file to write (.yml, .json or .xml); default: model.yml in --out }"
     "{ out o    | calibrate_output | folder for the pictures (created if missing) }"
     "{ points   |                  | also write the detected nodes to this points file }";
 
@@ -206,7 +206,9 @@ int main(int argc, char** argv)
         return args.has("help") ? 0 : 1;
     }
     const std::string input = args.get<std::string>("@input");
-    const std::string modelFile = args.get<std::string>("model"), outDir = args.get<std::string>("out");
+    const std::string outDir = args.get<std::string>("out");
+    const std::string modelFile = args.has("model") && !args.get<std::string>("model").empty()
+                                  ? args.get<std::string>("model") : utils::fs::join(outDir, "model.yml");
     const std::string pointsFile = args.get<std::string>("points");
     if (!args.check())
     {

@@ -16,7 +16,7 @@ endif()
 
 set(md_bench_test_dir "${CMAKE_CURRENT_LIST_DIR}/../../test")
 add_executable(microdistort_bench_accuracy
-  accuracy_benchmark.cpp plot.cpp plot.hpp stress.cpp stress.hpp
+  accuracy_benchmark.cpp plot.cpp plot.hpp real_data.cpp real_data.hpp stress.cpp stress.hpp
   "${md_bench_test_dir}/anchors.cpp" "${md_bench_test_dir}/anchors.hpp"
   "${md_bench_test_dir}/test_truths.cpp" "${md_bench_test_dir}/test_truths.hpp"
   "${md_bench_test_dir}/test_frame_free_error.cpp" "${md_bench_test_dir}/test_frame_free_error.hpp"

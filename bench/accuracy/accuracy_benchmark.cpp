@@ -15,6 +15,8 @@
 //   all       all of the above
 //   stress    (only when named) families of optics and node sets beyond the truths (stress.hpp),
 //             --trials seeds a cell (at least 8), --families to choose
+//   real      (only when named) the shared real dot grids (--data), 5-fold cross-validation of ours
+//             and every anchor on the module's own detection (real_data.hpp)
 // Everything printed is also written as CSV (and the sweeps as PNG plots) into --out.
 
 #include "anchors.hpp"
@@ -22,6 +24,7 @@
 #include "test_renderer.hpp"
 #include "test_truths.hpp"
 #include "plot.hpp"
+#include "real_data.hpp"
 #include "stress.hpp"
 
 #include "opencv2/core.hpp"
@@ -49,7 +52,9 @@ using mdbench::PlotSpec;
 
 const char* keys =
     "{ help h       |          | print this help }"
-    "{ mode         | table    | comma-separated: table, sweeps, rendered, all (= those three), stress }"
+    "{ mode         | table    | comma-separated: table, sweeps, rendered, all (= those three), stress, real }"
+    "{ data         | ../shared/data | real mode: the shared data folder (dot-grids/) }"
+    "{ images       | all      | real mode: all, or comma-separated dot-grid file names }"
     "{ families     | all      | stress families: all, or comma-separated radial, centre, decentring, outliers, density, coverage, local }"
     "{ sigma        | 0.05     | node noise sigma for table and the radii/lattice sweeps, px }"
     "{ pitch        | 100      | grid pitch, px (60, 100 and 160 are the sweeps' densities) }"
@@ -597,6 +602,7 @@ int main(int argc, char** argv)
     const std::string modeList = parser.get<std::string>("mode");
     const std::string truths = parser.get<std::string>("truths"), sweepTruths = parser.get<std::string>("sweep_truths");
     const std::string families = parser.get<std::string>("families");
+    const std::string dataDir = parser.get<std::string>("data"), images = parser.get<std::string>("images");
     if (!parser.check())
     {
         parser.printErrors();
@@ -612,7 +618,7 @@ int main(int argc, char** argv)
         const bool all = std::find(modes.begin(), modes.end(), "all") != modes.end();
         auto wanted = [&](const char* m) { return all || std::find(modes.begin(), modes.end(), m) != modes.end(); };
         for (const std::string& m : modes)
-            if (m != "all" && m != "table" && m != "sweeps" && m != "rendered" && m != "stress")
+            if (m != "all" && m != "table" && m != "sweeps" && m != "rendered" && m != "stress" && m != "real")
                 CV_Error(cv::Error::StsBadArg, "unknown mode " + m);
         std::printf("microdistort accuracy benchmark: %dx%d, pitch %g px, sigma %g px, seed %d, output %s\n", c.size.width,
                     c.size.height, c.pitch, c.sigma, (int)c.seed, c.out.c_str());
@@ -628,6 +634,14 @@ int main(int argc, char** argv)
             so.families = families;
             so.out = c.out;
             mdbench::runStress(so);
+        }
+        if (std::find(modes.begin(), modes.end(), "real") != modes.end())
+        {
+            mdbench::RealDataOptions ro;
+            ro.dataDir = dataDir;
+            ro.images = images;
+            ro.out = c.out;
+            mdbench::runRealData(ro);
         }
     }
     catch (const cv::Exception& e)
