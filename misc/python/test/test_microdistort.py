@@ -320,6 +320,27 @@ class microdistort_test(NewOpenCVTests):
         self.assertTrue(np.array_equal(d_found, d_true) or np.array_equal(d_found[:, ::-1] * [1, -1], d_true)
                         or np.array_equal(d_found[:, ::-1] * [-1, 1], d_true))
 
+    def test_find_chessboard_grid(self):
+        # A chessboard of 40 px squares, rotated by 5 degrees, whose right part the view cuts off.
+        h, w, sq, a = 480, 640, 40.0, np.deg2rad(5.0)
+        ys, xs = np.mgrid[0:h, 0:w].astype(np.float64)
+        u = (np.cos(a) * (xs - 100) + np.sin(a) * (ys - 80)) / sq
+        v = (-np.sin(a) * (xs - 100) + np.cos(a) * (ys - 80)) / sq
+        board = (u >= 0) & (v >= 0) & (u < 16) & (v < 9)
+        img = np.where(board & ((np.floor(u) + np.floor(v)) % 2 == 0), 30, 220).astype(np.uint8)
+        img = cv.GaussianBlur(img, (0, 0), 1.0)
+        n, points, indices = cv.microdistort.findChessboardGrid(img, (5, 4))
+        self.assertGreater(n, 40)
+        pts = points.reshape(-1, 2)
+        idx = indices.reshape(-1, 2).astype(np.float64)
+        # Every corner is where its board coordinates put it, up to one similarity of the lattice.
+        A, _ = cv.estimateAffine2D(idx, pts)
+        pred = idx.dot(A[:, :2].T) + A[:, 2]
+        self.assertLess(np.max(np.hypot(*(pred - pts).T)), 0.5)
+        self.assertAlmostEqual(np.sqrt(abs(np.linalg.det(A[:, :2]))), sq, delta=0.5)
+        blank = np.full((h, w), 128, np.uint8)
+        self.assertEqual(cv.microdistort.findChessboardGrid(blank, (5, 4))[0], 0)
+
     def test_save_load_yml(self):
         model = fitted_model()['model']
         fname = os.path.join(self.tmpdir, "model.yml")
