@@ -121,7 +121,12 @@ coordinates.
 A wrapper of cv::findChessboardCornersSBWithMeta with CALIB_CB_LARGER: the board may be larger
 than patternSize, which is the least part of it that must be visible, and every inner corner of the
 detected part is returned with its (column, row) on the board, so that the partly visible boards
-of a microscope's views can be calibrated.
+of a microscope's views can be calibrated. Only corners that are X-junctions of the image,
+confirmed by their lattice neighbours and not cut by the image border are returned; a detection
+whose lattice is not the board's own (one that skips rows or runs along the diagonals, as the
+detector sometimes returns on a cut board) is refused and the detector asked again, at most three
+times. The detector runs in parallel internally and may return different parts of a cut board on
+different calls.
 
 @param image 8-bit single-channel or BGR image.
 @param patternSize least number of inner corners (columns, rows) that must be visible; each at
@@ -133,8 +138,8 @@ the cell with the black marker dot, so that the coordinates agree between views;
 (0, 0) is the first corner of the detected part, and views may differ by a shift or a turn of the
 board, which is harmless to GenericDistortion::fit (each view has its own homography).
 @param flags CALIB_CB_* flags of cv::findChessboardCornersSB (CALIB_CB_NORMALIZE_IMAGE,
-CALIB_CB_EXHAUSTIVE, CALIB_CB_ACCURACY, CALIB_CB_MARKER); CALIB_CB_LARGER is always added.
-@return the number of corners N (0 when no board is found).
+CALIB_CB_ACCURACY, CALIB_CB_MARKER); CALIB_CB_LARGER and CALIB_CB_EXHAUSTIVE are always added.
+@return the number of corners N (0 when no board is found or every detection was refused).
 @sa findDotGrid, GenericDistortion::fit
 */
 CV_EXPORTS_W int findChessboardGrid(InputArray image, Size patternSize, OutputArray imagePoints,
