@@ -144,13 +144,6 @@ inline cv::Mat drawDistortionField(const cv::microdistort::GenericDistortion& mo
 
 //! [field]
 
-//! Ideal position (px) of a target point in a view: the fitted homography applied.
-inline cv::Point2d idealPosition(const cv::Mat& H, cv::Point2d t)
-{
-    const cv::Mat u = H * (cv::Mat_<double>(3, 1) << t.x, t.y, 1);
-    return cv::Point2d(u.at<double>(0) / u.at<double>(2), u.at<double>(1) / u.at<double>(2));
-}
-
 /** The radial profile delta(rho) of the model out to the farthest image corner, with every node's
     observed displacement along the radius less the model's asymmetric part (the profile plus the
     node's residual along the radius, magnified by `magnify`), so that the scatter shows how well
@@ -178,15 +171,16 @@ inline cv::Mat drawRadialProfile(const cv::microdistort::GenericDistortion& mode
     std::vector<bool> used;
     for (int v = 0; v < (int)views.size(); v++)
     {
-        const cv::Mat H = model.getHomography(v);
         cv::Mat mask, residuals;
         model.getInlierMask(v, mask);
         model.getNodeResiduals(v, residuals);
+        std::vector<cv::Point2d> ideal;   // the nodes in the ideal frame: the view's homography applied
+        cv::perspectiveTransform(views[v].target, ideal, model.getHomography(v));
         std::vector<double> nodeRho;
         std::vector<cv::Point2d> along;
-        for (size_t i = 0; i < views[v].image.size(); i++)
+        for (size_t i = 0; i < ideal.size(); i++)
         {
-            const cv::Point2d e = idealPosition(H, views[v].target[i]) - c;
+            const cv::Point2d e = ideal[i] - c;
             nodeRho.push_back(cv::norm(e));
             along.push_back(nodeRho.back() > 0 ? e * (1.0 / nodeRho.back()) : cv::Point2d(0, 0));
         }

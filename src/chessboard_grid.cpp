@@ -34,10 +34,10 @@ bool isXJunction(const Mat& grey, Point2d p, double r)
 {
     const int n = 48;
     std::vector<float> v(n);
+    Mat patch;
     for (int k = 0; k < n; k++)
     {
         const double a = 2 * CV_PI * k / n;
-        Mat patch;
         getRectSubPix(grey, Size(1, 1), Point2f((float)(p.x + r * std::cos(a)), (float)(p.y + r * std::sin(a))),
                       patch, CV_32F);
         v[k] = patch.at<float>(0);
