@@ -118,6 +118,32 @@ bool sameBoardCoordinates(const std::vector<Vec2i>& crop, const std::vector<Vec2
     return false;
 }
 
+/** Detects the board in the view of `im` with the least pattern size `least` (n corners) and
+    checks every corner returned against the whole board's (points, indices): a corner of the board,
+    with its board coordinates. */
+void checkCutView(const Mat& im, Rect view, Size least, const Mat& points, const Mat& indices, const std::string& where,
+                  int& n)
+{
+    Mat cutPoints, cutIndices;
+    n = cv::microdistort::findChessboardGrid(im(view), least, cutPoints, cutIndices);
+    std::vector<Vec2i> crop, full;
+    for (int i = 0; i < n; i++)
+    {
+        const Point2d p = cutPoints.at<Point2d>(i) + Point2d(view.x, view.y);
+        int nearest = -1;
+        for (int j = 0; j < points.rows; j++)
+            if (cv::norm(points.at<Point2d>(j) - p) < 0.5)
+                nearest = j;
+        ASSERT_GE(nearest, 0) << where << ": corner " << p << " is not a corner of the board";
+        crop.push_back(cutIndices.at<Vec2i>(i));
+        full.push_back(indices.at<Vec2i>(nearest));
+    }
+    if (n > 0)
+    {
+        EXPECT_TRUE(sameBoardCoordinates(crop, full)) << where;
+    }
+}
+
 TEST(Microdistort_RealChessboards, a_board_cut_by_the_view_keeps_its_board_coordinates)
 {
     // Views cut through the board at a half, a third and a quarter of it, with several least
@@ -145,26 +171,11 @@ TEST(Microdistort_RealChessboards, a_board_cut_by_the_view_keeps_its_board_coord
                 inView += view.contains(Point(points.at<Point2d>(j))) ? 1 : 0;
             for (Size least : { Size(3, 3), Size(4, 3), Size(5, 4), Size(6, 4) })
             {
-                Mat cutPoints, cutIndices;
-                const int n = cv::microdistort::findChessboardGrid(im(view), least, cutPoints, cutIndices);
+                int n = 0;
+                ASSERT_NO_FATAL_FAILURE(checkCutView(im, view, least, points, indices,
+                                                     cv::format("%s cut at 1/%d, %dx%d", name, part, least.width,
+                                                                least.height), n));
                 best = std::max(best, n);
-                std::vector<Vec2i> crop, full;
-                for (int i = 0; i < n; i++)
-                {
-                    const Point2d p = cutPoints.at<Point2d>(i) + Point2d(view.x, view.y);
-                    int nearest = -1;
-                    for (int j = 0; j < points.rows; j++)
-                        if (cv::norm(points.at<Point2d>(j) - p) < 0.5)
-                            nearest = j;
-                    ASSERT_GE(nearest, 0) << name << " cut at 1/" << part << ", " << least << ": corner " << p
-                                          << " is not a corner of the board";
-                    crop.push_back(cutIndices.at<Vec2i>(i));
-                    full.push_back(indices.at<Vec2i>(nearest));
-                }
-                if (n > 0)
-                {
-                    EXPECT_TRUE(sameBoardCoordinates(crop, full)) << name << " cut at 1/" << part << ", " << least;
-                }
             }
             std::cout << cv::format("%s cut at 1/%d of the board: %d corners in view, up to %d found\n", name, part,
                                     inView, best);
