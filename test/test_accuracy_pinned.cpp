@@ -2,11 +2,12 @@
 // It is subject to the license terms in the LICENSE file found in the top-level directory
 // of this distribution and at http://opencv.org/license.html.
 
-// Pinned rows of the accuracy benchmark (bench/accuracy): a few fast scenarios asserting
-// the acceptance ratios against the anchors fitted on the same nodes, so that accuracy
-// regressions fail CI. 1224x1024 image with the truths scaled to it, pitch 50 px (~480 nodes, the
-// node density of the benchmark's 2448x2048 at 100 px), sigma 0.05 px. The tolerances are the
-// issue's; rows that do not meet them yet are left out (see the benchmark for their numbers).
+// Pinned rows of the accuracy benchmark (bench/accuracy): a few fast scenarios asserting ratios
+// against the anchors fitted on the same nodes, so that accuracy regressions fail CI. 1224x1024
+// image with the truths scaled to it, pitch 50 px (~480 nodes, the node density of the benchmark's
+// 2448x2048 at 100 px), sigma 0.05 px. The lines: within 1.25 x the best anchor on parametric
+// truths, half the best OpenCV model on non-parametric ones, 0.01 px without distortion; rows
+// that do not meet a line are left out (the benchmark prints their numbers).
 
 #include "test_precomp.hpp"
 #include "anchors.hpp"
@@ -83,9 +84,9 @@ INSTANTIATE_TEST_CASE_P(/**/, Microdistort_AccuracyPinnedParametric, testing::Va
 
 typedef testing::TestWithParam<int> Microdistort_AccuracyPinnedNonParametric;
 
-// Non-parametric truths: ours at most half the best OpenCV model (today ~0.2-0.35, so one seed).
-// The benchmark's stricter line is <= 0.8 x the best anchor of any kind there; not met yet (TPS with GCV
-// smoothing and the 5th-order polynomial come within 0.9-1.15 x of ours), so not pinned.
+// Non-parametric truths: ours at most half the best OpenCV model (measured ~0.2-0.35, so one seed
+// suffices). The benchmark's stricter line, <= 0.8 x the best anchor of any kind, is not pinned:
+// TPS with GCV smoothing and the 5th-order polynomial come within 0.9-1.15 x of ours.
 TEST_P(Microdistort_AccuracyPinnedNonParametric, half_of_best_opencv)
 {
     const TruthKind kind = (TruthKind)GetParam();
