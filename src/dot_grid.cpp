@@ -20,6 +20,12 @@ namespace {
 // Regions whose background is below this share of the median background (a vignetted corner,
 // the black outside of the field) have no contrast to measure.
 const double kMinBackgroundShare = 0.5;
+// A dot on a steep illumination gradient (the edge of a vignetted region) is measured against a
+// background estimate that lags the gradient, and the uncompensated part of the gradient pulls its
+// centroid: on a real grid whose view ends in a dark band, held-out residuals grow from 0.027 px
+// with the background flat within 0.5 % over a window's radius to 0.05 px at 2-3 % and 0.46 px
+// beyond 12 %. Above this relative change across the window's radius a dot counts as clipped.
+const double kMaxShading = 0.02;
 // A dot's area relative to the median dot area, and its shape: bounding-box aspect and the share
 // of the box it fills (pi / 4 for a disc).
 const double kMinAreaRatio = 0.4, kMaxAreaRatio = 2.0, kMaxAspect = 1.7, kMinFill = 0.55;
@@ -36,10 +42,10 @@ struct Candidate
     uchar status = DOT_REJECTED;
 };
 
-/** Contrast of every pixel against a background estimated at a quarter of the resolution by a
+/** Contrast of every pixel against a background (returned) estimated at a quarter of the resolution by a
     closing (dark dots) or an opening (bright ones) with a kernel wider than a dot; 0 where the
     background is too dark to measure against (valid = 0 there). */
-Mat dotContrast(const Mat& image, int polarity, double maxDiameter, Mat& valid)
+Mat dotContrast(const Mat& image, int polarity, double maxDiameter, Mat& valid, Mat& background)
 {
     Mat img;
     image.convertTo(img, CV_32F);
@@ -47,7 +53,6 @@ Mat dotContrast(const Mat& image, int polarity, double maxDiameter, Mat& valid)
     resize(img, small, Size(), 0.25, 0.25, INTER_AREA);
     const int k = 2 * cvCeil(0.5 * (maxDiameter / 4 + 2)) + 1;
     const Mat kernel = getStructuringElement(MORPH_RECT, Size(k, k));
-    Mat background;
     morphologyEx(small, background, polarity == DOTS_DARK ? MORPH_CLOSE : MORPH_OPEN, kernel);
     blur(background, background, Size(k, k));
     resize(background, background, img.size(), 0, 0, INTER_LINEAR);
@@ -71,9 +76,21 @@ Mat dotContrast(const Mat& image, int polarity, double maxDiameter, Mat& valid)
     return contrast;
 }
 
+/** Relative change of the background across a centroid window of radius R about c: the larger of
+    its changes along x and y over the window's diameter, per side, relative to its value at c. */
+double backgroundShading(const Mat& background, Point2d c, double R)
+{
+    const auto at = [&](double x, double y) {
+        return (double)background.at<float>(std::min(std::max(cvRound(y), 0), background.rows - 1),
+                                            std::min(std::max(cvRound(x), 0), background.cols - 1));
+    };
+    const double dx = std::abs(at(c.x + R, c.y) - at(c.x - R, c.y)), dy = std::abs(at(c.x, c.y + R) - at(c.x, c.y - R));
+    return std::max(dx, dy) / (2 * at(c.x, c.y));
+}
+
 /** The connected components of the thresholded contrast, classified (DotStatus), with the
     median dot radius. Components too small to be more than noise are left out. */
-std::vector<Candidate> classifyBlobs(const Mat& contrast, const Mat& valid, Mat& labels, double& radius)
+std::vector<Candidate> classifyBlobs(const Mat& contrast, const Mat& valid, const Mat& background, Mat& labels, double& radius)
 {
     Mat w8;
     contrast.convertTo(w8, CV_8U, 255.0);
@@ -112,7 +129,8 @@ std::vector<Candidate> classifyBlobs(const Mat& contrast, const Mat& valid, Mat&
                             aspect <= kMaxAspect && area >= kMinFill * box.area();
         const bool clipped = box.x == 0 || box.y == 0 || box.x + box.width == contrast.cols ||
                              box.y + box.height == contrast.rows ||
-                             !validWindow.at<uchar>(cvRound(c.centre.y), cvRound(c.centre.x));
+                             !validWindow.at<uchar>(cvRound(c.centre.y), cvRound(c.centre.x)) ||
+                             backgroundShading(background, c.centre, 1.25 * radius + 2) > kMaxShading;
         c.status = !shaped ? (uchar)DOT_REJECTED : clipped ? (uchar)DOT_CLIPPED : (uchar)DOT_NOT_INDEXED;
         out.push_back(c);
     }
@@ -298,10 +316,10 @@ int findDotGrid(InputArray _image, OutputArray imagePoints, OutputArray gridIndi
     CV_CheckGE(params.maxDotDiameter, 0.0, "findDotGrid: maxDotDiameter must not be negative");
     const double maxDiameter = params.maxDotDiameter > 0 ? params.maxDotDiameter : std::max(image.cols, image.rows) / 30.0;
 
-    Mat valid, labels;
-    const Mat contrast = dotContrast(image, params.polarity, maxDiameter, valid);
+    Mat valid, labels, background;
+    const Mat contrast = dotContrast(image, params.polarity, maxDiameter, valid, background);
     double radius = 0;
-    std::vector<Candidate> cands = classifyBlobs(contrast, valid, labels, radius);
+    std::vector<Candidate> cands = classifyBlobs(contrast, valid, background, labels, radius);
     contrastCentroids(contrast, labels, radius, cands);
 
     std::vector<Point2d> dots;

@@ -131,6 +131,51 @@ TEST(Microdistort_DotCenters, noise_averages_out_over_a_vignetted_grid)
     EXPECT_LE(std::abs(mean.y), 3 * rms / std::sqrt((double)truth.size()) + 1e-4);
 }
 
+// A view that ends in a dark band (the shadow of a field stop): dots on the steep illumination
+// ramp are measured against a background that lags it, so findDotGrid must flag them clipped
+// rather than index them with biased centres. Noise-free, every indexed dot stays within 0.02 px of
+// the truth; indexed, the ramp's dots would be up to 0.07 px off.
+TEST(Microdistort_DotGridShading, dots_on_a_vignetting_edge_are_clipped_not_biased)
+{
+    RNG rng(0xed9e);
+    const double r = 8, pitch = 40, top = 60, ramp = 80;   // dark above `top`, fully lit from top + ramp on
+    std::vector<Point2d> truth;
+    for (int j = 0; j < 8; j++)
+        for (int i = 0; i < 10; i++)
+            truth.push_back(Point2d(40 + i * pitch + rng.uniform(-0.5, 0.5), 40 + j * pitch + rng.uniform(-0.5, 0.5)));
+    const Size sz(440, 360);
+    Mat img = renderDots(sz, truth, r, true, 0.0, 0.0);
+    for (int y = 0; y < sz.height; y++)
+    {
+        const double t = std::min(1.0, std::max(0.0, (y - top) / ramp));
+        img.row(y) *= 0.1 + 0.9 * t * t * (3 - 2 * t);
+    }
+    Mat img8, points, indices, candidates, status;
+    img.convertTo(img8, CV_8U);
+    cv::microdistort::DotGridParams params;
+    params.maxDotDiameter = 80;   // the default of a 2400 px image: a background window as wide as the ramp
+    const int n = cv::microdistort::findDotGrid(img8, points, indices, params, candidates, status);
+    ASSERT_GE(n, 40);
+    double worst = 0;
+    for (int k = 0; k < n; k++)
+    {
+        double nearest = 1e9;
+        for (const Point2d& t : truth)
+            nearest = std::min(nearest, cv::norm(t - points.at<Point2d>(k)));
+        worst = std::max(worst, nearest);
+    }
+    int onRamp = 0, clipped = 0;
+    for (int k = 0; k < candidates.rows; k++)
+        if (candidates.at<Point2d>(k).y > top && candidates.at<Point2d>(k).y < top + ramp)
+        {
+            onRamp++;
+            clipped += status.at<uchar>(k) == cv::microdistort::DOT_CLIPPED;
+        }
+    EXPECT_LT(worst, 0.02) << "an indexed dot is off its true centre";
+    EXPECT_GE(onRamp, 10);
+    EXPECT_EQ(onRamp, clipped) << "dots on the ramp are not flagged";
+}
+
 // What cannot be refined is left as it was and flagged: a window over the border, a flat region,
 // a non-finite start, a start so far off that the dot is not in the window.
 TEST(Microdistort_DotCenters, what_cannot_be_refined_is_flagged_and_kept)

@@ -64,7 +64,7 @@ enum DotStatus
 {
     DOT_INDEXED = 0,      //!< a dot of the lattice, with its index
     DOT_NOT_INDEXED = 1,  //!< a dot, but not connected to the lattice grown from the centre (or a duplicate index)
-    DOT_CLIPPED = 2,      //!< touches the image border or a region without background (vignetting): its centre is biased
+    DOT_CLIPPED = 2,      //!< touches the image border or a region without background, or lies on a steep illumination gradient (the edge of a vignetted region): its centre would be biased
     DOT_REJECTED = 3      //!< not a dot: its area or shape is not a dot's (dust, scratches, merged dots)
 };
 
@@ -91,7 +91,9 @@ an opening for bright ones) with a kernel larger than a dot, and each pixel's co
 \f$1 - I / b\f$ for dark dots, is thresholded (Otsu). Connected components whose area is within
 0.4-2.0 times the median area and whose shape is a disc's are dots; larger or irregular ones
 (dust, scratches, merged dots) are rejected, and dots that touch the image border or a region
-without background (a vignetted corner) are marked clipped. A dot's centre is the centroid of its
+without background (a vignetted corner), or on which the background changes by more than 2 % across
+the centroid window's radius (the edge of a vignetted region, where the estimate lags the
+illumination and the centre would be biased), are marked clipped. A dot's centre is the centroid of its
 contrast over a disc of 1.25 r + 2 px about it (iterated), r estimated from the median area,
 pixels of other components excluded. The lattice is grown from the dot nearest the image centre:
 each indexed dot predicts its four lattice neighbours from its own local lattice vectors, which
