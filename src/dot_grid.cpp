@@ -35,6 +35,13 @@ const double kStepTolerance = 0.3;
 // not indexed.
 const double kAffineTolerance = 0.25;
 
+//! Radius (px) of the window a dot's centroid is taken over, for dots of radius r: the dot, its
+//! blurred edge and a margin.
+double centroidWindow(double r)
+{
+    return 1.25 * r + 2;
+}
+
 struct Candidate
 {
     Point2d centre;
@@ -112,7 +119,7 @@ std::vector<Candidate> classifyBlobs(const Mat& contrast, const Mat& valid, cons
     // A dot is clipped when its centroid window (contrastCentroids()) reaches where there is no
     // background to measure against.
     Mat validWindow;
-    const int win = 2 * cvCeil(1.25 * radius + 2) + 1;
+    const int win = 2 * cvCeil(centroidWindow(radius)) + 1;
     erode(valid, validWindow, getStructuringElement(MORPH_ELLIPSE, Size(win, win)));
     for (int i = 1; i < n; i++)
     {
@@ -130,7 +137,7 @@ std::vector<Candidate> classifyBlobs(const Mat& contrast, const Mat& valid, cons
         const bool clipped = box.x == 0 || box.y == 0 || box.x + box.width == contrast.cols ||
                              box.y + box.height == contrast.rows ||
                              !validWindow.at<uchar>(cvRound(c.centre.y), cvRound(c.centre.x)) ||
-                             backgroundShading(background, c.centre, 1.25 * radius + 2) > kMaxShading;
+                             backgroundShading(background, c.centre, centroidWindow(radius)) > kMaxShading;
         c.status = !shaped ? (uchar)DOT_REJECTED : clipped ? (uchar)DOT_CLIPPED : (uchar)DOT_NOT_INDEXED;
         out.push_back(c);
     }
@@ -141,7 +148,7 @@ std::vector<Candidate> classifyBlobs(const Mat& contrast, const Mat& valid, cons
     pixels of other components: symmetric effects (blur, the threshold) cancel about a dot. */
 void contrastCentroids(const Mat& contrast, const Mat& labels, double radius, std::vector<Candidate>& cands)
 {
-    const double R = 1.25 * radius + 2, R2 = R * R;
+    const double R = centroidWindow(radius), R2 = R * R;
     parallel_for_(Range(0, (int)cands.size()), [&](const Range& range) {
         for (int i = range.start; i < range.end; i++)
         {

@@ -58,6 +58,16 @@ Mat renderDots(Size sz, const std::vector<Point2d>& centres, double r, bool dark
     return blurred;
 }
 
+//! A 10 x 8 lattice of dot centres `pitch` px apart from (40, 40), each moved by up to 0.5 px.
+std::vector<Point2d> jitteredGrid(double pitch, RNG& rng)
+{
+    std::vector<Point2d> truth;
+    for (int j = 0; j < 8; j++)
+        for (int i = 0; i < 10; i++)
+            truth.push_back(Point2d(40 + i * pitch + rng.uniform(-0.5, 0.5), 40 + j * pitch + rng.uniform(-0.5, 0.5)));
+    return truth;
+}
+
 // Under an illumination gradient of 0.4 % per px (20 % across a 25 px dot) the refined centre must
 // be within 1e-3 px of the truth (1e-2 px after 8-bit quantisation), from a start 0.8 px away, for
 // small and large dots of either polarity, in every supported depth.
@@ -95,10 +105,7 @@ TEST(Microdistort_DotCenters, noise_averages_out_over_a_vignetted_grid)
 {
     RNG rng(0xd08);
     const double r = 10, pitch = 40;
-    std::vector<Point2d> truth;
-    for (int j = 0; j < 8; j++)
-        for (int i = 0; i < 10; i++)
-            truth.push_back(Point2d(40 + i * pitch + rng.uniform(-0.5, 0.5), 40 + j * pitch + rng.uniform(-0.5, 0.5)));
+    const std::vector<Point2d> truth = jitteredGrid(pitch, rng);
     const Size sz(440, 360);
     const Mat clean = renderDots(sz, truth, r, true, 0.0, 2e-6);   // 25 % darker in the corners
     Mat noisy(sz, CV_32F);
@@ -139,10 +146,7 @@ TEST(Microdistort_DotGridShading, dots_on_a_vignetting_edge_are_clipped_not_bias
 {
     RNG rng(0xed9e);
     const double r = 8, pitch = 40, top = 60, ramp = 80;   // dark above `top`, fully lit from top + ramp on
-    std::vector<Point2d> truth;
-    for (int j = 0; j < 8; j++)
-        for (int i = 0; i < 10; i++)
-            truth.push_back(Point2d(40 + i * pitch + rng.uniform(-0.5, 0.5), 40 + j * pitch + rng.uniform(-0.5, 0.5)));
+    const std::vector<Point2d> truth = jitteredGrid(pitch, rng);
     const Size sz(440, 360);
     Mat img = renderDots(sz, truth, r, true, 0.0, 0.0);
     for (int y = 0; y < sz.height; y++)
