@@ -119,7 +119,9 @@ public:
         (its selection included) is fitted again without them. getInlierMask() tells which nodes were
         used. */
         CV_PROP_RW bool rejectOutliers;
-        //! Termination of the joint refinement of COD and homographies (default 50 iterations, 1e-10 relative).
+        /** Termination of the joint refinement of COD and homographies of the chosen model (default
+        50 iterations, 1e-10 relative decrease of the cost). The candidates compared while choosing
+        it stop at a relative decrease of 1e-6, or of this epsilon if it is larger. */
         CV_PROP_RW TermCriteria criteria;
         //! Termination of the Newton inversion in undistortPoints() (default 20 iterations, 1e-9 px).
         CV_PROP_RW TermCriteria inverseCriteria;
