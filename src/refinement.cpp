@@ -16,8 +16,8 @@ namespace detail {
 namespace {
 
 const double kStepTolerancePx = 1e-6;
-// Smallest pivot (relative to the largest) of the equilibrated N + R for which its tridiagonal
-// ridge path is trusted: the threshold of the weight solves (regularized_solve.cpp).
+// Smallest pivot (relative to the largest) of the equilibrated lattice block G + E for which the
+// tridiagonal ridge path is trusted: the threshold of the weight solves (regularized_solve.cpp).
 const double kMinSpectrumPivot = 1e-12;
 
 Matx33d targetNormalisation(const std::vector<Point2d>& a)
@@ -555,82 +555,16 @@ double VarProProblem::gcvError(const LinearSystem& sys, double smoothing) const
 
 RidgeSpectrum VarProProblem::ridgeSpectrum(const LinearSystem& sys) const
 {
-    RidgeSpectrum sp;
-    sp.tt = sys.t.squaredNorm();
-    const int P = (int)sys.N.rows();
-    if (P == 0)
-    {
-        sp.valid = true;
-        return sp;
-    }
-    // On the Jacobi-equilibrated system (a congruence, which leaves the ridge path unchanged): the
-    // radial columns differ in scale by orders of magnitude. The transform is only as accurate as
-    // L is well conditioned, so a nearly singular N + R (directions neither data nor regulariser
-    // pin down) is left to the direct formulas, which solve it by pivoted factorisations.
-    const Eigen::VectorXd d = (sys.N + R_).diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
-    const Eigen::MatrixXd Ns = d.asDiagonal() * sys.N * d.asDiagonal();
-    const Eigen::LLT<Eigen::MatrixXd> llt(Ns + d.asDiagonal() * R_ * d.asDiagonal());
-    if (llt.info() != Eigen::Success)
-        return sp;
-    const Eigen::VectorXd pivots = llt.matrixLLT().diagonal().cwiseAbs2();
-    if (!(pivots.minCoeff() >= kMinSpectrumPivot * pivots.maxCoeff()))
-        return sp;
-    // W = L^-1 N L^-T, by two triangular solves.
-    Eigen::MatrixXd W = llt.matrixL().solve(Ns);
-    W = llt.matrixL().solve(W.transpose()).eval();
-    W = 0.5 * (W + W.transpose());
-    const Eigen::Tridiagonalization<Eigen::MatrixXd> tri(W);
-    sp.diag = tri.diagonal();
-    sp.sub = tri.subDiagonal();
-    sp.y = tri.matrixQ().adjoint() * llt.matrixL().solve(d.asDiagonal() * sys.g);
-    sp.valid = true;
-    return sp;
+    return detail::ridgeSpectrum(sys.N, sys.g, sys.t.squaredNorm(), R_, sys.M, sys.kr, kMinSpectrumPivot);
 }
 
 double VarProProblem::gcvError(const LinearSystem& sys, const RidgeSpectrum& sp, double smoothing) const
 {
-    // The trace below divides by 1 - s: the tridiagonal form serves the smoothing grid (s <= 0.1).
-    if (!sp.valid || smoothing > 0.5)
+    // A direction neither data nor regulariser pins down is left to the pivoted factorisations.
+    double rss = 0, df = 0;
+    if (!sp.valid || smoothing > 0.5 || !ridgePathAt(sp, smoothing, rss, df))
         return gcvError(sys, smoothing);
     const double n = (double)sys.t.size();
-    double rss = sp.tt, df = 0;
-    const int P = (int)sp.diag.size();
-    if (P > 0)
-    {
-        // D = (1 - s) T + s I = L_D diag(f) L_D^T (forward pivots f), also backward pivots h:
-        // (D^-1)_ii = 1 / (f_i + h_i - a_i). Then beta^T g = y^T x, beta^T N beta = x^T T x with
-        // D x = y, and df = tr(D^-1 T) = (P - s tr(D^-1)) / (1 - s).
-        const double s = smoothing, c = 1 - smoothing;
-        std::vector<double> a(P), b(std::max(P - 1, 0)), f(P), h(P), x(P);
-        for (int i = 0; i < P; i++)
-            a[i] = c * sp.diag[i] + s;
-        for (int i = 0; i + 1 < P; i++)
-            b[i] = c * sp.sub[i];
-        f[0] = a[0];
-        for (int i = 1; i < P; i++)
-            f[i] = a[i] - b[i - 1] * b[i - 1] / f[i - 1];
-        h[P - 1] = a[P - 1];
-        for (int i = P - 2; i >= 0; i--)
-            h[i] = a[i] - b[i] * b[i] / h[i + 1];
-        for (int i = 0; i < P; i++)
-            if (!(f[i] > 0) || !(h[i] > 0))
-                return gcvError(sys, smoothing);   // a direction neither data nor regulariser sees
-        x[0] = sp.y[0];
-        for (int i = 1; i < P; i++)
-            x[i] = sp.y[i] - b[i - 1] / f[i - 1] * x[i - 1];
-        x[P - 1] /= f[P - 1];
-        for (int i = P - 2; i >= 0; i--)
-            x[i] = (x[i] - b[i] * x[i + 1]) / f[i];
-        double bg = 0, bNb = 0, trInv = 0;
-        for (int i = 0; i < P; i++)
-        {
-            bg += sp.y[i] * x[i];
-            bNb += sp.diag[i] * x[i] * x[i] + (i + 1 < P ? 2 * sp.sub[i] * x[i] * x[i + 1] : 0.0);
-            trInv += 1 / (f[i] + h[i] - a[i]);
-        }
-        df = (P - s * trInv) / c;
-        rss = std::max(rss - 2 * bg + bNb, 0.0);
-    }
     const double denom = 1.0 - (df + numNonlinear()) / n;
     if (!(denom > 0.05))
         return std::numeric_limits<double>::infinity();

@@ -12,6 +12,7 @@
 #include "model_state.hpp"
 #include "rbf.hpp"
 #include "regularized_solve.hpp"
+#include "ridge_path.hpp"
 #include <Eigen/Core>
 
 namespace cv {
@@ -69,20 +70,6 @@ struct CV_EXPORTS LinearSystem
     void designRow(int r, double* out) const;
 };
 
-/** The ridge path of one LinearSystem in tridiagonal form. With C = N + R = L L^T (R the problem's
-    regulariser) and L^-1 N L^-T = Q T Q^T (Householder tridiagonalisation, T tridiagonal with its
-    eigenvalues in [0, 1]): N + s R = L Q ((1 - s) T + s I) Q^T L^T, so that the fitted residual and
-    the trace of the hat matrix take tridiagonal solves, O(P) per smoothing s, instead of a
-    factorisation and P solves. Costs about 4 P^3 once. */
-struct RidgeSpectrum
-{
-    bool valid = false;     //!< false when C is not positive definite (use the direct formulas)
-    Eigen::VectorXd diag;   //!< diagonal of T
-    Eigen::VectorXd sub;    //!< subdiagonal of T
-    Eigen::VectorXd y;      //!< Q^T L^-1 g
-    double tt = 0;          //!< |t|^2
-};
-
 /** Variable-projection problem for one configuration. */
 class CV_EXPORTS VarProProblem
 {
@@ -115,7 +102,8 @@ public:
     /** The same from the spectrum of sys (ridgeSpectrum()); falls back to the direct formula when the
         spectrum is not valid. */
     double gcvError(const LinearSystem& sys, const RidgeSpectrum& spectrum, double smoothing) const;
-    /** Spectral form of the ridge path of sys. */
+    /** The ridge path of sys (ridge_path.hpp): the lattice's x and y blocks share their Gram matrix
+        and regulariser. */
     RidgeSpectrum ridgeSpectrum(const LinearSystem& sys) const;
     /** k-fold cross-validation error (RMS px over held-out nodes) at theta, folds drawn by node. */
     double kfoldError(const LinearSystem& sys, double smoothing, int folds) const;

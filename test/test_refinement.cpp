@@ -37,35 +37,42 @@ struct LatticeProblemFixture
     }
 };
 
+// The ridge path solves the lattice's x and y blocks in tridiagonal form and the free columns (radial
+// and tail) through their Schur complement, which has to agree with factorising the whole system,
+// with and without free columns.
 TEST(Microdistort_Refinement, spectral_gcv_matches_direct)
 {
     const LatticeProblemFixture f(50);
-    ModelConfig cfg;
-    cfg.numRadii = 4;
-    cfg.quadratic = true;
-    cfg.lattice = Size(8, 6);
-    const VarProProblem problem(f.views, f.base, cfg, f.start, true, 0);
-    const LinearSystem sys = problem.buildSystem(f.start);
-    const RidgeSpectrum spectrum = problem.ridgeSpectrum(sys);
-    ASSERT_TRUE(spectrum.valid);
-    ASSERT_EQ(sys.N.rows(), spectrum.diag.size());
-    for (int e = -20; e <= -2; e++)
+    for (int variant = 0; variant < 3; variant++)
     {
-        const double s = std::pow(10.0, 0.5 * e);
-        SCOPED_TRACE(cv::format("smoothing %g", s));
-        const double direct = problem.gcvError(sys, s), spectral = problem.gcvError(sys, spectrum, s);
-        ASSERT_TRUE(std::isfinite(direct));
-        EXPECT_NEAR(direct, spectral, 1e-7 * direct);
+        SCOPED_TRACE(cv::format("variant %d", variant));
+        ModelConfig cfg;
+        cfg.numRadii = variant == 0 ? 0 : 4;
+        cfg.quadratic = variant > 0;
+        cfg.quartic = variant == 2;
+        cfg.lattice = Size(8, 6);
+        const VarProProblem problem(f.views, f.base, cfg, f.start, true, 0);
+        const LinearSystem sys = problem.buildSystem(f.start);
+        const RidgeSpectrum spectrum = problem.ridgeSpectrum(sys);
+        ASSERT_TRUE(spectrum.valid);
+        ASSERT_EQ(sys.kr, spectrum.diag.size());
+        ASSERT_EQ(sys.M + sys.q, spectrum.NFF.rows());
+        for (int e = -20; e <= -2; e++)
+        {
+            const double s = std::pow(10.0, 0.5 * e);
+            SCOPED_TRACE(cv::format("smoothing %g", s));
+            const double direct = problem.gcvError(sys, s), spectral = problem.gcvError(sys, spectrum, s);
+            ASSERT_TRUE(std::isfinite(direct));
+            EXPECT_NEAR(direct, spectral, 1e-7 * direct);
+        }
+        // T is similar to L^-1 G L^-T, whose eigenvalues (those of the pencil (G, G + E)) lie in [0, 1].
+        Eigen::MatrixXd T = Eigen::MatrixXd::Zero(spectrum.diag.size(), spectrum.diag.size());
+        T.diagonal() = spectrum.diag;
+        T.diagonal(1) = T.diagonal(-1) = spectrum.sub;
+        const Eigen::VectorXd ev = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(T).eigenvalues();
+        EXPECT_GE(ev.minCoeff(), -1e-9);   // rounding of the transform and of the tridiagonalisation
+        EXPECT_LE(ev.maxCoeff(), 1 + 1e-9);
     }
-    // T is similar to L^-1 N L^-T, whose eigenvalues (those of the pencil (N, N + R)) lie in [0, 1];
-    // the radial and tail columns are not regularised, so at least that many are 1.
-    Eigen::MatrixXd T = Eigen::MatrixXd::Zero(spectrum.diag.size(), spectrum.diag.size());
-    T.diagonal() = spectrum.diag;
-    T.diagonal(1) = T.diagonal(-1) = spectrum.sub;
-    const Eigen::VectorXd ev = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(T).eigenvalues();
-    EXPECT_GE(ev.minCoeff(), -1e-9);   // rounding of the transform and of the tridiagonalisation
-    EXPECT_LE(ev.maxCoeff(), 1 + 1e-9);
-    EXPECT_GE((ev.array() > 1 - 1e-9).count(), cfg.numRadii + 2);
 }
 
 // The lattice's weights satisfy the side conditions of its kernel's order: affine for the thin
