@@ -267,7 +267,7 @@ double DistortionModel::minJacobianDeterminant(const std::vector<Point2d>& u) co
     return minDet;
 }
 
-void DistortionModel::basis(Point2d u, double* bx, double* by) const
+void DistortionModel::basis(Point2d u, double* bx, double* by, bool withLattice) const
 {
     const Point2d un = (u - origin) * (1.0 / scale);
     const Point2d v = un - (center - origin) * (1.0 / scale);
@@ -283,7 +283,7 @@ void DistortionModel::basis(Point2d u, double* bx, double* by) const
     }
 
     const int K = numControl();
-    for (int k = 0; k < K; k++)
+    for (int k = 0; k < K && withLattice; k++)
     {
         const double phi = rbfPhi(asymKernel, cv::norm(un - controlPoints[k]), asymShape) * scale;
         bx[idx + k] = phi;
@@ -321,6 +321,36 @@ void DistortionModel::basis(Point2d u, double* bx, double* by) const
             by[idx++] = p.comp ? f : 0.0;
         }
     }
+}
+
+void DistortionModel::latticeKernel(const Point2d* u, int n, double* phi) const
+{
+    const int K = numControl();
+    if (asymKernel != RBF_THIN_PLATE)
+    {
+        for (int i = 0; i < n; i++)
+        {
+            const Point2d un = (u[i] - origin) * (1.0 / scale);
+            for (int k = 0; k < K; k++)
+                phi[(size_t)k * n + i] = rbfPhi(asymKernel, cv::norm(un - controlPoints[k]), asymShape) * scale;
+        }
+        return;
+    }
+    // r^2 log r = r^2 log(r^2) / 2, with every logarithm of the block in one vectorised call: the
+    // lattice columns are most of the cost of building the fit's normal equations.
+    std::vector<double> r2((size_t)n * K), logr2(r2.size());
+    for (int i = 0; i < n; i++)
+    {
+        const Point2d un = (u[i] - origin) * (1.0 / scale);
+        for (int k = 0; k < K; k++)
+        {
+            const Point2d d = un - controlPoints[k];
+            r2[(size_t)k * n + i] = d.dot(d);
+        }
+    }
+    cv::log(Mat(1, (int)r2.size(), CV_64F, r2.data()), Mat(1, (int)logr2.size(), CV_64F, logr2.data()));
+    for (size_t j = 0; j < r2.size(); j++)
+        phi[j] = r2[j] > 0 ? 0.5 * scale * r2[j] * logr2[j] : 0.0;
 }
 
 void DistortionModel::getLinear(double* p) const

@@ -104,8 +104,13 @@ struct CV_EXPORTS DistortionModel
     /** Smallest det(dD/du) at the ideal-frame points u (px); +inf when there are none. */
     double minJacobianDeterminant(const std::vector<Point2d>& u) const;
 
-    /** Derivatives of D(u) (pixels) w.r.t. the full linear parameters at pixel u: bx, by of length numLinear(). */
-    void basis(Point2d u, double* bx, double* by) const;
+    /** Derivatives of D(u) (pixels) w.r.t. the full linear parameters at pixel u: bx, by of length
+        numLinear(). Without withLattice the lattice's 2 numControl() entries are not written
+        (latticeKernel() gives them for many points at once). */
+    void basis(Point2d u, double* bx, double* by, bool withLattice = true) const;
+    /** The lattice's kernel column at n pixel points u: phi[k * n + i] is the derivative of D_x(u_i)
+        (and of D_y(u_i)) w.r.t. the x (y) weight of control point k. */
+    void latticeKernel(const Point2d* u, int n, double* phi) const;
     /** Writes the full linear parameter vector (length numLinear()). */
     void getLinear(double* p) const;
     /** Reads the full linear parameter vector (length numLinear()). */

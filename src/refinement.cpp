@@ -35,6 +35,16 @@ Matx33d targetNormalisation(const std::vector<Point2d>& a)
     return Matx33d(s, 0, -s * m.x, 0, s, -s * m.y, 0, 0, 1);
 }
 
+bool sameTheta(const Theta& a, const Theta& b)
+{
+    if (a.center != b.center || a.H.size() != b.H.size())
+        return false;
+    for (size_t v = 0; v < a.H.size(); v++)
+        if (a.H[v] != b.H[v])
+            return false;
+    return true;
+}
+
 inline Point2d applyH(const Matx33d& H, Point2d p)
 {
     const double w = H(2, 0) * p.x + H(2, 1) * p.y + H(2, 2);
@@ -116,19 +126,35 @@ VarProProblem::VarProProblem(const std::vector<ViewData>& views, const Distortio
     const int P = M + 2 * kr + base_.numTail();
     R_ = Eigen::MatrixXd::Zero(P, P);
     Lr_ = Eigen::MatrixXd::Zero(P, P);
+    start_ = start;
+    assembleSystem(start, startSystem_);
     if (kr > 0)
     {
-        const LinearSystem sys = buildSystem(start);
+        const LinearSystem& sys = startSystem_;
         Eigen::MatrixXd E = basis_.Z().transpose() * rbfDesign(C, C, base_.asymKernel, base_.asymShape) * basis_.Z();
         E = 0.5 * (E + E.transpose());
         if (E.trace() < 0)   // conditionally negative definite kernels (linear, multiquadric)
             E = -E;
-        const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(E);
-        const Eigen::VectorXd ev = es.eigenvalues().cwiseMax(0.0);
         const double dataEnergy = sys.N.diagonal().segment(M, 2 * kr).mean();
-        const double gain = ev.sum() > 0 ? dataEnergy * kr / ev.sum() : 0.0;
-        const Eigen::MatrixXd Eb = es.eigenvectors() * (gain * ev).asDiagonal() * es.eigenvectors().transpose();
-        const Eigen::MatrixXd Lb = (gain * ev).cwiseSqrt().asDiagonal() * es.eigenvectors().transpose();
+        // On the side-condition null space the energy is positive definite, and Cholesky gives a
+        // square root at a small part of an eigendecomposition's cost; when rounding has left it
+        // semi-definite, it is clipped at zero in its eigenbasis instead.
+        Eigen::MatrixXd Eb, Lb;
+        const Eigen::LLT<Eigen::MatrixXd> llt(E);
+        if (llt.info() == Eigen::Success)
+        {
+            const double gain = dataEnergy * kr / E.trace();
+            Eb = gain * E;
+            Lb = std::sqrt(gain) * Eigen::MatrixXd(llt.matrixU());
+        }
+        else
+        {
+            const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(E);
+            const Eigen::VectorXd ev = es.eigenvalues().cwiseMax(0.0);
+            const double gain = ev.sum() > 0 ? dataEnergy * kr / ev.sum() : 0.0;
+            Eb = es.eigenvectors() * (gain * ev).asDiagonal() * es.eigenvectors().transpose();
+            Lb = (gain * ev).cwiseSqrt().asDiagonal() * es.eigenvectors().transpose();
+        }
         for (int b = 0; b < 2; b++)
         {
             R_.block(M + b * kr, M + b * kr, kr, kr) = Eb;
@@ -159,6 +185,15 @@ LinearSystem VarProProblem::buildSystem(const Theta& theta) const
 
 void VarProProblem::buildSystem(const Theta& theta, LinearSystem& sys) const
 {
+    // Every candidate's scoring and refinement starts where the problem was made.
+    if (sameTheta(theta, start_))
+        sys = startSystem_;
+    else
+        assembleSystem(theta, sys);
+}
+
+void VarProProblem::assembleSystem(const Theta& theta, LinearSystem& sys) const
+{
     const int kNodeBlock = 256;   // rows of Phi per reduction: a few hundred KB
     const DistortionModel m = structureAt(theta);
     const int M = m.numRadial(), K = m.numControl(), q = m.numTail();
@@ -181,12 +216,11 @@ void VarProProblem::buildSystem(const Theta& theta, LinearSystem& sys) const
     const int numBlocks = (N + kNodeBlock - 1) / kNodeBlock;
     parallel_for_(Range(0, numBlocks), [&](const Range& range) {
         std::vector<double> bx(full), by(full);
+        std::vector<Point2d> ub(kNodeBlock);
         Eigen::MatrixXd Phi;
         for (int blk = range.start; blk < range.end; blk++)
         {
             const int i0 = blk * kNodeBlock, i1 = std::min(N, i0 + kNodeBlock);
-            if (K > 0)
-                Phi.resize(i1 - i0, K);
             int v = (int)(std::upper_bound(viewStart.begin(), viewStart.end(), i0) - viewStart.begin()) - 1;
             for (int i = i0; i < i1; i++)
             {
@@ -194,8 +228,9 @@ void VarProProblem::buildSystem(const Theta& theta, LinearSystem& sys) const
                     v++;
                 const int j = i - viewStart[v];
                 const Point2d u = m.origin + applyH(theta.H[v], targetN_[v][j]) * m.scale;
+                ub[i - i0] = u;
                 if (full > 0)
-                    m.basis(u, bx.data(), by.data());
+                    m.basis(u, bx.data(), by.data(), false);
                 for (int c = 0; c < M; c++)
                 {
                     sys.Sx(i, c) = bx[c];
@@ -206,14 +241,14 @@ void VarProProblem::buildSystem(const Theta& theta, LinearSystem& sys) const
                     sys.Sx(i, M + c) = bx[M + 2 * K + c];
                     sys.Sy(i, M + c) = by[M + 2 * K + c];
                 }
-                for (int k = 0; k < K; k++)
-                    Phi(i - i0, k) = bx[M + k];
                 const Point2d r = views_[v].image[j] - u;
                 sys.t[i] = r.x;
                 sys.t[N + i] = r.y;
             }
             if (K > 0)
             {
+                Phi.resize(i1 - i0, K);
+                m.latticeKernel(ub.data(), i1 - i0, Phi.data());
                 basis_.applyQ(Phi);
                 sys.A.middleRows(i0, i1 - i0) = Phi.rightCols(kr);
             }
@@ -441,7 +476,12 @@ Eigen::MatrixXd VarProProblem::jacobian(const Theta& theta, const Evaluation& ev
     {
         // (I - Baug A^-1 Baug^T) on the [data | ridge] rows; the ridge rows of J are zero.
         const Eigen::MatrixXd A = ev.sys.N + config_.smoothing * R_;
-        const Eigen::MatrixXd X = A.ldlt().solve(ev.sys.designTransposeTimes(J.topRows(n2)));
+        const Eigen::MatrixXd BtJ = ev.sys.designTransposeTimes(J.topRows(n2));
+        // Cholesky (blocked) when A is positive definite, as it is whenever it has a ridge; the
+        // pivoted LDLT otherwise.
+        const Eigen::LLT<Eigen::MatrixXd> llt(A);
+        const Eigen::MatrixXd X = llt.info() == Eigen::Success ? Eigen::MatrixXd(llt.solve(BtJ))
+                                                               : Eigen::MatrixXd(A.ldlt().solve(BtJ));
         ev.sys.subtractDesignTimes(X, J.topRows(n2));
         J.middleRows(n2, P) = -std::sqrt(config_.smoothing) * (Lr_ * X);
     }
@@ -687,7 +727,10 @@ DistortionModel VarProProblem::makeModel(const Theta& theta, const LinearSystem&
                                          double* rss, LinearSolveInfo* info) const
 {
     Eigen::VectorXd beta;
-    DistortionModel m = modelAt(theta, sys, smoothing, info, &beta);
+    LinearSolveInfo solveInfo;
+    DistortionModel m = modelAt(theta, sys, smoothing, &solveInfo, &beta);
+    if (info)
+        *info = solveInfo;
     const double n = (double)sys.t.size();
     if (sys.N.rows() == 0)
     {
@@ -701,11 +744,17 @@ DistortionModel VarProProblem::makeModel(const Theta& theta, const LinearSystem&
     if (rss)
         *rss = r2;
     // Sandwich covariance of the ridge estimate: A^-1 N A^-1 sigma^2.
+    // A is inverted by Cholesky when the weights' solve found it well conditioned, and by the
+    // pseudo-inverse (several times the cost) when that solve had to fall back.
     const Eigen::MatrixXd A = sys.N + smoothing * R_;
-    const Eigen::MatrixXd Ainv = A.completeOrthogonalDecomposition().pseudoInverse();
-    const double df = (Ainv * sys.N).trace();
+    const Eigen::LLT<Eigen::MatrixXd> llt(A);
+    const Eigen::MatrixXd Ainv = !solveInfo.usedFallback && llt.info() == Eigen::Success
+        ? Eigen::MatrixXd(llt.solve(Eigen::MatrixXd::Identity(A.rows(), A.cols())))
+        : Eigen::MatrixXd(A.completeOrthogonalDecomposition().pseudoInverse());
+    const Eigen::MatrixXd AinvN = Ainv * sys.N;
+    const double df = AinvN.trace();
     const double sigma2 = r2 / std::max(n - df - numNonlinear(), 1.0);
-    const Eigen::MatrixXd cov = T * (Ainv * sys.N * Ainv) * T.transpose() * sigma2;
+    const Eigen::MatrixXd cov = T * (AinvN * Ainv) * T.transpose() * sigma2;
     m.covariance.create((int)cov.rows(), (int)cov.cols(), CV_64F);
     for (int i = 0; i < cov.rows(); i++)
         for (int j = 0; j < cov.cols(); j++)

@@ -147,6 +147,7 @@ private:
     Theta unpack(const Eigen::VectorXd& x) const;
     Eigen::VectorXd pack(const Theta& theta) const;
     DistortionModel structureAt(const Theta& theta) const;
+    void assembleSystem(const Theta& theta, LinearSystem& sys) const;   // buildSystem() without the copy
 
     const std::vector<ViewData>& views_;
     DistortionModel base_;         // structure (radii, lattice, quadratic) with zero weights
@@ -160,6 +161,8 @@ private:
     SideConditionBasis basis_;            // side-condition null space Z of the lattice
     Eigen::MatrixXd R_;                   // regulariser (reduced layout), zero on the tails
     Eigen::MatrixXd Lr_;                  // R_ = Lr_^T Lr_
+    Theta start_;
+    LinearSystem startSystem_;            // the normal equations at start_
 };
 
 }}} // namespace cv::microdistort::detail

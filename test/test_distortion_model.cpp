@@ -83,6 +83,40 @@ TEST(Microdistort_DistortionModel, quartic_tail_is_linear_in_its_basis)
     EXPECT_EQ(0.0, (q.forward(u) - u).y);
 }
 
+// The fit builds the lattice's columns for many nodes at once (the thin plate through one
+// vectorised logarithm): they must be the per-point basis' lattice entries, a node on a control
+// point included.
+TEST(Microdistort_DistortionModel, lattice_kernel_matches_the_basis)
+{
+    RNG rng(0x1a77);
+    for (int kernel : { cv::microdistort::RBF_THIN_PLATE, cv::microdistort::RBF_QUINTIC })
+    {
+        SCOPED_TRACE(cv::format("kernel %d", kernel));
+        DistortionModel m = makeQuarticModel(rng);
+        m.setLattice(Size(6, 5), kernel);
+        const int K = m.numControl(), M = m.numRadial();
+        ASSERT_EQ(30, K);
+        std::vector<Point2d> u(40);
+        for (Point2d& p : u)
+            p = Point2d(rng.uniform(-50., 850.), rng.uniform(-50., 650.));
+        u[7] = m.origin + m.controlPoints[11] * m.scale;
+        std::vector<double> phi(u.size() * K), bx(m.numLinear()), by(m.numLinear());
+        m.latticeKernel(u.data(), (int)u.size(), phi.data());
+        for (size_t i = 0; i < u.size(); i++)
+        {
+            m.basis(u[i], bx.data(), by.data());
+            for (int k = 0; k < K; k++)
+            {
+                const double ref = bx[M + k];
+                ASSERT_EQ(ref, by[M + K + k]);
+                EXPECT_NEAR(ref, phi[(size_t)k * u.size() + i], 1e-13 * std::max(1.0, std::abs(ref)))
+                    << "node " << i << ", control point " << k;
+            }
+        }
+        EXPECT_NEAR(0.0, phi[(size_t)11 * u.size() + 7], 1e-12);
+    }
+}
+
 TEST(Microdistort_DistortionModel, min_jacobian_determinant_over_the_image)
 {
     // The thin-prism pair alone: with P1 of weight a, det dD/du = 1 + 2 a x (x normalised about the
