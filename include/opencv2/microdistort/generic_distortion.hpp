@@ -172,17 +172,19 @@ public:
     Cost, for N nodes and a candidate with K lattice centres and P = radii + 2K + tail linear
     parameters: assembling its normal equations is O(N K P) (the x and y lattice columns share one
     kernel matrix), each Levenberg-Marquardt step of the refinement O(N P^2 / 4 + P^3), and the
-    generalised cross-validation of the whole smoothing grid one O(P^3) decomposition. The automatic
-    selection refines the lattice-free candidates (about 8, P <= 12); the lattice sizes (K up to
-    16 x 13) and the radii next to the chosen ones are screened at fixed COD and homographies, one
-    system each, and only the one to three candidates taken are refined; the polynomial field's
-    degrees (up to 81 terms) are refined each, until two in a row have not helped. So the fit
-    grows about linearly with N: single-threaded, when a lattice is selected, about 0.5-0.8 s for
-    500 nodes, 2 s for 5 000 and 7-9 s for 20 000 on the 2-core machines this module is developed on
-    (the polynomial field's degrees take 10-20 % of it). The rows of the normal equations' design
-    are evaluated in parallel (cv::parallel_for_) in blocks fixed by the node order, so the result
-    does not depend on the number of threads; with two threads 5 000 and 20 000 nodes take about a
-    fifth less.
+    generalised cross-validation of the whole smoothing grid one O(K^3) decomposition (the x and y
+    lattice blocks share it). The automatic selection refines the lattice-free candidates (about 8,
+    P <= 12); the lattice sizes (3 to 16 rows, as many columns as the image's aspect gives) and the
+    radii next to the chosen ones are screened at fixed COD and homographies, one system each, and
+    only the one to three candidates taken are refined; the polynomial field's degrees (up to 81
+    terms) are refined each, until two in a row have not helped. So the fit grows about linearly
+    with N at a fixed lattice: single-threaded, when a lattice is selected, about 0.5-0.8 s for 500
+    synthetic nodes, 2 s for 5 000 and 7-9 s for 20 000 on the 2-core machines this module is
+    developed on (the polynomial field's degrees take 10-20 % of it); a real dot grid of 4 400-6 000
+    nodes that selects a 19 x 16 to 26 x 16 lattice takes 12-30 s. The rows of the normal equations'
+    design are evaluated in parallel (cv::parallel_for_) in blocks fixed by the node order, so the
+    result does not depend on the number of threads; with two threads 5 000 and 20 000 nodes take
+    about a fifth less.
     */
     CV_WRAP virtual double fit(InputArrayOfArrays objectPoints, InputArrayOfArrays imagePoints, Size imageSize) = 0;
 
