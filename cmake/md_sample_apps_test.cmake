@@ -24,7 +24,7 @@ function(md_app expected step)
     message(FATAL_ERROR "md_sample_apps_test: ${step} exited with ${rc}, expected ${expected}:\n${out}\n${err}")
   endif()
   message(STATUS "${step}:\n${out}")
-  set(md_last_output "${out}" PARENT_SCOPE)
+  set(md_last_output "${out}\n${err}" PARENT_SCOPE)
 endfunction()
 
 function(md_expect_files)
@@ -51,6 +51,11 @@ md_expect_files(corrected/distorted.png)
 md_app(1 "undistort refuses an image of another size" "${bin}/example_microdistort_undistort" board/model.yml
        render/distortion_field.png --out=wrong)
 md_app(1 "calibrate without an input prints its help" "${bin}/example_microdistort_calibrate")
+md_app(1 "calibrate refuses an option without its value" "${bin}/example_microdistort_calibrate" board/points.yml
+       -o spaced)
+if(NOT md_last_output MATCHES "--out needs a value" OR EXISTS "${MD_WORK_DIR}/true")
+  message(FATAL_ERROR "md_sample_apps_test: '-o spaced' was not refused with a message")
+endif()
 
 if(MD_SHARED_IMAGE AND EXISTS "${MD_SHARED_IMAGE}")
   md_app(0 "calibrate a real dot grid" "${bin}/example_microdistort_calibrate" "${MD_SHARED_IMAGE}"

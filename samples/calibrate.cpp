@@ -205,6 +205,8 @@ int main(int argc, char** argv)
         args.printMessage();
         return args.has("help") ? 0 : 1;
     }
+    if (!input_files::optionValuesGiven(args, { "target", "polarity", "board", "model", "out", "points" }))
+        return 1;
     const std::string input = args.get<std::string>("@input");
     const std::string outDir = args.get<std::string>("out");
     const std::string modelFile = args.has("model") && !args.get<std::string>("model").empty()

@@ -2,17 +2,20 @@
 // It is subject to the license terms in the LICENSE file found in the top-level directory
 // of this distribution and at http://opencv.org/license.html.
 
-// What the samples' inputs name: an image, a folder of images or a glob pattern.
+// What the samples' inputs name: an image, a folder of images or a glob pattern; and options given
+// without their value.
 
 #ifndef MICRODISTORT_SAMPLES_INPUT_FILES_HPP
 #define MICRODISTORT_SAMPLES_INPUT_FILES_HPP
 
 #include <opencv2/core.hpp>
+#include <opencv2/core/utility.hpp>
 #include <opencv2/core/utils/filesystem.hpp>
 
 #include <algorithm>
 #include <cctype>
 #include <initializer_list>
+#include <iostream>
 #include <string>
 #include <vector>
 
@@ -55,6 +58,20 @@ inline std::string baseName(const std::string& path)
 {
     const size_t slash = path.find_last_of("/\\");
     return slash == std::string::npos ? path : path.substr(slash + 1);
+}
+
+/** False, with a message, when one of the value options `names` was given without a value.
+    cv::CommandLineParser wants "--out=folder": from "--out folder" it reads the value "true" and
+    takes "folder" for an input, so the pictures would go to a folder named "true". */
+inline bool optionValuesGiven(const cv::CommandLineParser& args, std::initializer_list<const char*> names)
+{
+    for (const char* name : names)
+        if (args.has(name) && args.get<std::string>(name) == "true")
+        {
+            std::cerr << "option --" << name << " needs a value: write --" << name << "=<value>" << std::endl;
+            return false;
+        }
+    return true;
 }
 
 } // namespace input_files

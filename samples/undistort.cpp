@@ -121,6 +121,8 @@ int main(int argc, char** argv)
         args.printMessage();
         return args.has("help") ? 0 : 1;
     }
+    if (!input_files::optionValuesGiven(args, { "out", "interpolation" }))
+        return 1;
     const std::string modelFile = args.get<std::string>("@model"), input = args.get<std::string>("@input");
     const std::string outDir = args.get<std::string>("out"), interp = args.get<std::string>("interpolation");
     const double alpha = args.get<double>("alpha");
