@@ -74,6 +74,7 @@ VarProProblem::VarProProblem(const std::vector<ViewData>& views, const Distortio
     : views_(views), base_(base), config_(config), estimateCenter_(estimateCenter && config.refineCenter),
       centerPrior_(centerPrior)
 {
+    CV_CheckEQ(start.H.size(), views.size(), "VarProProblem: one start homography per view");
     base_.center = base_.origin + start.center * base_.scale;
     priorCenter_ = start.center;
     base_.setLattice(config.lattice, config.asymKernel >= 0 ? config.asymKernel : base.asymKernel);
@@ -100,7 +101,6 @@ VarProProblem::VarProProblem(const std::vector<ViewData>& views, const Distortio
     double rmaxNodes = 0;
     if (config.numRadii > 0)
     {
-        CV_CheckEQ(start.H.size(), views_.size(), "one start homography per view");
         for (size_t v = 0; v < views_.size(); v++)
             for (const Point2d& a : targetN_[v])
                 rmaxNodes = std::max(rmaxNodes, cv::norm(applyH(start.H[v], a) - start.center));

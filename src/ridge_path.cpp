@@ -139,7 +139,8 @@ RidgeSpectrum ridgeSpectrum(const Eigen::MatrixXd& N, const Eigen::VectorXd& g, 
         Eigen::MatrixXd NbF(kr, m);
         for (int a = 0; a < m; a++)
             NbF.col(a) = d.segment(r0, kr).cwiseProduct(N.block(r0, freeCols[a], kr, 1)) * d[freeCols[a]];
-        sp.U[b] = tri.matrixQ().adjoint() * llt.matrixL().solve(NbF);
+        // (Eigen's triangular solve must not see an empty right-hand side.)
+        sp.U[b] = m > 0 ? Eigen::MatrixXd(tri.matrixQ().adjoint() * llt.matrixL().solve(NbF)) : NbF;
         sp.z[b] = tri.matrixQ().adjoint() * llt.matrixL().solve(d.segment(r0, kr).cwiseProduct(g.segment(r0, kr)));
     }
     sp.valid = true;
@@ -168,8 +169,11 @@ bool ridgePathAt(const RidgeSpectrum& sp, double s, double& rss, double& df)
     {
         X[b] = D.solve(sp.U[b]);
         Xz[b] = D.solve(sp.z[b]);
-        schur.noalias() -= sp.U[b].transpose() * X[b];
-        rhs.noalias() -= sp.U[b].transpose() * Xz[b];
+        if (m > 0)
+        {
+            schur.noalias() -= sp.U[b].transpose() * X[b];
+            rhs.noalias() -= sp.U[b].transpose() * Xz[b];
+        }
     }
     Eigen::VectorXd betaF;
     Eigen::MatrixXd schurInv;

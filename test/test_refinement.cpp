@@ -179,9 +179,10 @@ TEST(Microdistort_Refinement, design_rows_follow_the_views_for_any_thread_count)
         return makeGridView(*makeTruth(TRUTH_RADIAL_BUMPS, f.base.imageSize), f.base.imageSize, 60, 0.05, rng, 8, -0.03);
     }();
     f.views.push_back(ViewData{ second.objectPoints2d, second.imagePoints });
+    f.start.H.push_back(Matx33d::eye());
     {
         const VarProProblem frame(f.views, f.base, ModelConfig(), f.start, false, 0);
-        f.start.H.push_back(frame.normalisedHomography(cv::findHomography(second.objectPoints2d, second.imagePoints), 1));
+        f.start.H[1] = frame.normalisedHomography(cv::findHomography(second.objectPoints2d, second.imagePoints), 1);
     }
     ModelConfig cfg;
     cfg.numRadii = 3;
