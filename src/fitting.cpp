@@ -282,11 +282,7 @@ FitPass finishFit(const std::vector<ViewData>& views, const DistortionModel& bas
     }
     pass.numLinear = (int)sys.N.rows();
     state.smoothing = best.config.smoothing;
-    // GCV of a lattice model from its ridge path: a fraction of the cost of factorising the system.
-    const bool byGcv = params.cvFolds < 2 && !scoresByView(*problem, params.cvFolds);
-    const RidgeSpectrum spectrum =
-        byGcv && best.config.lattice.area() > 0 ? problem->ridgeSpectrum(sys) : RidgeSpectrum();
-    state.cvError = crossValidationError(*problem, sys, best.config.smoothing, params.cvFolds, &spectrum);
+    state.cvError = crossValidationError(*problem, sys, best.config.smoothing, params.cvFolds);
     // With a lattice the COD stays where the lattice-free fit put it: report that fit's deviation.
     ModelConfig codConfig = best.config;
     codConfig.lattice = Size();

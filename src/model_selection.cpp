@@ -585,14 +585,14 @@ bool scoresByView(const VarProProblem& problem, int folds)
     return folds < 2 && problem.numViews() >= kMinViewFolds;
 }
 
-double crossValidationError(const VarProProblem& problem, const LinearSystem& sys, double smoothing, int folds,
-                            const RidgeSpectrum* spectrum)
+double crossValidationError(const VarProProblem& problem, const LinearSystem& sys, double smoothing, int folds)
 {
     if (folds >= 2)
         return problem.kfoldError(sys, smoothing, folds);
     if (scoresByView(problem, folds))
         return problem.viewFoldError(sys, smoothing);
-    return spectrum ? problem.gcvError(sys, *spectrum, smoothing) : problem.gcvError(sys, smoothing);
+    // With a lattice, from its ridge path: a fraction of the cost of factorising the whole system.
+    return sys.kr > 0 ? problem.gcvError(sys, problem.ridgeSpectrum(sys), smoothing) : problem.gcvError(sys, smoothing);
 }
 
 ScoredCandidate selectModel(const std::vector<ViewData>& views, const DistortionModel& base, const Theta& start,

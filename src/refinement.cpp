@@ -72,11 +72,10 @@ Eigen::MatrixXd reducedToFull(int M, int K, const Eigen::MatrixXd& Z, int q)
 VarProProblem::VarProProblem(const std::vector<ViewData>& views, const DistortionModel& base,
                              const ModelConfig& config, const Theta& start, bool estimateCenter, double centerPrior)
     : views_(views), base_(base), config_(config), estimateCenter_(estimateCenter && config.refineCenter),
-      centerPrior_(centerPrior)
+      centerPrior_(centerPrior), start_(start)
 {
     CV_CheckEQ(start.H.size(), views.size(), "VarProProblem: one start homography per view");
     base_.center = base_.origin + start.center * base_.scale;
-    priorCenter_ = start.center;
     base_.setLattice(config.lattice, config.asymKernel >= 0 ? config.asymKernel : base.asymKernel);
     base_.useQuadratic = config.quadratic;
     base_.quadratic = Vec2d();
@@ -126,7 +125,6 @@ VarProProblem::VarProProblem(const std::vector<ViewData>& views, const Distortio
     const int P = M + 2 * kr + base_.numTail();
     R_ = Eigen::MatrixXd::Zero(P, P);
     Lr_ = Eigen::MatrixXd::Zero(P, P);
-    start_ = start;
     assembleSystem(start, startSystem_);
     if (kr > 0)
     {
@@ -388,7 +386,7 @@ void VarProProblem::evaluate(const Theta& theta, Evaluation& ev) const
         ev.r.segment(sys.t.size(), P) = -std::sqrt(config_.smoothing) * (Lr_ * ev.beta);
     if (prior)
     {
-        const Point2d dc = (theta.center - priorCenter_) * (centerPrior_ * base_.scale);
+        const Point2d dc = (theta.center - start_.center) * (centerPrior_ * base_.scale);
         ev.r[ev.r.size() - 2] = dc.x;
         ev.r[ev.r.size() - 1] = dc.y;
     }
@@ -511,7 +509,7 @@ Theta VarProProblem::unpack(const Eigen::VectorXd& x) const
 {
     Theta theta;
     int k = 0;
-    theta.center = priorCenter_;
+    theta.center = start_.center;
     if (estimateCenter_)
     {
         theta.center = Point2d(x[0], x[1]);

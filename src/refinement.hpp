@@ -154,14 +154,13 @@ private:
     ModelConfig config_;
     bool estimateCenter_;
     double centerPrior_;
-    Point2d priorCenter_;
+    Theta start_;                         // the prior's centre, and where startSystem_ is
     int numNodes_ = 0;
     std::vector<Matx33d> targetNorm_;     // per view: target -> normalised target
     std::vector<std::vector<Point2d> > targetN_;
     SideConditionBasis basis_;            // side-condition null space Z of the lattice
     Eigen::MatrixXd R_;                   // regulariser (reduced layout), zero on the tails
     Eigen::MatrixXd Lr_;                  // R_ = Lr_^T Lr_
-    Theta start_;
     LinearSystem startSystem_;            // the normal equations at start_
 };
 
