@@ -8,7 +8,8 @@
 #   - build-asan/ Debug with AddressSanitizer + UBSan, warnings as errors,
 # then runs ctest in build-asan/ (all but the consumer test, which only re-checks packaging) and
 # last in build/ (accuracy tests, perf smoke run, install + downstream consumer), so the output
-# ends with the Release ctest summary. Exit status non-zero if either run fails.
+# ends with the Release ctest summary; before them, the reference documentation is checked with
+# doxygen (scripts/check_docs.sh). Exit status non-zero if any of the three fails.
 # Environment: MD_JOBS (parallel jobs, default: number of CPUs).
 set -euo pipefail
 
@@ -37,6 +38,10 @@ configure_build "$repo/build" -DCMAKE_BUILD_TYPE=Release -DMD_WARNINGS_AS_ERRORS
 echo "==== Debug build with ASan + UBSan (warnings as errors): $repo/build-asan"
 configure_build "$repo/build-asan" -DCMAKE_BUILD_TYPE=Debug -DMD_WARNINGS_AS_ERRORS=ON -DMD_ENABLE_SANITIZERS=ON
 
+echo "==== reference documentation (doxygen, warnings as errors)"
+docs_rc=0
+bash "$repo/scripts/check_docs.sh" || docs_rc=$?
+
 echo "==== ctest, ASan + UBSan build"
 asan_rc=0
 (cd "$repo/build-asan" && ctest --output-on-failure -j "$jobs" -E '^microdistort_consumer$') || asan_rc=$?
@@ -47,6 +52,6 @@ echo "==== ctest, Release build"
 release_rc=0
 (cd "$repo/build" && ctest --output-on-failure -j "$jobs") || release_rc=$?
 
-if [ "$asan_rc" -ne 0 ] || [ "$release_rc" -ne 0 ]; then
+if [ "$docs_rc" -ne 0 ] || [ "$asan_rc" -ne 0 ] || [ "$release_rc" -ne 0 ]; then
   exit 1
 fi

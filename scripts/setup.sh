@@ -13,6 +13,7 @@ packages=(
   libgtest-dev libbenchmark-dev
   python3-dev python3-numpy
   dpkg-dev
+  doxygen texlive-binaries
   zlib1g-dev libpng-dev libjpeg-dev libtiff-dev libwebp-dev
 )
 

@@ -4,7 +4,8 @@
 # of this distribution and at http://opencv.org/license.html.
 #
 # Builds this module inside an OpenCV 4.6.0 source build (Debian bookworm's source package) and
-# runs its C++ accuracy tests, a short perf run and the Python tests against the fresh cv2.
+# runs its C++ accuracy tests, a short perf run and the Python tests against the fresh cv2, then
+# checks the reference documentation with doxygen (scripts/check_docs.sh).
 #
 # Usage: scripts/verify_intree.sh [--deps-only]
 #   --deps-only  stop after building OpenCV's modules the targets depend on (warms the caches
@@ -101,7 +102,7 @@ if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
 begin_phase packages
 # scripts/setup.sh's list covers the build; these are what this script itself relies on.
 packages=(dpkg-dev xz-utils ccache cmake ninja-build build-essential pkg-config
-          libeigen3-dev python3-dev python3-numpy
+          libeigen3-dev python3-dev python3-numpy doxygen texlive-binaries
           zlib1g-dev libpng-dev libjpeg-dev libtiff-dev libwebp-dev)
 missing=()
 for p in "${packages[@]}"; do
@@ -327,6 +328,7 @@ EOF
 test_phase test_cpp "$build_dir/bin/opencv_test_microdistort"
 test_phase perf_smoke perf_smoke
 test_phase test_python python_tests
+test_phase docs bash "$repo/scripts/check_docs.sh"
 
 if [ ${#failed_tests[@]} -gt 0 ]; then
   echo "failed: ${failed_tests[*]}" >&2
