@@ -19,9 +19,10 @@ const int kMinNodesPerView = 12;
 
 /** Fits the whole model (all knobs fixed or chosen automatically as `params` says). Input views are
     already validated (>= kMinNodesPerView nodes, matching counts). With Params::rejectOutliers,
-    nodes whose residuals depart from their neighbours' (scanOutliers()) are left out and the whole
-    selection is refitted without them, up to twice, unless more than a fifth of the nodes would
-    go or a view would keep too few; ModelState::inlierMasks says which nodes the model used.
+    nodes whose residuals depart from their neighbours' (scanOutliers()) are left out and the chosen
+    configuration is refitted without them, up to twice (the whole selection once more when over
+    1 % of the nodes went since it ran), unless more than a fifth of the nodes would go or a view
+    would keep too few; ModelState::inlierMasks says which nodes the model used.
     ModelState::reliable is false when the model folds over the image, when its cross-validated
     error is beyond three times that of a model at the nodes' noise, or when the outliers were too
     many to reject; the report says which. */

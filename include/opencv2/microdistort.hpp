@@ -33,7 +33,9 @@ be trusted says so (cv::microdistort::GenericDistortion::isReliable). The fitted
 gives dot-grid targets sub-pixel centres that uneven illumination does not bias.
 
 Use it where the residual of OpenCV's parametric models (cv::calibrateCamera) matters: digital
-image correlation (DIC), dimensional measurement under a microscope.
+image correlation (DIC), dimensional measurement under a microscope. The model's equations, the
+fit, the model selection and the error bounds of the inverse and the maps are set out in
+@ref microdistort_formulation.
 */
 
 #endif // OPENCV_MICRODISTORT_HPP

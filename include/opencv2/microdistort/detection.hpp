@@ -24,20 +24,9 @@ enum DotPolarity
 bias that uneven illumination gives thresholded blob centres.
 
 Call it on the centres any detector found (cv::findCirclesGrid, cv::SimpleBlobDetector) and feed
-the result to GenericDistortion::fit. Each centre is the centroid of the dot's contrast
-\f$w = 1 - I / b\f$ (dark dots; \f$I / b - 1\f$ for bright ones) over a disc of radius
-\f$1.25\,r + 2\f$ px about the current estimate, where \f$b\f$ is a plane fitted to the background
-in the ring out to \f$1.65\,r + 5\f$ px. Dividing by the local background removes vignetting and
-illumination gradients, which shift thresholded contours by a smooth field that a distortion fit
-takes for distortion. On the rendered dot grids of the module's accuracy benchmark (25 px dots,
-30 % vignetting) OpenCV's blob centres are off by 0.012 px RMS, about 0.009 px of it such a field;
-the refined centres are off by 0.008 px RMS, all of it noise. The estimate is iterated because
-the disc is centred on it; every effect that is symmetric about the true centre (blur, truncation
-by the disc, an error in the background level) then cancels at the fixed point.
-
-The result is the centroid of the dot's image. Under perspective this differs from the image of
-the printed centre by about \f$r^2\f$ times the perspective row (about 1e-3 px for a 25 px dot at
-a perspective of 2e-6 / px), nearly constant over a view, so the target homography absorbs it.
+the result to GenericDistortion::fit. Each centre becomes the centroid of the dot's contrast
+against a plane fitted to the local background, over a disc of radius \f$1.25\,r + 2\f$ px about
+it, iterated to a fixed point; how and why: @ref microdistort_formulation_detection.
 
 @param image single-channel image, CV_8U, CV_16U or CV_32F.
 @param centers approximate dot centres, px (vector of Point2f or Point2d, or an N x 1 two-channel
@@ -53,6 +42,10 @@ criteria.maxCount iterations.
 window leaves the image, the dot has too little contrast (mean \f$w\f$ inside the dot below 0.05),
 the background is not positive, or the centre moved by more than r / 2.
 @return the number of refined centres.
+@throws cv::Exception on an image that is not single-channel CV_8U, CV_16U or CV_32F, a radius
+under 1 px or over half the image, an unknown polarity, or criteria with neither COUNT nor EPS
+(or a non-positive maxCount, a negative epsilon).
+@sa findDotGrid
 */
 CV_EXPORTS_W int refineDotCenters(InputArray image, InputOutputArray centers, double radius,
                                   int polarity = DOTS_DARK,
@@ -71,6 +64,7 @@ enum DotStatus
 /** @brief Parameters of findDotGrid(). */
 struct CV_EXPORTS_W_SIMPLE DotGridParams
 {
+    //! Sets the defaults listed with each field.
     CV_WRAP DotGridParams();
     //! One of #DotPolarity (default #DOTS_DARK).
     CV_PROP_RW int polarity;
@@ -86,31 +80,24 @@ struct CV_EXPORTS_W_SIMPLE DotGridParams
 /** @brief Finds the dots of a dot-grid target, which may overfill the view, and indexes the part
 of its lattice that is visible.
 
-The background is estimated at a quarter of the resolution by a morphological closing (dark dots;
-an opening for bright ones) with a kernel larger than a dot, and each pixel's contrast against it,
-\f$1 - I / b\f$ for dark dots, is thresholded (Otsu). Connected components whose area is within
-0.4-2.0 times the median area and whose shape is a disc's are dots; larger or irregular ones
-(dust, scratches, merged dots) are rejected, and dots that touch the image border or a region
-without background (a vignetted corner), or on which the background changes by more than 2 % across
-the centroid window's radius (the edge of a vignetted region, where the estimate lags the
-illumination and the centre would be biased), are marked clipped. A dot's centre is the centroid of its
-contrast over a disc of 1.25 r + 2 px about it (iterated), r estimated from the median area,
-pixels of other components excluded. The lattice is grown from the dot nearest the image centre:
-each indexed dot predicts its four lattice neighbours from its own local lattice vectors, which
-every step updates, so that it follows strong distortion (25 % barrel) and any rotation of the
-target, and gaps of missing dots are crossed from other directions. A dot whose position departs
-by more than a quarter of a lattice step from the affine map of its indexed neighbours is not
-indexed.
+Dots are segmented by their contrast against an estimate of the background; components that
+are not discs of the dots' size (dust, scratches, merged dots) are rejected, and dots whose centre
+would be biased (cut by the border, on the edge of a vignetted region) are not indexed. The lattice
+is grown from the dot nearest the image centre, following strong distortion (25 % barrel) and any
+rotation of the target; a dot that departs from its indexed neighbours by more than a quarter of a
+lattice step is not indexed. Details: @ref microdistort_formulation_detection.
 
 @param image single-channel image, CV_8U, CV_16U or CV_32F.
-@param imagePoints output N×1 CV_64FC2: the centres of the indexed dots, px.
-@param gridIndices output N×1 CV_32SC2: their lattice indices (column, row), the dot nearest the
+@param imagePoints output N x 1 CV_64FC2: the centres of the indexed dots, px.
+@param gridIndices output N x 1 CV_32SC2: their lattice indices (column, row), the dot nearest the
 image centre at (0, 0), columns along the lattice axis nearer to the image x axis; object points
 are these times the pitch.
 @param params see DotGridParams.
-@param candidates optional output M×1 CV_64FC2: every dot candidate's centre, px.
-@param candidateStatus optional output M×1 CV_8U: a #DotStatus per candidate.
+@param candidates optional output M x 1 CV_64FC2: every dot candidate's centre, px.
+@param candidateStatus optional output M x 1 CV_8U: a #DotStatus per candidate.
 @return the number of indexed dots N (0 when no lattice is found).
+@throws cv::Exception on an empty image, one that is not single-channel CV_8U, CV_16U or CV_32F,
+an unknown polarity or a negative maxDotDiameter.
 @sa refineDotCenters, GenericDistortion::fit
 */
 CV_EXPORTS_W int findDotGrid(InputArray image, OutputArray imagePoints, OutputArray gridIndices,
@@ -133,8 +120,8 @@ different calls.
 @param image 8-bit single-channel or BGR image.
 @param patternSize least number of inner corners (columns, rows) that must be visible; each at
 least 3.
-@param imagePoints output N×1 CV_64FC2: the corners, px.
-@param gridIndices output N×1 CV_32SC2: their (column, row) on the board; object points are these
+@param imagePoints output N x 1 CV_64FC2: the corners, px.
+@param gridIndices output N x 1 CV_32SC2: their (column, row) on the board; object points are these
 times the square size. With CALIB_CB_MARKER in flags, (0, 0) is the board's origin, the corner of
 the cell with the black marker dot, so that the coordinates agree between views; without it,
 (0, 0) is the first corner of the detected part, and views may differ by a shift or a turn of the
@@ -142,6 +129,7 @@ board, which is harmless to GenericDistortion::fit (each view has its own homogr
 @param flags CALIB_CB_* flags of cv::findChessboardCornersSB (CALIB_CB_NORMALIZE_IMAGE,
 CALIB_CB_ACCURACY, CALIB_CB_MARKER); CALIB_CB_LARGER and CALIB_CB_EXHAUSTIVE are always added.
 @return the number of corners N (0 when no board is found or every detection was refused).
+@throws cv::Exception on a patternSize under 3 x 3 or an image cv::findChessboardCornersSB refuses.
 @sa findDotGrid, GenericDistortion::fit
 */
 CV_EXPORTS_W int findChessboardGrid(InputArray image, Size patternSize, OutputArray imagePoints,

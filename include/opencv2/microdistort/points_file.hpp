@@ -42,12 +42,12 @@ CV_EXPORTS_W void writeCalibrationPoints(const String& filename, InputArrayOfArr
 
 /** @brief Reads calibration nodes written by writeCalibrationPoints() (or by hand in its format).
 @param filename input file (YAML, JSON or XML).
-@param objectPoints output: one N×2 CV_64F matrix of target points per view (N×3 when the file
+@param objectPoints output: one N x 2 CV_64F matrix of target points per view (N x 3 when the file
 holds three columns: fit() takes either).
-@param imagePoints output: one N×2 CV_64F matrix of image points per view.
+@param imagePoints output: one N x 2 CV_64F matrix of image points per view.
 @return the image size stored in the file.
 @throws cv::Exception when the file cannot be opened, has no `microdistort_points` map, a
-different format_version, or a view whose arrays are not N×2 (object points: N×2 or N×3) with the
+different format_version, or a view whose arrays are not N x 2 (object points: N x 2 or N x 3) with the
 same N > 0.
 @sa writeCalibrationPoints
 */

@@ -94,6 +94,24 @@ class microdistort_test(NewOpenCVTests):
         self.assertEqual(p.criteria[1], 50)
         self.assertEqual(p.inverseCriteria[1], 20)
 
+    def test_docstrings_read_as_plain_text(self):
+        # The binding generator turns non-ASCII characters of the doxygen into HTML entities,
+        # which help() prints as they are.
+        module = cv.microdistort
+        docs = []
+        for name in dir(module):
+            if name.startswith('_'):
+                continue
+            obj = getattr(module, name)
+            docs.append((name, obj.__doc__))
+            if isinstance(obj, type):
+                docs += [(name + '.' + a, getattr(obj, a).__doc__) for a in dir(obj) if not a.startswith('_')]
+        documented = [(n, d) for n, d in docs if d]
+        self.assertGreater(len(documented), 30)
+        for name, doc in documented:
+            self.assertNotRegex(doc, r'&#?\w+;', name)
+            self.assertTrue(all(ord(ch) < 128 for ch in doc), name)
+
     def test_create_custom_params(self):
         p = cv.microdistort.GenericDistortion.Params()
         p.radialKernel = cv.microdistort.RBF_QUINTIC
