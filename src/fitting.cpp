@@ -473,8 +473,9 @@ void finishReport(const std::vector<ViewData>& views, const FitPass& pass, const
                          "distortion (a target that is not flat, a wrong imageSize, or an optic beyond the model)\n",
                          state.cvError, state.cvError / std::max(expected, 1e-12), expected);
     if (rejectionRefused)
-        issues += "  more than a fifth of the nodes depart from their neighbours: the detection or the indexing of "
-                  "the target failed, and they were kept\n";
+        issues += format("  more than a fifth of the nodes depart from their neighbours, or so many of one view's that "
+                         "it would keep fewer than %d: the detection or the indexing of the target failed, and they "
+                         "were kept\n", kMinNodesPerView);
     state.reliable = issues.empty();
     report += state.reliable ? "Reliable: yes\n" : "Reliable: NO\n" + issues;
 }
