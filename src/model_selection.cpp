@@ -13,10 +13,6 @@ namespace detail {
 
 namespace {
 
-// A richer candidate must beat the incumbent by this fraction to be taken. Small: near the noise
-// floor a systematic error of 0.1 sigma changes the score by only 0.5 %.
-const double kSimplerWins = 2e-3;
-
 // A lattice size screened at the parameters refined for another size within this fraction of
 // that one's score is refined as well: on the accuracy benchmark's fields refining lowers the
 // score of a screened size by up to a few per cent.
@@ -87,10 +83,12 @@ std::vector<Size> latticeCandidates(const GenericDistortion::Params& p, Size ima
 // smooth field.
 const int kFieldDegrees[] = { 3, 4, 5, 6, 7, 8 };
 
-int complexity(const ModelConfig& c)
+int numResiduals(const std::vector<ViewData>& views)
 {
-    return c.numRadii + (c.quadratic ? 2 : 0) + (c.quartic ? 2 : 0) + 2 * c.lattice.area() +
-           numPolynomialTerms(c.polyDegree, c.numRadii > 0);
+    int n = 0;
+    for (const ViewData& v : views)
+        n += 2 * (int)v.target.size();
+    return n;
 }
 
 std::string describe(const ModelConfig& c)
@@ -115,13 +113,12 @@ public:
     Selector(const std::vector<ViewData>& views, const DistortionModel& base, const Theta& start,
              const GenericDistortion::Params& params, double centerPrior, std::string& log)
         : views_(views), base_(base), params_(params), centerPrior_(centerPrior), log_(log),
-          grid_(smoothingGrid(params)), criteria_(params.criteria), start_(start), warm_(start)
+          grid_(smoothingGrid(params)), criteria_(params.criteria), ranking_(numResiduals(views)),
+          start_(start), warm_(start)
     {
         criteria_.epsilon = (criteria_.type & TermCriteria::EPS) ? std::max(criteria_.epsilon, kSelectionTolerance)
                                                                  : kSelectionTolerance;
         criteria_.type |= TermCriteria::EPS;
-        for (const ViewData& v : views_)
-            residuals_ += 2 * (int)v.target.size();
     }
 
     /** cfg refined from the incumbent's parameters, with its smoothing. */
@@ -226,9 +223,9 @@ public:
 
     bool tooFewNodes(const ModelConfig& cfg)
     {
-        const int nLinear = complexity(cfg) - 2 * std::min(cfg.lattice.area(), 3);
+        const int nLinear = CandidateRanking::complexity(cfg) - 2 * std::min(cfg.lattice.area(), 3);
         // The regulariser keeps a rich lattice well-posed, but never more unknowns than residuals.
-        if (residuals_ - (nLinear + 8 * (int)views_.size() + 2) >= kMinResidualDof)
+        if (numResiduals(views_) - (nLinear + 8 * (int)views_.size() + 2) >= kMinResidualDof)
             return false;
         log_ += describe(cfg) + ": skipped (too few nodes)\n";
         return true;
@@ -245,45 +242,14 @@ public:
         return out;
     }
 
-    // +1 when cand is lens-like (isLensLike()) and best is not, -1 in the opposite case, 0 when the
-    // scores decide: the lens-like candidate wins whatever its score, and one without a finite
-    // score does not take part. (Screened candidates count as lens-like: their refined versions
-    // are checked.)
-    static int lensOrder(const ScoredCandidate& best, const ScoredCandidate& cand)
-    {
-        if (best.lensLike == cand.lensLike || !std::isfinite(best.cvError) || !std::isfinite(cand.cvError))
-            return 0;
-        return cand.lensLike ? 1 : -1;
-    }
-
-    // Takes `cand` when it is lens-like and best is not (lensOrder()), or beats `best` clearly, or
-    // ties with it and is simpler. Between lattice-free candidates every parameter is unsmoothed
-    // and counts fully: a richer one must also gain what BIC asks beyond GCV's (about AIC's)
-    // charge, (ln(n) / 2 - 1) / n in log RMS per parameter over n residuals. GCV alone takes a
-    // spurious radius often enough among many candidates, and one that fits noise at the outermost
-    // radii costs several times the noise floor there. (With a lattice the nominal count says
-    // little: fewer radii leave more of the field to the lattice.)
+    // Takes cand when the ranking says so; the next candidate is refined from its parameters.
     void consider(ScoredCandidate& best, const ScoredCandidate& cand, double margin = -1)
     {
-        const int extra = complexity(cand.config) - complexity(best.config);
-        if (margin < 0)
-            margin = requiredMargin(best, cand);
-        const double bar = best.cvError * std::exp(extra > 0 ? -margin : margin);
-        const int order = lensOrder(best, cand);
-        if (order > 0 || (order == 0 && cand.cvError < bar))
+        if (ranking_.takes(best, cand, margin))
         {
             best = cand;
             warm_ = cand.theta;
         }
-    }
-
-    // The margin in log score between best and cand that decides for the simpler one (consider()).
-    double requiredMargin(const ScoredCandidate& best, const ScoredCandidate& cand) const
-    {
-        const int extra = complexity(cand.config) - complexity(best.config);
-        if (cand.config.lattice.area() == 0 && best.config.lattice.area() == 0 && std::isfinite(best.cvError))
-            return std::max(kSimplerWins, std::abs(extra) * (0.5 * std::log((double)residuals_) - 1) / residuals_);
-        return kSimplerWins;
     }
 
     ScoredCandidate search()
@@ -375,13 +341,10 @@ private:
     }
 
     // An alternative to the chosen model's asymmetric part, refined on its own: taken when it beats
-    // the choice by the margin that ties leave to the simpler model (whichever of the two is
-    // simpler), and at least by minMargin, and is not ill-conditioned; or when only it is lens-like.
+    // the choice clearly, at least by minMargin (CandidateRanking::takesAlternative()).
     void takeIfClearlyBetter(ScoredCandidate& best, const ScoredCandidate& cand, double minMargin = 0) const
     {
-        const double bar = best.cvError * std::exp(-std::max(minMargin, requiredMargin(best, cand)));
-        const int order = lensOrder(best, cand);
-        if (order > 0 || (order == 0 && cand.cvError < bar && (!cand.illConditioned || best.illConditioned)))
+        if (ranking_.takesAlternative(best, cand, minMargin))
             best = cand;
     }
 
@@ -543,9 +506,9 @@ private:
     std::string& log_;
     std::vector<double> grid_;
     TermCriteria criteria_;   // of the candidates' refinements
+    CandidateRanking ranking_;
     Theta start_;  // the paper's initialisation
     Theta warm_;   // parameters of the incumbent: the start of the next candidate's refinement
-    int residuals_ = 0;   // 2 x nodes
 };
 
 } // namespace

@@ -8,25 +8,11 @@
 #ifndef OPENCV_MICRODISTORT_MODEL_SELECTION_HPP
 #define OPENCV_MICRODISTORT_MODEL_SELECTION_HPP
 
-#include "refinement.hpp"
+#include "candidate_ranking.hpp"
 
 namespace cv {
 namespace microdistort {
 namespace detail {
-
-/** A candidate after its own refinement of (COD, H) and its cross-validation score. */
-struct ScoredCandidate
-{
-    ModelConfig config;
-    Theta theta;
-    Theta start;   //!< the start its problem was built from, which placed its control radii
-    double cvError = std::numeric_limits<double>::infinity();   //!< RMS px of held-out 2-D residuals
-    /** Its weights need the rank-revealing fallback of the solve (known for refined lattice
-        candidates when the lattice kernel is automatic; false otherwise). */
-    bool illConditioned = false;
-    /** isLensLike() of its model (checked for refined candidates; true for screened ones). */
-    bool lensLike = true;
-};
 
 /** Searches the candidates that `params` leaves open (every fixed knob stays fixed): first the
     radial part (number of radii, quadratic and quartic tail), then the lattice with its smoothing,
@@ -35,14 +21,12 @@ struct ScoredCandidate
     parameters and its best refined; then (Params::polynomialDegree automatic) the polynomial
     field in place of the lattice, its degrees refined from the radial fit's parameters, taken when
     it beats the lattice by 1 %. A configuration that leaves fewer than 8 residual degrees of
-    freedom is not a candidate, and a refined candidate that is isLensLike() beats one that is not.
+    freedom is not a candidate; CandidateRanking decides between two candidates.
     Every radial candidate refits the COD and the homographies from `start`, so rich models are not
     favoured by a start taken from a rich model; its smoothing is chosen on a log grid at its
     parameters, which are then refined at that smoothing until the choice settles. Lattice sizes,
     and then the radii next to the chosen ones, are screened at the parameters of the model they
-    extend (one linear system and one GCV sweep each), and only the one taken is refined. Ties go
-    to the simpler model: within 0.2 %, and between lattice-free candidates within BIC's extra
-    charge per parameter (the thin-prism tail's quartic order is one of these candidates).
+    extend (one linear system and one GCV sweep each), and only the one taken is refined.
     @param log receives one line per candidate. */
 ScoredCandidate selectModel(const std::vector<ViewData>& views, const DistortionModel& base, const Theta& start,
                             const GenericDistortion::Params& params, double centerPrior, std::string& log);
@@ -53,8 +37,7 @@ ScoredCandidate selectModel(const std::vector<ViewData>& views, const Distortion
     into minDet if given) is at least max(0.05, det at the nodes / 4) (into required if given). A
     strong barrel compresses its corners legitimately (30 % shorter radii: det about 0.3, nodes
     included); a model whose radial part bends back between the outermost nodes and the corners
-    does it where no node asks for it. In selectModel() a refined candidate that fails loses to one
-    that passes. */
+    does it where no node asks for it. */
 bool isLensLike(const DistortionModel& model, const std::vector<Point2d>& idealNodes, double* minDet = nullptr,
                 double* required = nullptr);
 
