@@ -108,6 +108,8 @@ struct FitPass
     double minDet = 0, requiredDet = 0;
     LinearSolveInfo info;
     int numLinear = 0;
+    std::vector<ViewData> views; // the nodes it was fitted to, whose normalisation chosen and theta use
+    Theta theta;                 // its refined (COD, H)
 };
 
 DistortionModel baseModel(Size imageSize, const GenericDistortion::Params& params)
@@ -249,11 +251,10 @@ Theta initialGuess(const std::vector<ViewData>& views, const DistortionModel& ba
     return startAt(views, base, c0, central);
 }
 
-/** The final model of the candidate `best` on `views`, at its own refined (COD, H); `report` holds
-    the lines of the fit so far. */
-FitPass finishFit(const std::vector<ViewData>& views, const DistortionModel& base,
-                  const GenericDistortion::Params& params, const ScoredCandidate& best, double prior,
-                  const ModelState& report)
+/** The pass of `best` at theta: its model, homographies and RMS; `report` holds the lines of the
+    fit so far. */
+FitPass passAt(const VarProProblem& problem, const Theta& theta, const GenericDistortion::Params& params,
+               const ScoredCandidate& best, double prior, const ModelState& report, LinearSystem& sys)
 {
     FitPass pass;
     ModelState& state = pass.state;
@@ -262,26 +263,70 @@ FitPass finishFit(const std::vector<ViewData>& views, const DistortionModel& bas
     state.centerFallback = report.centerFallback;
     pass.chosen = best;
     pass.prior = prior;
-    Ptr<VarProProblem> problem =
-        makePtr<VarProProblem>(views, base, best.config, best.theta, params.estimateCenter, prior);
-    Theta theta = problem->refine(best.theta, params.criteria);
-    LinearSystem sys = problem->buildSystem(theta);
+    pass.theta = theta;
+    problem.buildSystem(theta, sys);
     double rss = 0;
-    state.model = problem->makeModel(theta, sys, best.config.smoothing, &rss, &pass.info);
-    pass.lensLike = isLensLike(state.model, problem->idealNodes(theta), &pass.minDet, &pass.requiredDet);
-    // With few nodes the COD is barely determined, and refining on along that flat valley, with the
-    // control radii placed from the chosen COD, can end in a fold (measured: 12 nodes of bumps, the
-    // corners without an undistorted position). Then the model is the one the selection checked.
-    if (best.lensLike && !pass.lensLike)
-    {
-        problem = makePtr<VarProProblem>(views, base, best.config, best.start, params.estimateCenter, prior);
-        theta = best.theta;
-        problem->buildSystem(theta, sys);
-        state.model = problem->makeModel(theta, sys, best.config.smoothing, &rss, &pass.info);
-        pass.lensLike = isLensLike(state.model, problem->idealNodes(theta), &pass.minDet, &pass.requiredDet);
-    }
+    state.model = problem.makeModel(theta, sys, best.config.smoothing, &rss, &pass.info);
     pass.numLinear = (int)sys.N.rows();
     state.smoothing = best.config.smoothing;
+    for (int v = 0; v < problem.numViews(); v++)
+        state.homographies.push_back(problem.pixelHomography(theta, v));
+    state.rms = std::sqrt(rss / problem.numNodes());
+    return pass;
+}
+
+/** The candidate `best`, chosen on the nodes `from`, on `views` (the same views, the same or other
+    nodes), refined from its own (COD, H) as far as the selection refines candidates: enough for the
+    check of its residuals, which may ask for another pass without some nodes; finalFit() takes the
+    last pass on to Params::criteria. */
+FitPass provisionalFit(const std::vector<ViewData>& views, const std::vector<ViewData>& from,
+                       const DistortionModel& base, const GenericDistortion::Params& params,
+                       ScoredCandidate best, double prior, const ModelState& report)
+{
+    best.theta = transferTheta(best.theta, from, views);
+    best.start = transferTheta(best.start, from, views);
+    const VarProProblem problem(views, base, best.config, best.theta, params.estimateCenter, prior);
+    LinearSystem sys;
+    FitPass pass = passAt(problem, problem.refine(best.theta, selectionCriteria(params.criteria)), params, best,
+                          prior, report, sys);
+    pass.views = views;
+    return pass;
+}
+
+/** The final model of `pass` on its nodes: its refinement taken on to Params::criteria, with the
+    lens-like check, the cross-validation error and the COD's deviation. */
+FitPass finalFit(const DistortionModel& base, const GenericDistortion::Params& params, const FitPass& pass)
+{
+    const std::vector<ViewData>& views = pass.views;
+    const ScoredCandidate& best = pass.chosen;
+    Ptr<VarProProblem> problem =
+        makePtr<VarProProblem>(views, base, best.config, best.theta, params.estimateCenter, pass.prior);
+    LinearSystem sys;
+    FitPass out = passAt(*problem, problem->refine(pass.theta, params.criteria), params, best, pass.prior,
+                         pass.state, sys);
+    out.views = views;
+    out.lensLike = isLensLike(out.state.model, problem->idealNodes(out.theta), &out.minDet, &out.requiredDet);
+    // With few nodes the COD is barely determined, and refining on along that flat valley, with the
+    // control radii placed from the chosen COD, can end in a fold (measured: 12 nodes of bumps, the
+    // corners without an undistorted position). Then the model the selection checked, if it is
+    // lens-like on these nodes.
+    if (best.lensLike && !out.lensLike)
+    {
+        const Ptr<VarProProblem> selected =
+            makePtr<VarProProblem>(views, base, best.config, best.start, params.estimateCenter, pass.prior);
+        LinearSystem selectedSys;
+        FitPass checked = passAt(*selected, best.theta, params, best, pass.prior, pass.state, selectedSys);
+        checked.lensLike = isLensLike(checked.state.model, selected->idealNodes(checked.theta), &checked.minDet,
+                                      &checked.requiredDet);
+        if (checked.lensLike)
+        {
+            checked.views = views;
+            out = checked;
+            problem = selected;
+            sys = selectedSys;
+        }
+    }
+    ModelState& state = out.state;
     state.cvError = crossValidationError(*problem, sys, best.config.smoothing, params.cvFolds);
     // With a lattice the COD stays where the lattice-free fit put it: report that fit's deviation.
     ModelConfig codConfig = best.config;
@@ -290,16 +335,13 @@ FitPass finishFit(const std::vector<ViewData>& views, const DistortionModel& bas
     codConfig.polyDegree = 0;
     codConfig.refineCenter = true;
     const Matx22d cc = best.config.refineCenter
-        ? problem->centerCovariance(theta)
-        : VarProProblem(views, base, codConfig, theta, params.estimateCenter, prior).centerCovariance(theta);
+        ? problem->centerCovariance(out.theta)
+        : VarProProblem(views, base, codConfig, out.theta, params.estimateCenter, pass.prior).centerCovariance(out.theta);
     state.centerStdDev = Point2d(std::sqrt(cc(0, 0)), std::sqrt(cc(1, 1)));
-    for (size_t v = 0; v < views.size(); v++)
-        state.homographies.push_back(problem->pixelHomography(theta, (int)v));
-    state.rms = std::sqrt(rss / problem->numNodes());
-    return pass;
+    return out;
 }
 
-/** Selects the configuration on `views` and makes its final model. */
+/** Selects the configuration on `views` and makes its provisional pass. */
 FitPass fitOnce(const std::vector<ViewData>& views, const DistortionModel& base, const GenericDistortion::Params& params)
 {
     ModelState state;
@@ -308,14 +350,14 @@ FitPass fitOnce(const std::vector<ViewData>& views, const DistortionModel& base,
     std::string log;
     const ScoredCandidate best = selectModel(views, base, start, params, prior, log);
     state.report += "Candidates:\n" + log;
-    return finishFit(views, base, params, best, prior, state);
+    return provisionalFit(views, views, base, params, best, prior, state);
 }
 
 /** The configuration `previous` chose, fitted again on `views` (the same views, other nodes). */
 FitPass refitChosen(const std::vector<ViewData>& views, const DistortionModel& base,
                     const GenericDistortion::Params& params, const FitPass& previous)
 {
-    return finishFit(views, base, params, previous.chosen, previous.prior, previous.state);
+    return provisionalFit(views, previous.views, base, params, previous.chosen, previous.prior, previous.state);
 }
 
 /** The views without the nodes marked in `outlier` (all views' nodes in order). */
@@ -548,6 +590,10 @@ ModelState fitGenericDistortion(const std::vector<ViewData>& views, Size imageSi
         passes += format("Taken back after the fit: %.0f node(s) left out that agree with the model\n",
                          (double)std::count(agreeing.begin(), agreeing.end(), (uchar)1));
     }
+
+    pass = finalFit(base, params, pass);
+    poolResiduals(views, pass.state, positions, residuals);
+    scan = scanOutliers(positions, residuals, outlier);
 
     ModelState state = pass.state;
     state.report = passes + leftOver + state.report;

@@ -25,13 +25,6 @@ const double kScreenSlack = 1e-2;
 // by 2-2.7 % (sigma 0.008: 0.83-0.97 times the lattice's error).
 const double kFieldWins = 1e-2;
 
-// Candidates are refined until a step lowers the cost by less than this fraction (or by less than
-// params.criteria asks, if that is looser); the chosen one is refined to params.criteria at the end.
-// Where a quintic lattice trades with the homographies along a flat valley, refining on to 1e-10
-// took 45 steps of 1e-6 to 1e-8 each and moved the candidate's score by 0.07 %, well below the
-// margins that decide (dot_pattern_05, 4 414 nodes: 5.5 s of a 20 s fit, 2.3 s with this).
-const double kSelectionTolerance = 1e-6;
-
 // Residual degrees of freedom a candidate must leave: the relative spread of the residual sum of
 // squares, sqrt(2 / dof), is 0.5 at 8, and beyond that cross-validation cannot rank candidates
 // (measured: 12 nodes of waves, a degree-3 field leaving 2 scored 0.16 px against 0.23 px for the
@@ -48,6 +41,25 @@ std::vector<double> smoothingGrid(const GenericDistortion::Params& p)
         g.push_back(std::pow(10.0, 0.5 * e));
     return g;
 }
+
+// Candidates are refined until a step lowers the cost by less than this fraction (or by less than
+// params.criteria asks, if that is looser); the chosen one is refined to params.criteria at the end.
+// Where a quintic lattice trades with the homographies along a flat valley, refining on to 1e-10
+// took 45 steps of 1e-6 to 1e-8 each and moved the candidate's score by 0.07 %, well below the
+// margins that decide (dot_pattern_05, 4 414 nodes: 5.5 s of a 20 s fit, 2.3 s with this).
+const double kSelectionTolerance = 1e-6;
+
+} // namespace
+
+TermCriteria selectionCriteria(const TermCriteria& criteria)
+{
+    TermCriteria c = criteria;
+    c.epsilon = (c.type & TermCriteria::EPS) ? std::max(c.epsilon, kSelectionTolerance) : kSelectionTolerance;
+    c.type |= TermCriteria::EPS;
+    return c;
+}
+
+namespace {
 
 std::vector<int> radiiCandidates(const GenericDistortion::Params& p)
 {
@@ -113,13 +125,9 @@ public:
     Selector(const std::vector<ViewData>& views, const DistortionModel& base, const Theta& start,
              const GenericDistortion::Params& params, double centerPrior, std::string& log)
         : views_(views), base_(base), params_(params), centerPrior_(centerPrior), log_(log),
-          grid_(smoothingGrid(params)), criteria_(params.criteria), ranking_(numResiduals(views)),
+          grid_(smoothingGrid(params)), criteria_(selectionCriteria(params.criteria)), ranking_(numResiduals(views)),
           start_(start), warm_(start)
-    {
-        criteria_.epsilon = (criteria_.type & TermCriteria::EPS) ? std::max(criteria_.epsilon, kSelectionTolerance)
-                                                                 : kSelectionTolerance;
-        criteria_.type |= TermCriteria::EPS;
-    }
+    {}
 
     /** cfg refined from the incumbent's parameters, with its smoothing. */
     ScoredCandidate evaluate(ModelConfig cfg)

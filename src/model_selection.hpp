@@ -45,6 +45,11 @@ bool isLensLike(const DistortionModel& model, const std::vector<Point2d>& idealN
     the structure of a candidate, as the selection's log and the fit report name it. */
 std::string describeStructure(const ModelConfig& c);
 
+/** Termination of the refinements that compare candidates, and of the passes whose residuals the
+    check for mis-detected nodes reads: `criteria`, stopped at a relative decrease of the cost of
+    1e-6 at the latest. The final model is refined to `criteria` itself. */
+TermCriteria selectionCriteria(const TermCriteria& criteria);
+
 //! Views from which the default cross-validation leaves one view out at a time instead of GCV.
 const int kMinViewFolds = 3;
 

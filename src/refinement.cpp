@@ -35,6 +35,23 @@ Matx33d targetNormalisation(const std::vector<Point2d>& a)
     return Matx33d(s, 0, -s * m.x, 0, s, -s * m.y, 0, 0, 1);
 }
 
+} // namespace
+
+Theta transferTheta(const Theta& theta, const std::vector<ViewData>& from, const std::vector<ViewData>& to)
+{
+    CV_CheckEQ(from.size(), to.size(), "transferTheta: the same views");
+    CV_CheckEQ(theta.H.size(), from.size(), "transferTheta: one homography per view");
+    Theta out = theta;
+    for (size_t v = 0; v < from.size(); v++)
+    {
+        const Matx33d H = theta.H[v] * targetNormalisation(from[v].target) * targetNormalisation(to[v].target).inv();
+        out.H[v] = H * (1.0 / H(2, 2));
+    }
+    return out;
+}
+
+namespace {
+
 bool sameTheta(const Theta& a, const Theta& b)
 {
     if (a.center != b.center || a.H.size() != b.H.size())

@@ -42,6 +42,13 @@ struct Theta
     std::vector<Matx33d> H;       //!< normalised target -> normalised ideal image, H(2,2) = 1
 };
 
+/** theta, whose homographies are normalised by the targets of `from`, re-expressed for the targets
+    of `to`: the same views with other nodes (mis-detected ones left out or taken back). Each view's
+    target normalisation follows its nodes' centroid and spread, so the same normalised homography
+    is another pixel homography on other nodes (measured: a chessboard view of 54 corners without
+    2 of them, tens of px). */
+CV_EXPORTS Theta transferTheta(const Theta& theta, const std::vector<ViewData>& from, const std::vector<ViewData>& to);
+
 /** Normal equations of the linear part at a fixed Theta. Rows of the data are the x residuals of
     every node, then the y residuals. The 2N x P design B is not stored: it is the block matrix
         [ Sx_radial  A  0  Sx_tail ]
