@@ -7,6 +7,7 @@
 #include "center_of_distortion.hpp"
 #include "model_selection.hpp"
 #include "outlier_rejection.hpp"
+#include "target_structure.hpp"
 
 #include <cstdio>
 
@@ -411,6 +412,9 @@ const double kMaxRejectedShare = 0.2;
 // the noise of the nodes) means the model does not follow the distortion; below kFloorPx it does
 // not matter (noise-free nodes have sigma near 0).
 const double kMaxNoiseRatio = 3, kFloorPx = 0.01;
+// Residual offsets of the target's rows and columns (measureTargetStructure()) larger than the
+// scatter about them are the target's or the detector's error, and dominate what the fit says.
+const double kMaxTargetOffsetRatio = 1;
 
 // Before the fit only mistakes of this size (px) and beyond 5 sigma are rejected: a local quadratic
 // of the raw positions leaves a field's finer structure (measured: 0.08 px on noise-free bumps at a
@@ -496,6 +500,11 @@ void finishReport(const std::vector<ViewData>& views, const FitPass& pass, const
                          "expected from the nodes): it extrapolates beyond the nodes, and may leave parts of the "
                          "image without an undistorted position\n", pass.minDet, pass.requiredDet);
     report += largeResidualWarning(views, residuals, outlier);
+    const TargetStructure target = measureTargetStructure(views, residuals, outlier);
+    if (target.nodes > 0)
+        report += cv::format("Target rows and columns: %d rows and %d columns share offsets of %.4f px RMS (up to %.4f px) "
+                         "beyond the scatter, %.4f px RMS, about them\n", target.rows, target.columns,
+                         target.offsetRms, target.offsetMax, target.scatter);
     // The weights' system: rcond 0 is LDLT's verdict "not positive definite" (LinearSolveInfo).
     if (pass.info.usedFallback && pass.info.rcond > 0)
         report += format("warning: linear system ill-conditioned (rcond %.2e, rank %.0f of %.0f); "
@@ -518,6 +527,12 @@ void finishReport(const std::vector<ViewData>& views, const FitPass& pass, const
         issues += format("  more than a fifth of the nodes depart from their neighbours, or so many of one view's that "
                          "it would keep fewer than %d: the detection or the indexing of the target failed, and they "
                          "were kept\n", kMinNodesPerView);
+    if (target.offsetRms > std::max(kMaxTargetOffsetRatio * target.scatter, kFloorPx))
+        issues += cv::format("  the nodes of each target row and column are displaced together (%.4f px RMS, up to %.4f px), "
+                         "more than they scatter about that (%.4f px): the target's dots are misplaced (a printed "
+                         "target's rows and columns) or the detection is biased along them; no lens does this, the "
+                         "correction takes up part of it, and the RMS and cross-validation error measure the target, "
+                         "not the correction\n", target.offsetRms, target.offsetMax, target.scatter);
     state.reliable = issues.empty();
     report += state.reliable ? "Reliable: yes\n" : "Reliable: NO\n" + issues;
 }

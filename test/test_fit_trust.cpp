@@ -3,7 +3,8 @@
 // of this distribution and at http://opencv.org/license.html.
 
 // A fit that can be trusted: a strong barrel whose corners are legitimately compressed, a target
-// that folds inside the image (no lens can produce it), and mis-detected nodes.
+// that folds inside the image (no lens can produce it), a target whose rows and columns are
+// misplaced, and mis-detected nodes.
 
 #include "test_precomp.hpp"
 #include "anchors.hpp"
@@ -58,6 +59,36 @@ TEST(Microdistort_FitTrust, a_target_folded_inside_the_image_is_not_reliable)
     const std::string report = model->getFitReport();
     EXPECT_FALSE(model->isReliable()) << report;
     EXPECT_NE(std::string::npos, report.find("Reliable: NO\n")) << report;
+}
+
+TEST(Microdistort_FitTrust, a_target_whose_rows_and_columns_are_misplaced_is_not_reliable)
+{
+    // A printed target whose rows and columns each sit up to a few tenths of a pixel off their
+    // nominal place (random from one to the next, as a printer's quantisation leaves them): the
+    // fit is given the nominal target. The same view without the misplacement is the control.
+    const Ptr<DistortionTruth> truth = makeTruth(TRUTH_BROWN_CONRADY);
+    const Size size = defaultTruthImageSize();
+    RNG rng(7);
+    const SyntheticView view = makeGridView(*truth, size, 100, 0.05, rng);
+    std::map<int, Point2d> rowOffset, colOffset;
+    std::vector<Point2d> misplaced = view.imagePoints;
+    for (size_t i = 0; i < misplaced.size(); i++)
+    {
+        const Point g = view.gridIndex[i];
+        if (!rowOffset.count(g.y))
+            rowOffset[g.y] = Point2d(rng.gaussian(0.15), rng.gaussian(0.15));
+        if (!colOffset.count(g.x))
+            colOffset[g.x] = Point2d(rng.gaussian(0.15), rng.gaussian(0.15));
+        misplaced[i] += rowOffset[g.y] + colOffset[g.x];
+    }
+    Ptr<GenericDistortion> clean = GenericDistortion::create();
+    clean->fit(view.objectPoints, view.imagePoints, size);
+    EXPECT_TRUE(clean->isReliable()) << clean->getFitReport();
+    Ptr<GenericDistortion> model = GenericDistortion::create();
+    model->fit(view.objectPoints, misplaced, size);
+    const std::string report = model->getFitReport();
+    EXPECT_FALSE(model->isReliable()) << report;
+    EXPECT_NE(std::string::npos, report.find("the nodes of each target row and column are displaced together")) << report;
 }
 
 /** Moves a share of the nodes by 2-20 px in random directions (within the image); returns their indices. */

@@ -88,6 +88,42 @@ TEST_P(Microdistort_RealDotGrid, dots_are_found_and_indexed_consistently)
 
 INSTANTIATE_TEST_CASE_P(/**/, Microdistort_RealDotGrid, testing::Values("01", "03", "05"));
 
+// The dusty grid's dots sit in rows and columns displaced by up to about a pixel from one to the
+// next (0.43 px RMS against 0.20 px of scatter about them): the target's error, which no lens
+// makes and which the fit must not pass off as a trustworthy correction. The clean grid's rows
+// and columns share nothing beyond its noise.
+TEST(Microdistort_RealDotGrid_Fit, a_target_with_misplaced_rows_and_columns_is_reported)
+{
+#ifdef MD_SANITIZED_BUILD
+    MD_TEST_SKIP("default fits of 4 400-4 900 dots take minutes under the sanitizers: run in the Release build");
+#endif
+    for (const char* name : { "03", "05" })
+    {
+        const std::string path = sharedPath(std::string("dot-grids/dot_pattern_") + name + ".jpg");
+        MD_SKIP_WITHOUT(path);
+        const Mat image = imread(path, IMREAD_GRAYSCALE);
+        ASSERT_FALSE(image.empty());
+        Mat points, indices;
+        ASSERT_GT(cv::microdistort::findDotGrid(image, points, indices), 1000);
+        Mat object;
+        indices.reshape(1).convertTo(object, CV_64F);
+        Ptr<GenericDistortion> model = GenericDistortion::create();
+        model->fit(object, points, image.size());
+        const std::string report = model->getFitReport();
+        const bool flagged = report.find("the nodes of each target row and column are displaced together") != std::string::npos;
+        if (std::string(name) == "03")
+        {
+            EXPECT_FALSE(model->isReliable()) << report;
+            EXPECT_TRUE(flagged) << report;
+        }
+        else
+        {
+            EXPECT_TRUE(model->isReliable()) << report;
+            EXPECT_FALSE(flagged) << report;
+        }
+    }
+}
+
 /** Squared distance of the best homography from `object` to `pts` (px^2 summed). */
 double homographyResidual(const std::vector<Point2d>& object, const std::vector<Point2d>& pts)
 {

@@ -141,8 +141,8 @@ public:
     smoothing) by cross-validation unless Params fixes it, refines the COD and the homographies
     jointly with the linear weights, and with Params::rejectOutliers fits again without the nodes
     it finds mis-detected. A model that cannot be trusted (it folds or collapses the image where no
-    node constrains it, its cross-validated error is far above the nodes' noise, or too many nodes
-    look mis-detected) is still returned, with isReliable() false and the reasons in
+    node constrains it, its cross-validated error is far above the nodes' noise, the target's rows
+    and columns are misplaced, or too many nodes look mis-detected) is still returned, with isReliable() false and the reasons in
     getFitReport(). A previous fit is replaced; the result does not depend on it or on the number
     of threads.
 
@@ -317,8 +317,9 @@ public:
     False when the model folds or compresses the image far beyond what its nodes show, when its
     cross-validated error is more than three times that of a model at the noise of the nodes (no
     candidate follows the distortion: a target that is not flat, a wrong image size, an optic
-    beyond the model), or when more than a fifth of the nodes (or nearly all of a view's) look
-    mis-detected. A model that is
+    beyond the model), when the nodes of each target row and column are displaced together by more
+    than they scatter about that (a target whose dots are misplaced: no lens does this), or when
+    more than a fifth of the nodes (or nearly all of a view's) look mis-detected. A model that is
     not reliable still corrects points and images; check this before using it for measurement.
     @return true when none of these holds; the reasons otherwise follow "Reliable: NO" in
     getFitReport().
