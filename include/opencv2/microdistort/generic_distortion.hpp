@@ -59,8 +59,9 @@ remap(distorted, corrected, map1, map2, INTER_LINEAR);
 
 A fitted model is saved with Algorithm::save() and loaded with load() (YAML, JSON or XML; the
 file carries a format version, and a file of another version is refused). The const methods are
-thread-safe. Every method but fit(), getParams(), the getters of the fit's scalars and
-getFitReport() throws cv::Exception when the model has been neither fitted nor loaded.
+thread-safe. On a model neither fitted nor loaded, the corrections, the maps, getOptimalNewProjection(),
+computeUncertaintyMap(), computeRadialProfile(), getCenter(), getHomography(), getNodeResiduals(),
+getInlierMask() and isReliable() throw cv::Exception; the other getters return empty values.
 */
 class CV_EXPORTS_W GenericDistortion : public Algorithm
 {
