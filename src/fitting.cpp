@@ -525,7 +525,7 @@ void finishReport(const std::vector<ViewData>& views, const FitPass& pass, const
                          state.cvError, state.cvError / std::max(expected, 1e-12), expected);
     if (rejectionRefused)
         issues += format("  more than a fifth of the nodes depart from their neighbours, or so many of one view's that "
-                         "it would keep fewer than %d: the detection or the indexing of the target failed, and they "
+                         "it would keep fewer than %.0f: the detection or the indexing of the target failed, and they "
                          "were kept\n", kMinNodesPerView);
     if (target.offsetRms > std::max(kMaxTargetOffsetRatio * target.scatter, kFloorPx))
         issues += cv::format("  the nodes of each target row and column are displaced together (%.4f px RMS, up to %.4f px), "

@@ -159,4 +159,21 @@ TEST(Microdistort_FitTrust, misdetected_nodes_are_rejected_and_named)
     }
 }
 
+TEST(Microdistort_FitTrust, too_many_misdetected_nodes_are_kept_and_not_reliable)
+{
+    // A third of the nodes moved: not a detector's stray mistakes but a failed detection.
+    const Ptr<DistortionTruth> truth = makeTruth(TRUTH_BROWN_CONRADY);
+    const Size size = defaultTruthImageSize();
+    RNG rng(21);
+    const SyntheticView view = makeGridView(*truth, size, 100, 0.05, rng);
+    std::vector<Point2d> img = view.imagePoints;
+    misdetect(img, 1.0 / 3, size, rng);
+    Ptr<GenericDistortion> model = GenericDistortion::create();
+    model->fit(view.objectPoints, img, size);
+    const std::string report = model->getFitReport();
+    EXPECT_FALSE(model->isReliable()) << report;
+    EXPECT_NE(std::string::npos, report.find("more than a fifth of the nodes depart from their neighbours, or so many "
+                                             "of one view's that it would keep fewer than 12:")) << report;
+}
+
 }} // namespace
