@@ -562,8 +562,13 @@ ModelState fitGenericDistortion(const std::vector<ViewData>& views, Size imageSi
     const std::vector<uchar> selectedWithout = outlier;
     std::vector<Point2d> positions;
     std::vector<Vec2d> residuals;
-    poolResiduals(views, pass.state, positions, residuals);
-    OutlierScan scan = scanOutliers(positions, residuals, outlier);
+    OutlierScan scan;
+    // The residuals of every node under the current pass, and the outlier check of them.
+    const auto rescan = [&]() {
+        poolResiduals(views, pass.state, positions, residuals);
+        scan = scanOutliers(positions, residuals, outlier);
+    };
+    rescan();
     bool refused = false;
     std::string leftOver;
     for (int round = 1; params.rejectOutliers && round <= kMaxRefits && worthRefit(scan, outlier, leftOver); round++)
@@ -575,8 +580,7 @@ ModelState fitGenericDistortion(const std::vector<ViewData>& views, Size imageSi
         passes += format("Outlier pass %.0f: refitting the chosen configuration without %.0f node(s)\n", round,
                          (double)std::count(outlier.begin(), outlier.end(), (uchar)1));
         pass = refitChosen(keepNodes(views, outlier), base, params, pass);
-        poolResiduals(views, pass.state, positions, residuals);
-        scan = scanOutliers(positions, residuals, outlier);
+        rescan();
     }
     size_t sinceSelection = 0;
     for (size_t i = 0; i < outlier.size(); i++)
@@ -585,8 +589,7 @@ ModelState fitGenericDistortion(const std::vector<ViewData>& views, Size imageSi
     {
         passes += format("Selection run again without the %.0f node(s) rejected since it ran\n", (double)sinceSelection);
         pass = fitOnce(keepNodes(views, outlier), base, params);
-        poolResiduals(views, pass.state, positions, residuals);
-        scan = scanOutliers(positions, residuals, outlier);
+        rescan();
     }
 
     // Nodes left out that agree with the model are taken back, with one more refinement of the
@@ -600,15 +603,13 @@ ModelState fitGenericDistortion(const std::vector<ViewData>& views, Size imageSi
         for (size_t i = 0; i < outlier.size(); i++)
             outlier[i] = outlier[i] && !agreeing[i];
         pass = refitChosen(keepNodes(views, outlier), base, params, pass);
-        poolResiduals(views, pass.state, positions, residuals);
-        scan = scanOutliers(positions, residuals, outlier);
+        rescan();
         passes += format("Taken back after the fit: %.0f node(s) left out that agree with the model\n",
                          (double)std::count(agreeing.begin(), agreeing.end(), (uchar)1));
     }
 
     pass = finalFit(base, params, pass);
-    poolResiduals(views, pass.state, positions, residuals);
-    scan = scanOutliers(positions, residuals, outlier);
+    rescan();
 
     ModelState state = pass.state;
     state.report = passes + leftOver + state.report;
