@@ -16,6 +16,11 @@ namespace detail {
 namespace {
 
 const double kStepTolerancePx = 1e-6;
+// When the Gauss-Newton step would lower the cost by less than this part of the noise variance of
+// one residual (Delta chi^2 < 1e-3), the optimum is about 3 % of the parameters' standard deviation
+// away: the refinement has converged, whatever relative decrease Params::criteria asks. Further
+// steps change the cost at the level of the solves' rounding.
+const double kChiSquareTolerance = 1e-3;
 // Smallest pivot (relative to the largest) of the equilibrated lattice block G + E for which the
 // tridiagonal ridge path is trusted: the threshold of the weight solves (regularized_solve.cpp).
 const double kMinSpectrumPivot = 1e-12;
@@ -551,6 +556,7 @@ Theta VarProProblem::refine(const Theta& start, const TermCriteria& criteria) co
     Evaluation ev, evn;   // current and trial; swapped on success, so their memory is reused
     evaluate(unpack(x), ev);
     const int n = (int)x.size();
+    const double dof = std::max(1.0, (double)ev.sys.t.size() - ev.beta.size() - n);
     double mu = -1;
     for (int it = 0; it < maxIter; it++)
     {
@@ -558,6 +564,14 @@ Theta VarProProblem::refine(const Theta& start, const TermCriteria& criteria) co
         const Eigen::MatrixXd A = J.transpose() * J;
         const Eigen::VectorXd g = J.transpose() * ev.r;
         const double dmax = std::max(A.diagonal().maxCoeff(), 1e-300);
+        // What the undamped (Gauss-Newton) step would gain by the linearisation: below the relative
+        // decrease asked, or below kChiSquareTolerance, the optimum is nearer than any step can
+        // tell apart (a damped step's small gain, by contrast, says nothing of the distance).
+        Eigen::MatrixXd An = A;
+        An.diagonal().array() += 1e-12 * dmax;
+        const double gauss = g.dot(An.ldlt().solve(g));
+        if (gauss < std::max(eps * ev.cost, kChiSquareTolerance * ev.cost / dof))
+            return unpack(x);
         if (mu < 0)
             mu = 1e-4;
         bool improved = false;

@@ -283,7 +283,8 @@ TEST(Microdistort_RealChessboards, leave_one_view_out_against_calibrateCamera)
     opencv = std::sqrt(opencv / count);
     std::cout << cv::format("left*.jpg, leave one view out: ours %.4f px, calibrateCamera (5 coefficients) %.4f px\n",
                             ours, opencv);
-    // Measured 0.2417 against 0.2393 px: the level reached, a little short of calibrateCamera's.
+    // Measured 0.2390 against 0.2393 px; the margin is for the outlier and model choices of single
+    // folds, which flip with small changes of the refinement (one fold: 0.234 or 0.260 px).
     EXPECT_LE(ours, 1.03 * opencv);
 }
 

@@ -37,6 +37,31 @@ struct LatticeProblemFixture
     }
 };
 
+// A refinement asked for an unreachable relative decrease stops where the Gauss-Newton step would
+// gain less than a thousandth of the noise variance: there, and not at a step that merely gained
+// little, for refining on from it gains next to nothing more.
+TEST(Microdistort_Refinement, stops_at_the_optimum_when_the_tolerance_cannot_be_met)
+{
+    const LatticeProblemFixture f(50);
+    // Radial with the thin-prism tail, COD refined: nothing is smoothed, so the cost is the RSS.
+    ModelConfig cfg;
+    cfg.numRadii = 4;
+    cfg.quadratic = true;
+    const VarProProblem problem(f.views, f.base, cfg, f.start, true, 0);
+    const TermCriteria unreachable(TermCriteria::COUNT + TermCriteria::EPS, 500, 1e-30);
+    const auto rss = [&](const Theta& t) {
+        double r = 0;
+        problem.makeModel(t, problem.buildSystem(t), cfg.smoothing, &r, nullptr);
+        return r;
+    };
+    const Theta once = problem.refine(f.start, unreachable);
+    const Theta twice = problem.refine(once, unreachable);
+    const double r0 = rss(f.start), r1 = rss(once), r2 = rss(twice);
+    const double variance = r1 / (2.0 * f.views[0].target.size() - problem.numLinear() - problem.numNonlinear());
+    EXPECT_LT(r1, r0 - 100 * variance);   // it did refine: the start's COD and homography are rough
+    EXPECT_LE(r1 - r2, 1e-2 * variance);
+}
+
 // The ridge path solves the lattice's x and y blocks in tridiagonal form and the free columns (radial
 // and tail) through their Schur complement, which has to agree with factorising the whole system,
 // with and without free columns.

@@ -109,7 +109,9 @@ public:
         CV_PROP_RW bool rejectOutliers;
         /** Termination of the refinement of the chosen model (default 50 iterations, 1e-10 relative
         decrease of the cost). The candidates compared while choosing it stop at a relative decrease
-        of 1e-6, or of this epsilon if it is larger. */
+        of 1e-6, or of this epsilon if it is larger. Every refinement also stops once a step lowers
+        the cost by less than a thousandth of the noise variance of one residual, where the
+        parameters move by a few per cent of their standard deviation. */
         CV_PROP_RW TermCriteria criteria;
         //! Termination of the inversion in undistortPoints() (default 20 iterations, 1e-9 px; the type must include EPS).
         CV_PROP_RW TermCriteria inverseCriteria;
