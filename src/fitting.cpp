@@ -10,6 +10,7 @@
 #include "target_structure.hpp"
 
 #include <cstdio>
+#include <memory>
 
 namespace cv {
 namespace microdistort {
@@ -109,7 +110,10 @@ struct FitPass
     double minDet = 0, requiredDet = 0;
     LinearSolveInfo info;
     int numLinear = 0;
-    std::vector<ViewData> views; // the nodes it was fitted to, whose normalisation chosen and theta use
+    // The nodes it was fitted to, whose normalisation chosen and theta use, and its problem on them
+    // (which refers to them): finalFit() refines on in it.
+    std::shared_ptr<const std::vector<ViewData> > views;
+    Ptr<const VarProProblem> problem;
     Theta theta;                 // its refined (COD, H)
 };
 
@@ -286,11 +290,14 @@ FitPass provisionalFit(const std::vector<ViewData>& views, const std::vector<Vie
 {
     best.theta = transferTheta(best.theta, from, views);
     best.start = transferTheta(best.start, from, views);
-    const VarProProblem problem(views, base, best.config, best.theta, params.estimateCenter, prior);
+    const auto nodes = std::make_shared<const std::vector<ViewData> >(views);
+    const Ptr<const VarProProblem> problem =
+        makePtr<VarProProblem>(*nodes, base, best.config, best.theta, params.estimateCenter, prior);
     LinearSystem sys;
-    FitPass pass = passAt(problem, problem.refine(best.theta, selectionCriteria(params.criteria)), params, best,
+    FitPass pass = passAt(*problem, problem->refine(best.theta, selectionCriteria(params.criteria)), params, best,
                           prior, report, sys);
-    pass.views = views;
+    pass.views = nodes;
+    pass.problem = problem;
     return pass;
 }
 
@@ -298,14 +305,14 @@ FitPass provisionalFit(const std::vector<ViewData>& views, const std::vector<Vie
     lens-like check, the cross-validation error and the COD's deviation. */
 FitPass finalFit(const DistortionModel& base, const GenericDistortion::Params& params, const FitPass& pass)
 {
-    const std::vector<ViewData>& views = pass.views;
+    const std::vector<ViewData>& views = *pass.views;
     const ScoredCandidate& best = pass.chosen;
-    Ptr<VarProProblem> problem =
-        makePtr<VarProProblem>(views, base, best.config, best.theta, params.estimateCenter, pass.prior);
+    Ptr<const VarProProblem> problem = pass.problem;
     LinearSystem sys;
     FitPass out = passAt(*problem, problem->refine(pass.theta, params.criteria), params, best, pass.prior,
                          pass.state, sys);
-    out.views = views;
+    out.views = pass.views;
+    out.problem = problem;
     out.lensLike = isLensLike(out.state.model, problem->idealNodes(out.theta), &out.minDet, &out.requiredDet);
     // With few nodes the COD is barely determined, and refining on along that flat valley, with the
     // control radii placed from the chosen COD, can end in a fold (measured: 12 nodes of bumps, the
@@ -313,7 +320,7 @@ FitPass finalFit(const DistortionModel& base, const GenericDistortion::Params& p
     // lens-like on these nodes.
     if (best.lensLike && !out.lensLike)
     {
-        const Ptr<VarProProblem> selected =
+        const Ptr<const VarProProblem> selected =
             makePtr<VarProProblem>(views, base, best.config, best.start, params.estimateCenter, pass.prior);
         LinearSystem selectedSys;
         FitPass checked = passAt(*selected, best.theta, params, best, pass.prior, pass.state, selectedSys);
@@ -321,7 +328,8 @@ FitPass finalFit(const DistortionModel& base, const GenericDistortion::Params& p
                                       &checked.requiredDet);
         if (checked.lensLike)
         {
-            checked.views = views;
+            checked.views = pass.views;
+            checked.problem = selected;
             out = checked;
             problem = selected;
             sys = selectedSys;
@@ -358,7 +366,7 @@ FitPass fitOnce(const std::vector<ViewData>& views, const DistortionModel& base,
 FitPass refitChosen(const std::vector<ViewData>& views, const DistortionModel& base,
                     const GenericDistortion::Params& params, const FitPass& previous)
 {
-    return provisionalFit(views, previous.views, base, params, previous.chosen, previous.prior, previous.state);
+    return provisionalFit(views, *previous.views, base, params, previous.chosen, previous.prior, previous.state);
 }
 
 /** The views without the nodes marked in `outlier` (all views' nodes in order). */
