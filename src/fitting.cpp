@@ -256,10 +256,12 @@ Theta initialGuess(const std::vector<ViewData>& views, const DistortionModel& ba
     return startAt(views, base, c0, central);
 }
 
-/** The pass of `best` at theta: its model, homographies and RMS; `report` holds the lines of the
-    fit so far. */
+/** The pass of `best` at theta: its model (with the parameter covariance when asked: only a final
+    model needs it, and it costs several factorisations' worth), homographies and RMS; `report` holds
+    the lines of the fit so far. */
 FitPass passAt(const VarProProblem& problem, const Theta& theta, const GenericDistortion::Params& params,
-               const ScoredCandidate& best, double prior, const ModelState& report, LinearSystem& sys)
+               const ScoredCandidate& best, double prior, const ModelState& report, LinearSystem& sys,
+               bool withCovariance)
 {
     FitPass pass;
     ModelState& state = pass.state;
@@ -269,9 +271,11 @@ FitPass passAt(const VarProProblem& problem, const Theta& theta, const GenericDi
     pass.chosen = best;
     pass.prior = prior;
     pass.theta = theta;
-    problem.buildSystem(theta, sys);
+    const LinearSystem& built = problem.buildSystem(theta, sys);
+    if (&built != &sys)   // theta is the problem's start: sys must still hold the system
+        sys = built;
     double rss = 0;
-    state.model = problem.makeModel(theta, sys, best.config.smoothing, &rss, &pass.info);
+    state.model = problem.makeModel(theta, sys, best.config.smoothing, &rss, &pass.info, withCovariance);
     pass.numLinear = (int)sys.N.rows();
     state.smoothing = best.config.smoothing;
     for (int v = 0; v < problem.numViews(); v++)
@@ -295,7 +299,7 @@ FitPass provisionalFit(const std::vector<ViewData>& views, const std::vector<Vie
         makePtr<VarProProblem>(*nodes, base, best.config, best.theta, params.estimateCenter, prior);
     LinearSystem sys;
     FitPass pass = passAt(*problem, problem->refine(best.theta, selectionCriteria(params.criteria)), params, best,
-                          prior, report, sys);
+                          prior, report, sys, false);
     pass.views = nodes;
     pass.problem = problem;
     return pass;
@@ -310,7 +314,7 @@ FitPass finalFit(const DistortionModel& base, const GenericDistortion::Params& p
     Ptr<const VarProProblem> problem = pass.problem;
     LinearSystem sys;
     FitPass out = passAt(*problem, problem->refine(pass.theta, params.criteria), params, best, pass.prior,
-                         pass.state, sys);
+                         pass.state, sys, true);
     out.views = pass.views;
     out.problem = problem;
     out.lensLike = isLensLike(out.state.model, problem->idealNodes(out.theta), &out.minDet, &out.requiredDet);
@@ -323,7 +327,7 @@ FitPass finalFit(const DistortionModel& base, const GenericDistortion::Params& p
         const Ptr<const VarProProblem> selected =
             makePtr<VarProProblem>(views, base, best.config, best.start, params.estimateCenter, pass.prior);
         LinearSystem selectedSys;
-        FitPass checked = passAt(*selected, best.theta, params, best, pass.prior, pass.state, selectedSys);
+        FitPass checked = passAt(*selected, best.theta, params, best, pass.prior, pass.state, selectedSys, true);
         checked.lensLike = isLensLike(checked.state.model, selected->idealNodes(checked.theta), &checked.minDet,
                                       &checked.requiredDet);
         if (checked.lensLike)

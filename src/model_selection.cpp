@@ -143,22 +143,22 @@ public:
         VarProProblem problem(views_, base_, cfg, warm_, params_.estimateCenter, centerPrior_);
         out.start = warm_;
         out.theta = warm_;
-        LinearSystem sys;
-        problem.buildSystem(out.theta, sys);
-        Pick pick = pickSmoothing(problem, sys, cfg);
+        LinearSystem scratch;
+        const LinearSystem* sys = &problem.buildSystem(out.theta, scratch);
+        Pick pick = pickSmoothing(problem, *sys, cfg);
         for (int round = 0; round < 3; round++)
         {
             problem.setSmoothing(pick.smoothing);
             out.theta = problem.refine(out.theta, criteria_);
-            problem.buildSystem(out.theta, sys);
+            sys = &problem.buildSystem(out.theta, scratch);
             const double previous = pick.smoothing;
-            pick = pickSmoothing(problem, sys, cfg);
+            pick = pickSmoothing(problem, *sys, cfg);
             if (pick.smoothing == previous)
                 break;
         }
         LinearSolveInfo info;
         double minDet = 0;
-        out.lensLike = isLensLike(problem.modelAt(out.theta, sys, pick.smoothing, &info),
+        out.lensLike = isLensLike(problem.modelAt(out.theta, *sys, pick.smoothing, &info),
                                   problem.idealNodes(out.theta), &minDet);
         // Only the choices between lattice kernels and between a lattice and the polynomial field
         // ask (search()).
@@ -181,7 +181,8 @@ public:
         if (tooFewNodes(cfg))
             return out;
         const VarProProblem problem(views_, base_, cfg, theta, params_.estimateCenter, centerPrior_);
-        const LinearSystem sys = problem.buildSystem(theta);
+        LinearSystem scratch;
+        const LinearSystem& sys = problem.buildSystem(theta, scratch);
         Pick pick = pickSmoothing(problem, sys, cfg);
         // A fine quintic lattice can be numerically rank-deficient at its best smoothing, and its
         // GCV then meaningless (measured: 0.00000 px for 19x16 on 500 noisy nodes, whose refined

@@ -199,17 +199,16 @@ DistortionModel VarProProblem::structureAt(const Theta& theta) const
 LinearSystem VarProProblem::buildSystem(const Theta& theta) const
 {
     LinearSystem sys;
-    buildSystem(theta, sys);
-    return sys;
+    return buildSystem(theta, sys);
 }
 
-void VarProProblem::buildSystem(const Theta& theta, LinearSystem& sys) const
+const LinearSystem& VarProProblem::buildSystem(const Theta& theta, LinearSystem& scratch) const
 {
     // Every candidate's scoring and refinement starts where the problem was made.
     if (sameTheta(theta, start_))
-        sys = startSystem_;
-    else
-        assembleSystem(theta, sys);
+        return startSystem_;
+    assembleSystem(theta, scratch);
+    return scratch;
 }
 
 void VarProProblem::assembleSystem(const Theta& theta, LinearSystem& sys) const
@@ -293,10 +292,9 @@ void VarProProblem::assembleSystem(const Theta& theta, LinearSystem& sys) const
     }
     if (kr > 0)
     {
-        Eigen::MatrixXd G = Eigen::MatrixXd::Zero(kr, kr);
+        auto G = sys.N.block(M, M, kr, kr);   // A^T A, formed in place
         G.selfadjointView<Eigen::Lower>().rankUpdate(A.transpose());
         G.triangularView<Eigen::StrictlyUpper>() = G.transpose();
-        sys.N.block(M, M, kr, kr) = G;
         sys.N.block(M + kr, M + kr, kr, kr) = G;
         if (S > 0)
         {
@@ -389,7 +387,9 @@ Eigen::VectorXd VarProProblem::solveWeights(const LinearSystem& sys, double smoo
 
 struct VarProProblem::Evaluation
 {
-    LinearSystem sys;
+    const LinearSystem* start = nullptr;   // the problem's own system, when theta is its start
+    LinearSystem own;                      // otherwise the system at theta
+    const LinearSystem& sys() const { return start ? *start : own; }
     Eigen::VectorXd beta;     // reduced linear weights at theta
     Eigen::VectorXd r;        // [data residuals (2N) | ridge rows (P) | COD prior (0 or 2)]
     double cost = 0;
@@ -397,9 +397,9 @@ struct VarProProblem::Evaluation
 
 void VarProProblem::evaluate(const Theta& theta, Evaluation& ev) const
 {
-    buildSystem(theta, ev.sys);
-    ev.beta = solveWeights(ev.sys, config_.smoothing);
-    const LinearSystem& sys = ev.sys;
+    const LinearSystem& sys = buildSystem(theta, ev.own);
+    ev.start = &sys == &startSystem_ ? &startSystem_ : nullptr;
+    ev.beta = solveWeights(sys, config_.smoothing);
     const int P = (int)ev.beta.size();
     const bool prior = estimateCenter_ && centerPrior_ > 0;
     ev.r.resize(sys.t.size() + P + (prior ? 2 : 0));
@@ -420,7 +420,7 @@ void VarProProblem::evaluate(const Theta& theta, Evaluation& ev) const
 // (ridge-augmented) design accounts for the weights re-solving.
 Eigen::MatrixXd VarProProblem::jacobian(const Theta& theta, const Evaluation& ev) const
 {
-    const int n2 = (int)ev.sys.t.size(), P = (int)ev.beta.size();
+    const int n2 = (int)ev.sys().t.size(), P = (int)ev.beta.size();
     const int nx = numNonlinear();
     const bool prior = estimateCenter_ && centerPrior_ > 0;
     Eigen::MatrixXd J = Eigen::MatrixXd::Zero(ev.r.size(), nx);
@@ -495,14 +495,15 @@ Eigen::MatrixXd VarProProblem::jacobian(const Theta& theta, const Evaluation& ev
     if (P > 0)
     {
         // (I - Baug A^-1 Baug^T) on the [data | ridge] rows; the ridge rows of J are zero.
-        const Eigen::MatrixXd A = ev.sys.N + config_.smoothing * R_;
-        const Eigen::MatrixXd BtJ = ev.sys.designTransposeTimes(J.topRows(n2));
-        // Cholesky (blocked) when A is positive definite, as it is whenever it has a ridge; the
-        // pivoted LDLT otherwise.
-        const Eigen::LLT<Eigen::MatrixXd> llt(A);
-        const Eigen::MatrixXd X = llt.info() == Eigen::Success ? Eigen::MatrixXd(llt.solve(BtJ))
-                                                               : Eigen::MatrixXd(A.ldlt().solve(BtJ));
-        ev.sys.subtractDesignTimes(X, J.topRows(n2));
+        Eigen::MatrixXd A = ev.sys().N + config_.smoothing * R_;
+        const Eigen::MatrixXd BtJ = ev.sys().designTransposeTimes(J.topRows(n2));
+        // Cholesky (blocked, in place) when A is positive definite, as it is whenever it has a
+        // ridge; the pivoted LDLT otherwise.
+        const Eigen::LLT<Eigen::Ref<Eigen::MatrixXd> > llt(A);
+        const Eigen::MatrixXd X = llt.info() == Eigen::Success
+            ? Eigen::MatrixXd(llt.solve(BtJ))
+            : Eigen::MatrixXd((ev.sys().N + config_.smoothing * R_).ldlt().solve(BtJ));
+        ev.sys().subtractDesignTimes(X, J.topRows(n2));
         J.middleRows(n2, P) = -std::sqrt(config_.smoothing) * (Lr_ * X);
     }
     if (prior)
@@ -556,7 +557,7 @@ Theta VarProProblem::refine(const Theta& start, const TermCriteria& criteria) co
     Evaluation ev, evn;   // current and trial; swapped on success, so their memory is reused
     evaluate(unpack(x), ev);
     const int n = (int)x.size();
-    const double dof = std::max(1.0, (double)ev.sys.t.size() - ev.beta.size() - n);
+    const double dof = std::max(1.0, (double)ev.sys().t.size() - ev.beta.size() - n);
     double mu = -1;
     for (int it = 0; it < maxIter; it++)
     {
@@ -753,7 +754,7 @@ DistortionModel VarProProblem::modelAt(const Theta& theta, const LinearSystem& s
 }
 
 DistortionModel VarProProblem::makeModel(const Theta& theta, const LinearSystem& sys, double smoothing,
-                                         double* rss, LinearSolveInfo* info) const
+                                         double* rss, LinearSolveInfo* info, bool withCovariance) const
 {
     Eigen::VectorXd beta;
     LinearSolveInfo solveInfo;
@@ -767,11 +768,12 @@ DistortionModel VarProProblem::makeModel(const Theta& theta, const LinearSystem&
             *rss = sys.t.squaredNorm();
         return m;
     }
-    const Eigen::MatrixXd T = reducedToFull(m.numRadial(), m.numControl(), basis_.Z(), m.numTail());
-
     const double r2 = sys.residual(beta).squaredNorm();
     if (rss)
         *rss = r2;
+    if (!withCovariance)
+        return m;
+    const Eigen::MatrixXd T = reducedToFull(m.numRadial(), m.numControl(), basis_.Z(), m.numTail());
     // Sandwich covariance of the ridge estimate: A^-1 N A^-1 sigma^2.
     // A is inverted by Cholesky when the weights' solve found it well conditioned, and by the
     // pseudo-inverse (several times the cost) when that solve had to fall back.
@@ -799,9 +801,9 @@ Matx22d VarProProblem::centerCovariance(const Theta& theta) const
     evaluate(theta, ev);
     const Eigen::MatrixXd J = jacobian(theta, ev);
     const Eigen::MatrixXd cov = (J.transpose() * J).completeOrthogonalDecomposition().pseudoInverse();
-    const double n = (double)ev.sys.t.size();
+    const double n = (double)ev.sys().t.size();
     const double dof = std::max(n - numLinear() - numNonlinear(), 1.0);
-    const double sigma2 = ev.sys.t.size() ? ev.r.head(ev.sys.t.size()).squaredNorm() / dof : 0.0;
+    const double sigma2 = ev.sys().t.size() ? ev.r.head(ev.sys().t.size()).squaredNorm() / dof : 0.0;
     const double s2 = base_.scale * base_.scale * sigma2;
     return Matx22d(cov(0, 0) * s2, cov(0, 1) * s2, cov(1, 0) * s2, cov(1, 1) * s2);
 }

@@ -98,8 +98,9 @@ public:
 
     /** Normal equations at theta. */
     LinearSystem buildSystem(const Theta& theta) const;
-    /** The same into sys, reusing its memory. */
-    void buildSystem(const Theta& theta, LinearSystem& sys) const;
+    /** The same without a copy: the problem's own system when theta is its start, otherwise the
+        system assembled into scratch (reusing its memory). */
+    const LinearSystem& buildSystem(const Theta& theta, LinearSystem& scratch) const;
     /** Ridge-regularised weights (reduced layout) for the given normal equations and smoothing. */
     Eigen::VectorXd solveWeights(const LinearSystem& sys, double smoothing, LinearSolveInfo* info = nullptr) const;
 
@@ -127,10 +128,10 @@ public:
         receives the weights in the reduced layout. */
     DistortionModel modelAt(const Theta& theta, const LinearSystem& sys, double smoothing,
                             LinearSolveInfo* info = nullptr, Eigen::VectorXd* beta = nullptr) const;
-    /** modelAt() with the covariance of the full linear parameters (sandwich estimate with the
-        residual variance). */
+    /** modelAt() with the residual sum of squares and, unless withCovariance is false, the
+        covariance of the full linear parameters (sandwich estimate with the residual variance). */
     DistortionModel makeModel(const Theta& theta, const LinearSystem& sys, double smoothing, double* rss,
-                              LinearSolveInfo* info) const;
+                              LinearSolveInfo* info, bool withCovariance = true) const;
 
     /** Covariance (px^2) of the COD at a refined theta from the Gauss-Newton approximation
         sigma^2 (J^T J)^-1 with sigma^2 from the residuals; zero when the COD is not refined. */

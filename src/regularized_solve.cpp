@@ -55,22 +55,21 @@ Eigen::MatrixXd addRegularization(const Eigen::MatrixXd& N, double lambda, const
 }
 
 /** LDLT of the Jacobi-equilibrated matrix (unit diagonal, which makes the pivot ratio independent
-    of the column units). */
+    of the column units), factored in the caller's matrix: a normal matrix is most of the memory a
+    solve touches, and a fit solves hundreds of them. */
 class EquilibratedLdlt
 {
 public:
-    /** Factors M; sets info.rcond. Returns false when M is not numerically positive definite. */
-    bool factor(const Eigen::MatrixXd& M, LinearSolveInfo& info)
+    /** Factors M, which it overwrites and which must outlive this object. */
+    explicit EquilibratedLdlt(Eigen::MatrixXd& M) : s_(equilibrate(M)), ldlt_(M) {}
+
+    /** Whether M was positive definite with a pivot ratio of at least kMinRcond; sets info. */
+    bool usable(LinearSolveInfo& info) const
     {
-        const Eigen::Index n = M.rows();
-        s_.resize(n);
-        for (Eigen::Index i = 0; i < n; i++)
-            s_(i) = M(i, i) > 0 ? 1.0 / std::sqrt(M(i, i)) : 1.0;
-        ldlt_.compute(s_.asDiagonal() * M * s_.asDiagonal());
         info.rcond = 0;
         if (ldlt_.info() != Eigen::Success)
             return false;
-        const Eigen::VectorXd D = ldlt_.vectorD();
+        const auto D = ldlt_.vectorD();
         const double dmax = D.cwiseAbs().maxCoeff();
         const double dmin = D.minCoeff();  // signed: a negative pivot means M is indefinite
         if (!(dmax > 0) || !(dmin > 0))
@@ -78,7 +77,7 @@ public:
         info.rcond = dmin / dmax;
         if (info.rcond < kMinRcond)
             return false;
-        info.rank = (int)n;
+        info.rank = (int)s_.size();
         info.usedFallback = false;
         return true;
     }
@@ -89,8 +88,20 @@ public:
     }
 
 private:
+    /** The scales 1 / sqrt(M_ii) (1 where M_ii <= 0), with M scaled by them on both sides. */
+    static Eigen::VectorXd equilibrate(Eigen::MatrixXd& M)
+    {
+        const Eigen::Index n = M.rows();
+        Eigen::VectorXd s(n);
+        for (Eigen::Index i = 0; i < n; i++)
+            s(i) = M(i, i) > 0 ? 1.0 / std::sqrt(M(i, i)) : 1.0;
+        M.array().colwise() *= s.array();
+        M.array().rowwise() *= s.transpose().array();
+        return s;
+    }
+
     Eigen::VectorXd s_;
-    Eigen::LDLT<Eigen::MatrixXd> ldlt_;
+    Eigen::LDLT<Eigen::Ref<Eigen::MatrixXd> > ldlt_;
 };
 
 /** Minimum-norm least-squares solution of M x = rhs by a complete orthogonal decomposition. It
@@ -115,15 +126,15 @@ Eigen::MatrixXd solveNormalRegularized(const Eigen::MatrixXd& N, const Eigen::Ma
 
     LinearSolveInfo localInfo;
     LinearSolveInfo& inf = info ? *info : localInfo;
-    const Eigen::MatrixXd M = addRegularization(N, lambda, R);
-    EquilibratedLdlt ldlt;
-    if (ldlt.factor(M, inf))
+    Eigen::MatrixXd M = addRegularization(N, lambda, R);
+    const EquilibratedLdlt ldlt(M);
+    if (ldlt.usable(inf))
     {
         const Eigen::MatrixXd x = ldlt.solve(rhs);
         if (x.allFinite())
             return x;
     }
-    return solveMinimumNorm(M, rhs, inf);
+    return solveMinimumNorm(addRegularization(N, lambda, R), rhs, inf);
 }
 
 Eigen::MatrixXd solveRegularized(const Eigen::MatrixXd& A, const Eigen::MatrixXd& b, double lambda,
@@ -138,8 +149,9 @@ Eigen::MatrixXd solveRegularized(const Eigen::MatrixXd& A, const Eigen::MatrixXd
     N.setZero();
     N.selfadjointView<Eigen::Lower>().rankUpdate(A.transpose());
     N.triangularView<Eigen::StrictlyUpper>() = N.transpose();
-    EquilibratedLdlt ldlt;
-    if (ldlt.factor(addRegularization(N, lambda, R), inf))
+    Eigen::MatrixXd M = addRegularization(N, lambda, R);
+    const EquilibratedLdlt ldlt(M);
+    if (ldlt.usable(inf))
     {
         Eigen::MatrixXd x = ldlt.solve(A.transpose() * b);
         // Forming A^T A loses accuracy in the weak directions (relative error eps / rcond <= 1e-4);
