@@ -4,6 +4,7 @@
 
 #include "precomp.hpp"
 #include "refinement.hpp"
+#include "dense_products.hpp"
 #include "rbf.hpp"
 #include "map_compute.hpp"
 
@@ -151,7 +152,8 @@ VarProProblem::VarProProblem(const std::vector<ViewData>& views, const Distortio
     if (kr > 0)
     {
         const LinearSystem& sys = startSystem_;
-        Eigen::MatrixXd E = basis_.Z().transpose() * rbfDesign(C, C, base_.asymKernel, base_.asymShape) * basis_.Z();
+        Eigen::MatrixXd E =
+            product(basis_.Z(), product(rbfDesign(C, C, base_.asymKernel, base_.asymShape), basis_.Z()), true);
         E = 0.5 * (E + E.transpose());
         if (E.trace() < 0)   // conditionally negative definite kernels (linear, multiquadric)
             E = -E;
@@ -293,7 +295,7 @@ void VarProProblem::assembleSystem(const Theta& theta, LinearSystem& sys) const
     if (kr > 0)
     {
         auto G = sys.N.block(M, M, kr, kr);   // A^T A, formed in place
-        G.selfadjointView<Eigen::Lower>().rankUpdate(A.transpose());
+        gramLowerUpdate(A, G);
         G.triangularView<Eigen::StrictlyUpper>() = G.transpose();
         sys.N.block(M + kr, M + kr, kr, kr) = G;
         if (S > 0)
@@ -496,13 +498,13 @@ Eigen::MatrixXd VarProProblem::jacobian(const Theta& theta, const Evaluation& ev
     {
         // (I - Baug A^-1 Baug^T) on the [data | ridge] rows; the ridge rows of J are zero.
         Eigen::MatrixXd A = ev.sys().N + config_.smoothing * R_;
-        const Eigen::MatrixXd BtJ = ev.sys().designTransposeTimes(J.topRows(n2));
+        Eigen::MatrixXd X = ev.sys().designTransposeTimes(J.topRows(n2));
         // Cholesky (blocked, in place) when A is positive definite, as it is whenever it has a
         // ridge; the pivoted LDLT otherwise.
-        const Eigen::LLT<Eigen::Ref<Eigen::MatrixXd> > llt(A);
-        const Eigen::MatrixXd X = llt.info() == Eigen::Success
-            ? Eigen::MatrixXd(llt.solve(BtJ))
-            : Eigen::MatrixXd((ev.sys().N + config_.smoothing * R_).ldlt().solve(BtJ));
+        if (choleskyInPlace(A))
+            choleskySolveInPlace(A, X);
+        else
+            X = (ev.sys().N + config_.smoothing * R_).ldlt().solve(X);
         ev.sys().subtractDesignTimes(X, J.topRows(n2));
         J.middleRows(n2, P) = -std::sqrt(config_.smoothing) * (Lr_ * X);
     }
@@ -777,15 +779,20 @@ DistortionModel VarProProblem::makeModel(const Theta& theta, const LinearSystem&
     // Sandwich covariance of the ridge estimate: A^-1 N A^-1 sigma^2.
     // A is inverted by Cholesky when the weights' solve found it well conditioned, and by the
     // pseudo-inverse (several times the cost) when that solve had to fall back.
-    const Eigen::MatrixXd A = sys.N + smoothing * R_;
-    const Eigen::LLT<Eigen::MatrixXd> llt(A);
-    const Eigen::MatrixXd Ainv = !solveInfo.usedFallback && llt.info() == Eigen::Success
-        ? Eigen::MatrixXd(llt.solve(Eigen::MatrixXd::Identity(A.rows(), A.cols())))
-        : Eigen::MatrixXd(A.completeOrthogonalDecomposition().pseudoInverse());
-    const Eigen::MatrixXd AinvN = Ainv * sys.N;
+    Eigen::MatrixXd A = sys.N + smoothing * R_;
+    Eigen::MatrixXd Ainv;
+    if (!solveInfo.usedFallback && choleskyInPlace(A))
+    {
+        Ainv = Eigen::MatrixXd::Identity(A.rows(), A.cols());
+        choleskySolveInPlace(A, Ainv);
+    }
+    else
+        Ainv = (sys.N + smoothing * R_).completeOrthogonalDecomposition().pseudoInverse();
+    const Eigen::MatrixXd AinvN = product(Ainv, sys.N);
     const double df = AinvN.trace();
     const double sigma2 = r2 / std::max(n - df - numNonlinear(), 1.0);
-    const Eigen::MatrixXd cov = T * (AinvN * Ainv) * T.transpose() * sigma2;
+    const Eigen::MatrixXd TC = product(T, product(AinvN, Ainv));
+    const Eigen::MatrixXd cov = product(T, TC.transpose()) * sigma2;
     m.covariance.create((int)cov.rows(), (int)cov.cols(), CV_64F);
     for (int i = 0; i < cov.rows(); i++)
         for (int j = 0; j < cov.cols(); j++)

@@ -1,0 +1,10 @@
+// This file is part of OpenCV project.
+// It is subject to the license terms in the LICENSE file found in the top-level directory
+// of this distribution and at http://opencv.org/license.html.
+
+// The AVX2 variant of dense_products.simd.hpp (it replaces the one ocv_add_dispatched_file would
+// generate). Eigen is renamed before anything includes it, so that the AVX2 copies of its inline
+// templates are symbols of their own and never stand in for the baseline's.
+#define Eigen microdistort_eigen_avx2
+#include "precomp.hpp"
+#include "dense_products.simd.hpp"

@@ -1,0 +1,37 @@
+// This file is part of OpenCV project.
+// It is subject to the license terms in the LICENSE file found in the top-level directory
+// of this distribution and at http://opencv.org/license.html.
+
+// The dense linear algebra that dominates a fit (internal): the Gram matrices of the normal
+// equations, the products that build the lattice energy, and the Cholesky factorisations of the
+// normal matrices. Run by Eigen, compiled for the baseline and for AVX2 + FMA and chosen at run
+// time (dense_products.dispatch.cpp), so the fit does not depend on the flags the library was
+// built with beyond the baseline.
+
+#ifndef OPENCV_MICRODISTORT_DENSE_PRODUCTS_HPP
+#define OPENCV_MICRODISTORT_DENSE_PRODUCTS_HPP
+
+#include "opencv2/core/cvdef.h"
+#include <Eigen/Core>
+
+namespace cv {
+namespace microdistort {
+namespace detail {
+
+/** C += A^T A on the lower triangle of C (the strictly upper part is not touched). */
+CV_EXPORTS void gramLowerUpdate(const Eigen::Ref<const Eigen::MatrixXd>& A, Eigen::Ref<Eigen::MatrixXd> C);
+
+/** A B, or A^T B when transposeA is set. */
+CV_EXPORTS Eigen::MatrixXd product(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B,
+                                   bool transposeA = false);
+
+/** Cholesky factor L (L L^T = M) in the lower triangle of the square M, from its lower triangle.
+    @return false when M is not numerically positive definite (M is then partly overwritten). */
+CV_EXPORTS bool choleskyInPlace(Eigen::Ref<Eigen::MatrixXd> M);
+
+/** B := (L L^T)^-1 B for L from choleskyInPlace(). */
+CV_EXPORTS void choleskySolveInPlace(const Eigen::Ref<const Eigen::MatrixXd>& L, Eigen::Ref<Eigen::MatrixXd> B);
+
+}}} // namespace cv::microdistort::detail
+
+#endif
