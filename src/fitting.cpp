@@ -179,22 +179,47 @@ Theta startAt(const std::vector<ViewData>& views, const DistortionModel& base, P
     return start;
 }
 
-/** Every step-th node of each view, so that a view keeps at least kMinNodesPerView. */
-std::vector<ViewData> everyNth(const std::vector<ViewData>& views, size_t limit)
+/** About `limit` nodes in all, spread over each view's image: the first node in each cell of a
+    square grid over the view's nodes, a view keeping at least kMinNodesPerView (all of them when the
+    cells would keep fewer). A stride through the node order would alias with the rows of a grid
+    target: every 20th node of 160 columns is every 20th column, and the nodes nearest a point then
+    lie on one line, where no homography is defined. */
+std::vector<ViewData> spreadSubset(const std::vector<ViewData>& views, size_t limit)
 {
     size_t total = 0;
     for (const ViewData& v : views)
         total += v.target.size();
-    const size_t step = std::max<size_t>(1, total / limit);
+    if (total <= limit)
+        return views;
     std::vector<ViewData> out(views.size());
     for (size_t v = 0; v < views.size(); v++)
     {
-        const size_t s = std::max<size_t>(1, std::min(step, views[v].target.size() / kMinNodesPerView));
-        for (size_t i = 0; i < views[v].target.size(); i += s)
+        const std::vector<Point2d>& image = views[v].image;
+        const size_t n = image.size();
+        const double keep = std::max((double)kMinNodesPerView, (double)n * limit / total);
+        Point2d lo = image[0], hi = image[0];
+        for (const Point2d& p : image)
         {
-            out[v].target.push_back(views[v].target[i]);
-            out[v].image.push_back(views[v].image[i]);
+            lo = Point2d(std::min(lo.x, p.x), std::min(lo.y, p.y));
+            hi = Point2d(std::max(hi.x, p.x), std::max(hi.y, p.y));
         }
+        const Rect2d box(lo, hi);
+        const double cell = std::max(std::sqrt(box.area() / keep), 1e-9 * (1 + box.width + box.height));
+        const int cols = (int)(box.width / cell) + 1, rows = (int)(box.height / cell) + 1;
+        std::vector<uchar> taken((size_t)cols * rows, 0);
+        for (size_t i = 0; i < n; i++)
+        {
+            const int cx = std::min(cols - 1, (int)((image[i].x - box.x) / cell));
+            const int cy = std::min(rows - 1, (int)((image[i].y - box.y) / cell));
+            uchar& t = taken[(size_t)cy * cols + cx];
+            if (t)
+                continue;
+            t = 1;
+            out[v].target.push_back(views[v].target[i]);
+            out[v].image.push_back(image[i]);
+        }
+        if ((int)out[v].target.size() < kMinNodesPerView)
+            out[v] = views[v];
     }
     return out;
 }
@@ -208,7 +233,7 @@ std::vector<ViewData> everyNth(const std::vector<ViewData>& views, size_t limit)
 Point2d bestStartingCenter(const std::vector<ViewData>& views, const DistortionModel& base,
                            const GenericDistortion::Params& params, Point2d hartleyKang, int central)
 {
-    const std::vector<ViewData> probeViews = everyNth(views, 1000);
+    const std::vector<ViewData> probeViews = spreadSubset(views, 1000);
     ModelConfig probe;
     probe.numRadii = 3;
     probe.quadratic = params.useAsymmetric;

@@ -235,6 +235,32 @@ TEST(Microdistort_FitRecovery, center_of_distortion)
     }
 }
 
+// 16 000 nodes in row-major order, 160 to a row: a subsample that took every 16th node would keep
+// every 16th column, and the nodes nearest a point would all lie on one of them.
+TEST(Microdistort_FitRecovery, a_dense_grid_in_row_order_fits)
+{
+    const Size size = defaultTruthImageSize();
+    const Ptr<DistortionTruth> truth = makeTruth(TRUTH_DIVISION);
+    const int cols = 160, rows = 100;
+    const double pitchPx = 14;
+    RNG rng(0xde05e);
+    std::vector<Point2d> target, image;
+    for (int r = 0; r < rows; r++)
+        for (int c = 0; c < cols; c++)
+        {
+            const Point2d u(0.5 * size.width + pitchPx * (c - 0.5 * (cols - 1)),
+                            0.5 * size.height + pitchPx * (r - 0.5 * (rows - 1)));
+            target.push_back(Point2d(c, r) * kTargetPitch);
+            image.push_back(truth->distort(u) + Point2d(rng.gaussian(0.05), rng.gaussian(0.05)));
+        }
+    const Ptr<GenericDistortion> model = GenericDistortion::create();
+    ASSERT_NO_THROW(model->fit(target, image, size));
+    const FrameFreeError error = frameFreeError(model, makeDenseTestPoints(*truth, size, image));
+    SCOPED_TRACE(describe(error) + "\n" + model->getFitReport());
+    EXPECT_TRUE(model->isReliable());
+    EXPECT_LE(error.rmsInside, 0.01);   // px: 16 000 nodes at 0.05 px of noise
+}
+
 TEST(Microdistort_FitRecovery, no_distortion_in_no_distortion_out)
 {
     const Ptr<DistortionTruth> truth = makeTruth(TRUTH_NONE);
