@@ -22,13 +22,6 @@ namespace {
 // 100 px of drift costs as much as one node off by 0.1 px.
 const double kFallbackCenterPrior = 1e-3;
 
-std::string format(const char* fmt, double a, double b = 0, double c = 0)
-{
-    char buf[512];
-    std::snprintf(buf, sizeof(buf), fmt, a, b, c);
-    return buf;
-}
-
 /** The view and node of pooled node k (views' nodes in order). */
 Point viewAndNode(const std::vector<ViewData>& views, size_t k)
 {
@@ -94,7 +87,7 @@ std::string rejectionLine(const std::vector<ViewData>& views, const std::vector<
     for (size_t j = 0; j < rejected.size() && j < 10; j++)
     {
         const Point w = viewAndNode(views, rejected[j].second);
-        line += format(" view %.0f node %.0f (%.3f px)", w.x, w.y, -rejected[j].first);
+        line += cv::format(" view %d node %d (%.3f px)", w.x, w.y, -rejected[j].first);
         line += j + 1 < rejected.size() ? "," : "";
     }
     return line + (rejected.size() > 10 ? " ...\n" : "\n");
@@ -137,7 +130,7 @@ Point2d hartleyKangCenter(const std::vector<ViewData>& views, const DistortionMo
     {
         if (params.fixedCenter.x >= 0 && params.fixedCenter.y >= 0)
             c0 = params.fixedCenter;
-        state.report += format("COD: fixed at (%.3f, %.3f) px\n", c0.x, c0.y);
+        state.report += cv::format("COD: fixed at (%.3f, %.3f) px\n", c0.x, c0.y);
         return c0;
     }
     double bestRatio = std::numeric_limits<double>::infinity();
@@ -157,7 +150,7 @@ Point2d hartleyKangCenter(const std::vector<ViewData>& views, const DistortionMo
         state.report += "COD: Hartley-Kang estimate degenerate (distortion too small to locate it); "
                         "starting from the image centre with a weak prior\n";
     else
-        state.report += format("COD: Hartley-Kang estimate (%.3f, %.3f) px, null-space ratio %.3g\n",
+        state.report += cv::format("COD: Hartley-Kang estimate (%.3f, %.3f) px, null-space ratio %.3g\n",
                                c0.x, c0.y, bestRatio);
     return c0;
 }
@@ -275,7 +268,7 @@ Theta initialGuess(const std::vector<ViewData>& views, const DistortionModel& ba
     {
         const Point2d c = bestStartingCenter(views, base, params, c0, central);
         if (c != c0)
-            state.report += format("COD: starting from (%.3f, %.3f) px, where a probe model costs least\n", c.x, c.y);
+            state.report += cv::format("COD: starting from (%.3f, %.3f) px, where a probe model costs least\n", c.x, c.y);
         c0 = c;
     }
     return startAt(views, base, c0, central);
@@ -490,7 +483,7 @@ bool worthRefit(const OutlierScan& scan, const std::vector<uchar>& outlier, std:
     if (largest > kGrossDepartures * scan.rejectAbove || added > std::max(3.0, kFewChanges * outlier.size()))
         return true;
     if (added > 0)
-        note = format("After the fit %.0f more node(s) depart from their neighbours (at most %.4f px): too few to "
+        note = cv::format("After the fit %d more node(s) depart from their neighbours (at most %.4f px): too few to "
                       "refit for\n", added, largest);
     return false;
 }
@@ -522,20 +515,20 @@ void finishReport(const std::vector<ViewData>& views, const FitPass& pass, const
     const Point2d c = state.model.center, sd = state.centerStdDev;
     report += "Chosen: " + describeStructure(pass.chosen.config) + "\n";
     if (!params.estimateCenter)
-        report += format("COD: (%.3f, %.3f) px, held fixed\n", c.x, c.y);
+        report += cv::format("COD: (%.3f, %.3f) px, held fixed\n", c.x, c.y);
     else if (pass.chosen.config.refineCenter)
-        report += format("COD: refined (%.3f, %.3f) px, standard deviation (%.3f, ", c.x, c.y, sd.x) +
-                  format("%.3f) px\n", sd.y);
+        report += cv::format("COD: refined (%.3f, %.3f) px, standard deviation (%.3f, %.3f) px\n", c.x, c.y, sd.x,
+                             sd.y);
     else
-        report += format("COD: (%.3f, %.3f) px, refined without the asymmetric field and held there with it; "
-                         "standard deviation of that fit (%.3f, ", c.x, c.y, sd.x) + format("%.3f) px\n", sd.y);
-    report += format("RMS %.5f px, cross-validation error %.5f px, smoothing %.1e\n", state.rms, state.cvError,
-                     state.smoothing);
+        report += cv::format("COD: (%.3f, %.3f) px, refined without the asymmetric field and held there with it; "
+                             "standard deviation of that fit (%.3f, %.3f) px\n", c.x, c.y, sd.x, sd.y);
+    report += cv::format("RMS %.5f px, cross-validation error %.5f px, smoothing %.1e\n", state.rms, state.cvError,
+                         state.smoothing);
     report += rejectionLine(views, outlier, scan);
     if (!pass.lensLike)
-        report += format("warning: the model is not lens-like over the image (det dD/du %.2f, at least %.2f "
-                         "expected from the nodes): it extrapolates beyond the nodes, and may leave parts of the "
-                         "image without an undistorted position\n", pass.minDet, pass.requiredDet);
+        report += cv::format("warning: the model is not lens-like over the image (det dD/du %.2f, at least %.2f "
+                             "expected from the nodes): it extrapolates beyond the nodes, and may leave parts of the "
+                             "image without an undistorted position\n", pass.minDet, pass.requiredDet);
     report += largeResidualWarning(views, residuals, outlier);
     const TargetStructure target = measureTargetStructure(views, residuals, outlier);
     if (target.nodes > 0)
@@ -544,11 +537,11 @@ void finishReport(const std::vector<ViewData>& views, const FitPass& pass, const
                          target.offsetRms, target.offsetMax, target.scatter);
     // The weights' system: rcond 0 is LDLT's verdict "not positive definite" (LinearSolveInfo).
     if (pass.info.usedFallback && pass.info.rcond > 0)
-        report += format("warning: linear system ill-conditioned (rcond %.2e, rank %.0f of %.0f); "
-                         "a rank-revealing solve was used\n", pass.info.rcond, pass.info.rank, pass.numLinear);
+        report += cv::format("warning: linear system ill-conditioned (rcond %.2e, rank %d of %d); "
+                             "a rank-revealing solve was used\n", pass.info.rcond, pass.info.rank, pass.numLinear);
     else if (pass.info.usedFallback)
-        report += format("warning: linear system rank-deficient (rank %.0f of %.0f): the nodes do not determine "
-                         "every weight; a rank-revealing solve was used\n", pass.info.rank, pass.numLinear);
+        report += cv::format("warning: linear system rank-deficient (rank %d of %d): the nodes do not determine "
+                             "every weight; a rank-revealing solve was used\n", pass.info.rank, pass.numLinear);
 
     std::string issues;
     if (!pass.lensLike)
@@ -556,14 +549,14 @@ void finishReport(const std::vector<ViewData>& views, const FitPass& pass, const
                   "image has no trustworthy correction\n";
     const double expected = std::sqrt(2.0) * scan.sigma;
     if (state.cvError > std::max(kMaxNoiseRatio * expected, kFloorPx))
-        issues += format("  the cross-validated error (%.4f px) is %.1f times that of a model at the noise of the "
-                         "nodes (%.4f px, from their scatter about their neighbours): no candidate follows this "
-                         "distortion (a target that is not flat, a wrong imageSize, or an optic beyond the model)\n",
-                         state.cvError, state.cvError / std::max(expected, 1e-12), expected);
+        issues += cv::format("  the cross-validated error (%.4f px) is %.1f times that of a model at the noise of "
+                             "the nodes (%.4f px, from their scatter about their neighbours): no candidate follows "
+                             "this distortion (a target that is not flat, a wrong imageSize, or an optic beyond the "
+                             "model)\n", state.cvError, state.cvError / std::max(expected, 1e-12), expected);
     if (rejectionRefused)
-        issues += format("  more than a fifth of the nodes depart from their neighbours, or so many of one view's that "
-                         "it would keep fewer than %.0f: the detection or the indexing of the target failed, and they "
-                         "were kept\n", kMinNodesPerView);
+        issues += cv::format("  more than a fifth of the nodes depart from their neighbours, or so many of one view's "
+                             "that it would keep fewer than %d: the detection or the indexing of the target failed, "
+                             "and they were kept\n", kMinNodesPerView);
     if (target.offsetRms > std::max(kMaxTargetOffsetRatio * target.scatter, kFloorPx))
         issues += cv::format("  the nodes of each target row and column are displaced together (%.4f px RMS, up to %.4f px), "
                          "more than they scatter about that (%.4f px): the target's dots are misplaced (a printed "
@@ -592,7 +585,7 @@ ModelState fitGenericDistortion(const std::vector<ViewData>& views, Size imageSi
         if (count > 0 && mayReject(views, found))
         {
             outlier = found;
-            passes += format("Outliers before the fit: %.0f node(s) depart from their neighbours on the target\n", count);
+            passes += cv::format("Outliers before the fit: %d node(s) depart from their neighbours on the target\n", count);
         }
     }
     FitPass pass = fitOnce(keepNodes(views, outlier), base, params);
@@ -614,8 +607,8 @@ ModelState fitGenericDistortion(const std::vector<ViewData>& views, Size imageSi
         if (refused)
             break;
         outlier = scan.outlier;
-        passes += format("Outlier pass %.0f: refitting the chosen configuration without %.0f node(s)\n", round,
-                         (double)std::count(outlier.begin(), outlier.end(), (uchar)1));
+        passes += cv::format("Outlier pass %d: refitting the chosen configuration without %d node(s)\n", round,
+                             (int)std::count(outlier.begin(), outlier.end(), (uchar)1));
         pass = refitChosen(keepNodes(views, outlier), base, params, pass);
         rescan();
     }
@@ -624,7 +617,7 @@ ModelState fitGenericDistortion(const std::vector<ViewData>& views, Size imageSi
         sinceSelection += outlier[i] && !selectedWithout[i];
     if (!refused && sinceSelection > kReselectShare * outlier.size())
     {
-        passes += format("Selection run again without the %.0f node(s) rejected since it ran\n", (double)sinceSelection);
+        passes += cv::format("Selection run again without the %d node(s) rejected since it ran\n", (int)sinceSelection);
         pass = fitOnce(keepNodes(views, outlier), base, params);
         rescan();
     }
@@ -641,8 +634,8 @@ ModelState fitGenericDistortion(const std::vector<ViewData>& views, Size imageSi
             outlier[i] = outlier[i] && !agreeing[i];
         pass = refitChosen(keepNodes(views, outlier), base, params, pass);
         rescan();
-        passes += format("Taken back after the fit: %.0f node(s) left out that agree with the model\n",
-                         (double)std::count(agreeing.begin(), agreeing.end(), (uchar)1));
+        passes += cv::format("Taken back after the fit: %d node(s) left out that agree with the model\n",
+                             (int)std::count(agreeing.begin(), agreeing.end(), (uchar)1));
     }
 
     pass = finalFit(base, params, pass);
