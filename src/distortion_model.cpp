@@ -338,14 +338,22 @@ void DistortionModel::latticeKernel(const Point2d* u, int n, double* phi) const
     }
     // r^2 log r = r^2 log(r^2) / 2, with every logarithm of the block in one vectorised call: the
     // lattice columns are most of the cost of building the fit's normal equations.
-    std::vector<double> r2((size_t)n * K), logr2(r2.size());
+    // Column by column (one centre at a time), so that the writes are contiguous.
+    std::vector<double> ux(n), uy(n), r2((size_t)n * K), logr2(r2.size());
     for (int i = 0; i < n; i++)
     {
         const Point2d un = (u[i] - origin) * (1.0 / scale);
-        for (int k = 0; k < K; k++)
+        ux[i] = un.x;
+        uy[i] = un.y;
+    }
+    for (int k = 0; k < K; k++)
+    {
+        const double cx = controlPoints[k].x, cy = controlPoints[k].y;
+        double* col = &r2[(size_t)k * n];
+        for (int i = 0; i < n; i++)
         {
-            const Point2d d = un - controlPoints[k];
-            r2[(size_t)k * n + i] = d.dot(d);
+            const double dx = ux[i] - cx, dy = uy[i] - cy;
+            col[i] = dx * dx + dy * dy;
         }
     }
     cv::log(Mat(1, (int)r2.size(), CV_64F, r2.data()), Mat(1, (int)logr2.size(), CV_64F, logr2.data()));
