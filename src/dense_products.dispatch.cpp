@@ -41,6 +41,22 @@ void choleskySolveDispatched(const double* L, int n, int ld, double* B, int nrhs
     MD_DISPATCH(choleskySolveKernel, (L, n, ld, B, nrhs, ldb));
 }
 
+bool ldltDispatched(double* M, int n, int ld, int* transpositions)
+{
+    MD_DISPATCH(ldltKernel, (M, n, ld, transpositions));
+}
+
+void ldltSolveDispatched(const double* LD, int n, int ld, const int* transpositions, double* B, int nrhs, int ldb)
+{
+    MD_DISPATCH(ldltSolveKernel, (LD, n, ld, transpositions, B, nrhs, ldb));
+}
+
+int minimumNormSolveDispatched(const double* A, int rows, int cols, int lda, double threshold, const double* B,
+                               int nrhs, int ldb, double* X, int ldx)
+{
+    MD_DISPATCH(minimumNormSolveKernel, (A, rows, cols, lda, threshold, B, nrhs, ldb, X, ldx));
+}
+
 } // namespace
 
 void gramLowerUpdate(const Eigen::Ref<const Eigen::MatrixXd>& A, Eigen::Ref<Eigen::MatrixXd> C)
@@ -85,6 +101,34 @@ void choleskySolveInPlace(const Eigen::Ref<const Eigen::MatrixXd>& L, Eigen::Ref
         return;
     choleskySolveDispatched(L.data(), (int)L.rows(), (int)L.outerStride(), B.data(), (int)B.cols(),
                             (int)B.outerStride());
+}
+
+PivotedLdlt::PivotedLdlt(Eigen::Ref<Eigen::MatrixXd> M) : m_(M), transpositions_(M.rows())
+{
+    CV_CheckEQ((int)M.rows(), (int)M.cols(), "PivotedLdlt: the matrix must be square");
+    ok_ = M.size() == 0 || ldltDispatched(M.data(), (int)M.rows(), (int)M.outerStride(), transpositions_.data());
+}
+
+void PivotedLdlt::solveInPlace(Eigen::Ref<Eigen::MatrixXd> B) const
+{
+    CV_CheckEQ((int)B.rows(), (int)m_.rows(), "PivotedLdlt: B must have one row per row of the matrix");
+    if (B.size() == 0)
+        return;
+    ldltSolveDispatched(m_.data(), (int)m_.rows(), (int)m_.outerStride(), transpositions_.data(), B.data(),
+                        (int)B.cols(), (int)B.outerStride());
+}
+
+Eigen::MatrixXd solveMinimumNormLeastSquares(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                                             const Eigen::Ref<const Eigen::MatrixXd>& B, double threshold, int& rank)
+{
+    CV_CheckEQ((int)B.rows(), (int)A.rows(), "solveMinimumNormLeastSquares: B must have one row per row of A");
+    Eigen::MatrixXd X = Eigen::MatrixXd::Zero(A.cols(), B.cols());
+    rank = 0;
+    if (A.size() == 0 || B.size() == 0)
+        return X;
+    rank = minimumNormSolveDispatched(A.data(), (int)A.rows(), (int)A.cols(), (int)A.outerStride(), threshold,
+                                      B.data(), (int)B.cols(), (int)B.outerStride(), X.data(), (int)X.outerStride());
+    return X;
 }
 
 }}} // namespace cv::microdistort::detail

@@ -13,6 +13,7 @@
 
 #include "opencv2/core/cvdef.h"
 #include <Eigen/Core>
+#include <vector>
 
 namespace cv {
 namespace microdistort {
@@ -31,6 +32,31 @@ CV_EXPORTS bool choleskyInPlace(Eigen::Ref<Eigen::MatrixXd> M);
 
 /** B := (L L^T)^-1 B for L from choleskyInPlace(). */
 CV_EXPORTS void choleskySolveInPlace(const Eigen::Ref<const Eigen::MatrixXd>& L, Eigen::Ref<Eigen::MatrixXd> B);
+
+/** LDLT with symmetric pivoting (Eigen's: P^T L D L^T P = M) factored in the caller's matrix. */
+class CV_EXPORTS PivotedLdlt
+{
+public:
+    /** Factors the lower triangle of the square M, which it overwrites and which must outlive it. */
+    explicit PivotedLdlt(Eigen::Ref<Eigen::MatrixXd> M);
+    /** False when the factorisation broke down (a non-finite or indefinite M). */
+    bool succeeded() const { return ok_; }
+    /** The pivots D, in the order of the pivoting. */
+    Eigen::VectorXd pivots() const { return m_.diagonal(); }
+    /** B := M^-1 B (D's pseudo-inverse where a pivot is zero). */
+    void solveInPlace(Eigen::Ref<Eigen::MatrixXd> B) const;
+
+private:
+    Eigen::Ref<Eigen::MatrixXd> m_;
+    std::vector<int> transpositions_;
+    bool ok_ = false;
+};
+
+/** Minimum-norm least-squares solution of A X = B by a complete orthogonal decomposition whose rank
+    treats pivots below `threshold` times the largest as zero; rank receives that rank. */
+CV_EXPORTS Eigen::MatrixXd solveMinimumNormLeastSquares(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                                                        const Eigen::Ref<const Eigen::MatrixXd>& B, double threshold,
+                                                        int& rank);
 
 }}} // namespace cv::microdistort::detail
 

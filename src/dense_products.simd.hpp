@@ -10,6 +10,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Cholesky>
+#include <Eigen/QR>
 
 namespace cv {
 namespace microdistort {
@@ -22,6 +23,10 @@ void productKernel(bool transposeA, const double* A, int aRows, int aCols, int l
                    int ldb, double* C, int ldc);
 bool choleskyKernel(double* M, int n, int ld);
 void choleskySolveKernel(const double* L, int n, int ld, double* B, int nrhs, int ldb);
+bool ldltKernel(double* M, int n, int ld, int* transpositions);
+void ldltSolveKernel(const double* LD, int n, int ld, const int* transpositions, double* B, int nrhs, int ldb);
+int minimumNormSolveKernel(const double* A, int rows, int cols, int lda, double threshold, const double* B, int nrhs,
+                           int ldb, double* X, int ldx);
 
 #ifndef CV_CPU_OPTIMIZATION_DECLARATIONS_ONLY
 
@@ -62,6 +67,45 @@ void choleskySolveKernel(const double* L, int n, int ld, double* B, int nrhs, in
     View b(B, n, nrhs, Eigen::OuterStride<>(ldb));
     l.triangularView<Eigen::Lower>().solveInPlace(b);
     l.transpose().triangularView<Eigen::Upper>().solveInPlace(b);
+}
+
+bool ldltKernel(double* M, int n, int ld, int* transpositions)
+{
+    View m(M, n, n, Eigen::OuterStride<>(ld));
+    const Eigen::LDLT<Eigen::Ref<Eigen::MatrixXd, 0, Eigen::OuterStride<> > > ldlt(m);
+    for (int i = 0; i < n; i++)
+        transpositions[i] = (int)ldlt.transpositionsP().coeff(i);
+    return ldlt.info() == Eigen::Success;
+}
+
+// What Eigen's LDLT::solve does, from the factor and transpositions ldltKernel() left.
+void ldltSolveKernel(const double* LD, int n, int ld, const int* transpositions, double* B, int nrhs, int ldb)
+{
+    const ConstView l(LD, n, n, Eigen::OuterStride<>(ld));
+    View b(B, n, nrhs, Eigen::OuterStride<>(ldb));
+    for (int i = 0; i < n; i++)
+        b.row(i).swap(b.row(transpositions[i]));
+    l.triangularView<Eigen::UnitLower>().solveInPlace(b);
+    for (int i = 0; i < n; i++)   // D's pseudo-inverse, as Eigen's
+    {
+        if (std::abs(l(i, i)) > (std::numeric_limits<double>::min)())
+            b.row(i) /= l(i, i);
+        else
+            b.row(i).setZero();
+    }
+    l.transpose().triangularView<Eigen::UnitUpper>().solveInPlace(b);
+    for (int i = n - 1; i >= 0; i--)
+        b.row(i).swap(b.row(transpositions[i]));
+}
+
+int minimumNormSolveKernel(const double* A, int rows, int cols, int lda, double threshold, const double* B, int nrhs,
+                           int ldb, double* X, int ldx)
+{
+    Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(rows, cols);
+    cod.setThreshold(threshold);   // before compute(): the rank decides the factorization
+    cod.compute(ConstView(A, rows, cols, Eigen::OuterStride<>(lda)));
+    View(X, cols, nrhs, Eigen::OuterStride<>(ldx)) = cod.solve(ConstView(B, rows, nrhs, Eigen::OuterStride<>(ldb)));
+    return (int)cod.rank();
 }
 
 #endif // CV_CPU_OPTIMIZATION_DECLARATIONS_ONLY

@@ -613,11 +613,14 @@ double VarProProblem::gcvError(const LinearSystem& sys, double smoothing) const
     double rss = sys.t.squaredNorm(), df = 0;
     if (P > 0)
     {
-        const Eigen::MatrixXd A = sys.N + smoothing * R_;
-        const Eigen::LDLT<Eigen::MatrixXd> ldlt(A);
-        const Eigen::VectorXd beta = ldlt.solve(sys.g);
+        Eigen::MatrixXd A = sys.N + smoothing * R_;
+        const PivotedLdlt ldlt(A);
+        Eigen::VectorXd beta = sys.g;
+        ldlt.solveInPlace(beta);
         rss = std::max(rss - 2 * beta.dot(sys.g) + beta.dot(sys.N * beta), 0.0);
-        df = ldlt.solve(sys.N).trace();
+        Eigen::MatrixXd hat = sys.N;
+        ldlt.solveInPlace(hat);
+        df = hat.trace();
     }
     const double denom = 1.0 - (df + numNonlinear()) / n;
     if (!(denom > 0.05))

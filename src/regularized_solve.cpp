@@ -4,10 +4,9 @@
 
 #include "precomp.hpp"
 #include "regularized_solve.hpp"
+#include "dense_products.hpp"
 
-#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
-#include <Eigen/QR>
 
 namespace cv {
 namespace microdistort {
@@ -67,9 +66,9 @@ public:
     bool usable(LinearSolveInfo& info) const
     {
         info.rcond = 0;
-        if (ldlt_.info() != Eigen::Success)
+        if (!ldlt_.succeeded())
             return false;
-        const auto D = ldlt_.vectorD();
+        const Eigen::VectorXd D = ldlt_.pivots();
         const double dmax = D.cwiseAbs().maxCoeff();
         const double dmin = D.minCoeff();  // signed: a negative pivot means M is indefinite
         if (!(dmax > 0) || !(dmin > 0))
@@ -84,7 +83,9 @@ public:
 
     Eigen::MatrixXd solve(const Eigen::MatrixXd& rhs) const
     {
-        return s_.asDiagonal() * ldlt_.solve(s_.asDiagonal() * rhs);
+        Eigen::MatrixXd x = s_.asDiagonal() * rhs;
+        ldlt_.solveInPlace(x);
+        return s_.asDiagonal() * x;
     }
 
 private:
@@ -101,19 +102,16 @@ private:
     }
 
     Eigen::VectorXd s_;
-    Eigen::LDLT<Eigen::Ref<Eigen::MatrixXd> > ldlt_;
+    PivotedLdlt ldlt_;
 };
 
 /** Minimum-norm least-squares solution of M x = rhs by a complete orthogonal decomposition. It
     works on the unscaled M so that "minimum norm" refers to the caller's variables. */
 Eigen::MatrixXd solveMinimumNorm(const Eigen::MatrixXd& M, const Eigen::MatrixXd& rhs, LinearSolveInfo& info)
 {
-    Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(M.rows(), M.cols());
-    cod.setThreshold(kRankTol);  // must precede compute(): the rank decides the factorization
-    cod.compute(M);
-    info.rank = (int)cod.rank();
+    const Eigen::MatrixXd x = solveMinimumNormLeastSquares(M, rhs, kRankTol, info.rank);
     info.usedFallback = true;
-    return cod.solve(rhs);
+    return x;
 }
 
 } // namespace

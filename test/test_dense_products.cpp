@@ -6,6 +6,7 @@
 #include "../src/dense_products.hpp"
 
 #include <Eigen/Cholesky>
+#include <Eigen/QR>
 
 namespace opencv_test { namespace {
 
@@ -95,6 +96,47 @@ TEST_P(Microdistort_DenseProducts, cholesky_factors_solves_and_refuses_indefinit
     indefinite(n / 2, n / 2) = -1.0;
     EXPECT_FALSE(choleskyInPlace(indefinite));
     EXPECT_THROW(choleskySolveInPlace(L, X.topRows(n - 1)), cv::Exception);
+}
+
+TEST_P(Microdistort_DenseProducts, pivoted_ldlt_solves_definite_and_semidefinite_systems)
+{
+    RNG rng(0x1d17);
+    const int n = 260;
+    const Eigen::MatrixXd B = uniformMatrix(rng, n, n - 20);   // rank n - 20: semidefinite
+    const Eigen::MatrixXd M = B * B.transpose() + 1e-3 * Eigen::MatrixXd::Identity(n, n);
+    const Eigen::MatrixXd rhs = uniformMatrix(rng, n, 5);
+    Eigen::MatrixXd F = M;
+    const PivotedLdlt ldlt(F);
+    ASSERT_TRUE(ldlt.succeeded());
+    EXPECT_GT(ldlt.pivots().minCoeff(), 0.0);
+    Eigen::MatrixXd X = rhs;
+    ldlt.solveInPlace(X);
+    EXPECT_LE(maxAbs(M * X - rhs), 1e-10 * maxAbs(M) * maxAbs(X));
+    EXPECT_LE(maxAbs(X - M.ldlt().solve(rhs)), 1e-8 * maxAbs(X));
+
+    Eigen::MatrixXd S = B * B.transpose();   // exactly semidefinite: Eigen's pseudo-inverse of D
+    const PivotedLdlt semi(S);
+    Eigen::MatrixXd Y = rhs;
+    semi.solveInPlace(Y);
+    EXPECT_TRUE(Y.allFinite());
+    EXPECT_THROW(ldlt.solveInPlace(X.topRows(n - 1)), cv::Exception);
+}
+
+TEST_P(Microdistort_DenseProducts, minimum_norm_solution_of_a_rank_deficient_system)
+{
+    RNG rng(0x3a11);
+    const Eigen::MatrixXd U = uniformMatrix(rng, 300, 40), V = uniformMatrix(rng, 40, 120);
+    const Eigen::MatrixXd A = U * V;   // 300 x 120 of rank 40
+    const Eigen::MatrixXd b = uniformMatrix(rng, 300, 3);
+    int rank = -1;
+    const Eigen::MatrixXd x = solveMinimumNormLeastSquares(A, b, 1e-12, rank);
+    EXPECT_EQ(40, rank);
+    // The pseudo-inverse's solution: least squares (A^T r = 0) and in the row space of A.
+    const Eigen::MatrixXd r = b - A * x;
+    EXPECT_LE(maxAbs(A.transpose() * r), 1e-9 * maxAbs(A) * maxAbs(b));
+    const Eigen::MatrixXd Q = Eigen::HouseholderQR<Eigen::MatrixXd>(A.transpose()).householderQ() *
+                              Eigen::MatrixXd::Identity(120, 40);
+    EXPECT_LE(maxAbs(x - Q * (Q.transpose() * x)), 1e-9 * maxAbs(x));
 }
 
 INSTANTIATE_TEST_CASE_P(/**/, Microdistort_DenseProducts, ::testing::Values(true, false),
