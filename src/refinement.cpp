@@ -334,8 +334,8 @@ Eigen::MatrixXd LinearSystem::designTransposeTimes(const Eigen::Ref<const Eigen:
     }
     if (kr > 0)
     {
-        out.middleRows(M, kr).noalias() = A.transpose() * top;
-        out.middleRows(M + kr, kr).noalias() = A.transpose() * bottom;
+        out.middleRows(M, kr) = product(A, top, true);
+        out.middleRows(M + kr, kr) = product(A, bottom, true);
     }
     return out;
 }
@@ -356,8 +356,8 @@ void LinearSystem::subtractDesignTimes(const Eigen::MatrixXd& Y, Eigen::Ref<Eige
     }
     if (kr > 0)
     {
-        top.noalias() -= A * Y.middleRows(M, kr);
-        bottom.noalias() -= A * Y.middleRows(M + kr, kr);
+        top -= product(A, Y.middleRows(M, kr));
+        bottom -= product(A, Y.middleRows(M + kr, kr));
     }
 }
 
