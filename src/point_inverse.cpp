@@ -49,14 +49,20 @@ void newtonBlock(const BatchModel& bm, const DistortionModel& model, const Point
     const int fastSteps = std::min(kFastSteps, maxIter);
     while (m > 0)
     {
-        int next = 0;
+        // Each active point goes to one pass of this round, as it stands at the round's start: a
+        // value-only point found unconverged is stepped in the next round, not again in this one.
+        int passIdx[2][kBlock], passCnt[2] = { 0, 0 };
+        for (int k = 0; k < m; k++)
+        {
+            const int pass = wantJ[act[k]] ? 1 : 0;
+            passIdx[pass][passCnt[pass]++] = act[k];
+        }
+        int next = 0;   // at most one entry per point of this round: act[0 .. next) <= m
         for (int pass = 0; pass < 2; pass++)   // value-only points, then those needing the Jacobian
         {
             const bool withJ = pass == 1;
-            int idx[kBlock], cnt = 0;
-            for (int k = 0; k < m; k++)
-                if (wantJ[act[k]] == withJ)
-                    idx[cnt++] = act[k];
+            const int* idx = passIdx[pass];
+            const int cnt = passCnt[pass];
             if (cnt == 0)
                 continue;
             for (int k = 0; k < cnt; k++)
