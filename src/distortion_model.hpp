@@ -17,6 +17,10 @@ namespace cv {
 namespace microdistort {
 namespace detail {
 
+/** Largest image side a model takes (px): every map and lattice size then stays within int, and
+    the CV_16SC2 maps cv::remap takes can address it. */
+const int kMaxImageSide = 32768;
+
 /** D(u) = u + n(u) delta(rho) + A(u), all in pixels at the interface; internally every length is
     in normalised units xn = (x - origin) / scale so that the systems are well scaled.
 

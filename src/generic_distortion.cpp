@@ -87,6 +87,8 @@ public:
         CV_INSTRUMENT_REGION();
         CV_CheckGT(imageSize.width, 0, "imageSize must be positive");
         CV_CheckGT(imageSize.height, 0, "imageSize must be positive");
+        CV_CheckLE(imageSize.width, detail::kMaxImageSide, "imageSize is limited to 32768 px a side");
+        CV_CheckLE(imageSize.height, detail::kMaxImageSide, "imageSize is limited to 32768 px a side");
         const std::vector<ViewData> views = collectViews(objectPoints, imagePoints);
         // A node outside the image means a wrong imageSize (often width and height swapped), which
         // would misplace the normalisation and the maps; detectors stay within a pixel of the border.

@@ -51,6 +51,13 @@ void parseCheck(bool ok, const char* what)
         CV_Error(Error::StsParseError, cv::format("microdistort: invalid model file: %s", what));
 }
 
+bool finite(const Point2d& p) { return std::isfinite(p.x) && std::isfinite(p.y); }
+bool finite(const Vec2d& v) { return std::isfinite(v[0]) && std::isfinite(v[1]); }
+bool allFinite(const std::vector<double>& v)
+{
+    return std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); });
+}
+
 /** The format version of the caller's node `fn` (the current one when it holds none). */
 int formatVersion(const FileNode& fn)
 {
@@ -193,6 +200,8 @@ DistortionModel readModel(const FileNode& fn, int version)
     m.covariance = readValue<Mat>(n, "covariance");
 
     parseCheck(m.imageSize.width > 0 && m.imageSize.height > 0, "the image size is not positive");
+    parseCheck(m.imageSize.width <= kMaxImageSide && m.imageSize.height <= kMaxImageSide,
+               "the image size exceeds 32768 px a side");
     parseCheck(m.scale > 0 && std::isfinite(m.scale), "the normalisation scale is not positive");
     parseCheck(m.radialWeights.size() == m.radii.size(), "radii and radial weights differ in number");
     parseCheck(m.controlWeights.size() == m.controlPoints.size() && (int)m.controlPoints.size() == m.lattice.area(),
@@ -200,6 +209,16 @@ DistortionModel readModel(const FileNode& fn, int version)
     parseCheck(m.covariance.empty() || (m.covariance.type() == CV_64FC1 && m.covariance.rows == m.numLinear() &&
                                         m.covariance.cols == m.numLinear()),
                "the covariance does not match the linear parameters");
+    // A non-finite number would not fail here but give NaN for every point.
+    parseCheck(finite(m.origin) && finite(m.center), "the origin or the centre of distortion is not finite");
+    parseCheck(std::isfinite(m.radialShape) && std::isfinite(m.asymShape), "a kernel shape is not finite");
+    parseCheck(allFinite(m.radii) && allFinite(m.radialWeights), "a control radius or radial weight is not finite");
+    for (size_t k = 0; k < m.controlPoints.size(); k++)
+        parseCheck(finite(m.controlPoints[k]) && finite(m.controlWeights[k]),
+                   "a control point or lattice weight is not finite");
+    parseCheck(finite(m.quadratic) && finite(m.quartic) && allFinite(m.polyCoeffs),
+               "a tail or polynomial field coefficient is not finite");
+    parseCheck(m.covariance.empty() || cv::checkRange(m.covariance), "the covariance is not finite");
     return m;
 }
 

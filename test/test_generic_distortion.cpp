@@ -199,6 +199,8 @@ TEST(Microdistort_GenericDistortion, fit_rejects_bad_input)
     EXPECT_THROW(m->fit(std::vector<Point3f>(obj.begin(), obj.begin() + 8),
                         std::vector<Point2d>(img.begin(), img.begin() + 8), f.size), cv::Exception);
     EXPECT_THROW(m->fit(obj, img, Size(0, 100)), cv::Exception);
+    EXPECT_THROW(m->fit(obj, img, Size(4194113, 4194177)), cv::Exception);   // lattice sizes beyond int
+    EXPECT_THROW(m->fit(obj, img, Size(f.size.width, 32769)), cv::Exception);
     std::vector<Point3f> tilted = obj;
     tilted[3].z = 1.0f;
     EXPECT_THROW(m->fit(tilted, img, f.size), cv::Exception);   // not a planar z = 0 target

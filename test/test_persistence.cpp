@@ -367,13 +367,28 @@ TEST(Microdistort_Persistence, inconsistent_content_throws)
 {
     RNG rng(0x9e54);
     const ModelState good = makeState(rng);
-    std::vector<ModelState> bad(6, good);
+    const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+    std::vector<ModelState> bad(18, good);
     bad[0].model.radialWeights.pop_back();
     bad[1].model.controlPoints.pop_back();
     bad[2].model.covariance = Mat::eye(3, 3, CV_64F);
     bad[3].model.radialKernel = 99;
     bad[4].residuals.pop_back();
     bad[5].model.polyCoeffs.pop_back();
+    // Sizes whose lattices overflow int (a heap overrun once), and numbers that would load and
+    // then give NaN for every point.
+    bad[6].model.imageSize = Size(4194113, 4194177);
+    bad[7].model.imageSize = Size(32769, 100);
+    bad[8].model.center.x = nan;
+    bad[9].model.origin.y = inf;
+    bad[10].model.radii[0] = nan;
+    bad[11].model.radialWeights[1] = inf;
+    bad[12].model.controlPoints[2].x = nan;
+    bad[13].model.controlWeights[3][1] = nan;
+    bad[14].model.quadratic[0] = inf;
+    bad[15].model.polyCoeffs[0] = nan;
+    bad[16].model.covariance.at<double>(1, 1) = nan;
+    bad[17].model.radialShape = nan;
     for (size_t i = 0; i < bad.size(); i++)
     {
         SCOPED_TRACE(cv::format("case %d", (int)i));

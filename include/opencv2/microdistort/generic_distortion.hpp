@@ -131,7 +131,8 @@ public:
     @param objname name of the node holding the model; empty = the first top-level node.
     @return the loaded model; an empty Ptr when the file holds no fitted model.
     @throws cv::Exception when the file cannot be read, the node is not a GenericDistortion, its
-    format version is not this module's, or a key is missing or malformed.
+    format version is not this module's, a key is missing or malformed, or the model is inconsistent
+    (counts that differ, a non-finite number, an image side above 32768 px).
     @sa Algorithm::save
     */
     CV_WRAP static Ptr<GenericDistortion> load(const String& filename, const String& objname = String());
@@ -157,9 +158,9 @@ public:
     @param imageSize size of the image in pixels (width x height); every node must lie in it, or
     within a pixel of its border.
     @return RMS residual of the nodes used, px.
-    @throws cv::Exception on empty or mismatched inputs, non-planar or non-finite points, nodes
-    outside the image (e.g. width and height swapped), or fewer nodes than every candidate model
-    needs (each must leave at least 8 residual degrees of freedom).
+    @throws cv::Exception on empty or mismatched inputs, non-planar or non-finite points, an image
+    side above 32768 px, nodes outside the image (e.g. width and height swapped), or fewer nodes than
+    every candidate model needs (each must leave at least 8 residual degrees of freedom).
     @sa isReliable, getFitReport, getInlierMask, getCrossValidationError
     */
     CV_WRAP virtual double fit(InputArrayOfArrays objectPoints, InputArrayOfArrays imagePoints, Size imageSize) = 0;
