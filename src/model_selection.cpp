@@ -283,6 +283,8 @@ public:
             c.asymKernel = kernels[0];
             consider(best, evaluate(c));
         }
+        if (!std::isfinite(best.cvError))   // no candidate fits these nodes: nothing to build on
+            return best;
         if (best.config.quadratic && lattice0.area() == 0)
         {
             // The tail's next order (OpenCV's s2, s4) is a lattice's job otherwise, which costs
@@ -573,7 +575,13 @@ ScoredCandidate selectModel(const std::vector<ViewData>& views, const Distortion
     Selector selector(views, base, start, params, centerPrior, log);
     ScoredCandidate best = selector.search();
     if (!std::isfinite(best.cvError))
-        CV_Error(Error::StsBadArg, "GenericDistortion::fit: too few nodes for any candidate model");
+    {
+        const std::string fixed = params.numControlRadii > 0
+            ? cv::format("; Params::numControlRadii = %d asks for as many weights", params.numControlRadii) : "";
+        CV_Error(Error::StsBadArg, cv::format("GenericDistortion::fit: too few nodes for any candidate model (%d nodes "
+                                              "in %d view(s)%s)", numResiduals(views) / 2, (int)views.size(),
+                                              fixed.c_str()));
+    }
     return best;
 }
 

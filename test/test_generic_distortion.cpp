@@ -276,6 +276,28 @@ TEST(Microdistort_GenericDistortion, report_says_when_the_nodes_do_not_determine
     EXPECT_NE(std::string::npos, report.find(" of 8): the nodes do not determine every weight")) << report;
 }
 
+TEST(Microdistort_GenericDistortion, a_configuration_with_more_weights_than_nodes_is_refused)
+{
+    Fixture& f = sharedFit();
+    const std::vector<Point3f> obj(f.view.objectPoints.begin(), f.view.objectPoints.begin() + 100);
+    const std::vector<Point2d> img(f.view.imagePoints.begin(), f.view.imagePoints.begin() + 100);
+    GenericDistortion::Params p;
+    p.numControlRadii = 200;   // 200 residuals
+    Ptr<GenericDistortion> m = GenericDistortion::create(p);
+    try
+    {
+        m->fit(obj, img, f.size);
+        ADD_FAILURE() << "no exception";
+    }
+    catch (const cv::Exception& e)
+    {
+        EXPECT_NE(std::string::npos, e.err.find("too few nodes for any candidate model")) << e.err;
+        EXPECT_NE(std::string::npos, e.err.find("100 nodes")) << e.err;
+        EXPECT_NE(std::string::npos, e.err.find("numControlRadii = 200")) << e.err;
+    }
+    EXPECT_TRUE(m->empty());
+}
+
 TEST(Microdistort_GenericDistortion, fit_takes_nodes_within_a_pixel_of_the_border)
 {
     Fixture& f = sharedFit();
