@@ -61,7 +61,7 @@ TEST_P(Microdistort_DenseProducts, gram_update_fills_the_lower_triangle_only)
 TEST_P(Microdistort_DenseProducts, products_match_the_plain_ones)
 {
     RNG rng(0x9e0);
-    const Eigen::MatrixXd big = uniformMatrix(rng, 420, 450);
+    const Eigen::MatrixXd big = uniformMatrix(rng, 430, 460);
     const auto A = big.block(1, 2, 400, 417);
     const auto B = big.block(7, 20, 417, 33);
     const auto Bt = big.block(3, 5, 400, 29);
