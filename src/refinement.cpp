@@ -26,6 +26,10 @@ const double kChiSquareTolerance = 1e-3;
 // tridiagonal ridge path is trusted: the threshold of the weight solves (regularized_solve.cpp).
 const double kMinSpectrumPivot = 1e-12;
 
+// A radial column whose largest entry is below this fraction of the largest radial entry is
+// rounding (1e-13: three digits above double precision, far below any signal).
+const double kNegligibleColumn = 1e-13;
+
 Matx33d targetNormalisation(const std::vector<Point2d>& a)
 {
     Point2d m(0, 0);
@@ -276,6 +280,20 @@ void VarProProblem::assembleSystem(const Theta& theta, LinearSystem& sys) const
         }
     });
     auto &Sx = sys.Sx, &Sy = sys.Sy;
+    // A control radius's basis function can vanish on every node (the linear kernel's is zero
+    // inside its radius, and the outermost radius has no node beyond it): its column is then
+    // rounding, which the solve's equilibration would scale up to the others' size and fit as a
+    // weight of 1e10. Exactly zero, it is a direction the data leave undetermined.
+    double radialMax = 0;
+    for (int c = 0; c < M; c++)
+        radialMax = std::max({ radialMax, Sx.col(c).lpNorm<Eigen::Infinity>(), Sy.col(c).lpNorm<Eigen::Infinity>() });
+    for (int c = 0; c < M; c++)
+        if (std::max(Sx.col(c).lpNorm<Eigen::Infinity>(), Sy.col(c).lpNorm<Eigen::Infinity>()) <=
+            kNegligibleColumn * radialMax)
+        {
+            Sx.col(c).setZero();
+            Sy.col(c).setZero();
+        }
     sys.N.setZero(P, P);
     sys.g.setZero(P);
     if (P == 0)   // a pure homography: nothing linear to solve (and no empty products for BLAS)

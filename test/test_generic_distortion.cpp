@@ -537,7 +537,8 @@ TEST(Microdistort_GenericDistortion, inversion_budget_too_small_gives_nan)
 }
 
 // Points that converge slowly (the linear kernel's kink; a tolerance no point can meet) stay in
-// the Newton blocks for several rounds, where each one must be stepped once a round.
+// the Newton blocks for several rounds, where each one must be stepped once a round. The linear
+// kernel's outermost radius has no node beyond it: a weight there would be fitted to rounding.
 TEST(Microdistort_GenericDistortion, slow_inversion_with_every_radial_kernel)
 {
     Fixture& f = sharedFit();
@@ -559,10 +560,7 @@ TEST(Microdistort_GenericDistortion, slow_inversion_with_every_radial_kernel)
             EXPECT_EQ((int)pts.size() - countNonZero(status), failed);
             std::vector<Point2d> back;
             m->distortPoints(out, back);
-            // The linear kernel's outermost radius has no node beyond it, and the fit leaves its
-            // weight to rounding (about 4e10 here): the cancellation in that basis function then
-            // differs between instruction sets by up to 0.02 px, so only the status is checked.
-            const double tol = kernel == RBF_LINEAR ? std::numeric_limits<double>::infinity() : std::max(eps, 1e-9);
+            const double tol = std::max(eps, 1e-9);
             for (size_t i = 0; i < pts.size(); i++)
                 if (status.at<uchar>((int)i))
                     EXPECT_LE(cv::norm(back[i] - pts[i]), tol) << pts[i];
