@@ -3,10 +3,11 @@
 // of this distribution and at http://opencv.org/license.html.
 
 // The dense linear algebra that dominates a fit (internal): the Gram matrices of the normal
-// equations, the products that build the lattice energy, and the Cholesky factorisations of the
-// normal matrices. Run by Eigen, compiled for the baseline and for AVX2 + FMA and chosen at run
-// time (dense_products.dispatch.cpp), so the fit does not depend on the flags the library was
-// built with beyond the baseline.
+// equations, the products with the design and the lattice energy, and the factorisations of the
+// normal matrices (Cholesky, pivoted LDLT, and the complete orthogonal decomposition of the
+// rank-revealing fallback). Run by Eigen, compiled for the baseline and for AVX2 + FMA and
+// AVX-512 and chosen at run time (dense_products.dispatch.cpp), so the fit does not depend on the
+// flags the library was built with beyond the baseline.
 
 #ifndef OPENCV_MICRODISTORT_DENSE_PRODUCTS_HPP
 #define OPENCV_MICRODISTORT_DENSE_PRODUCTS_HPP

@@ -2,8 +2,8 @@
 // It is subject to the license terms in the LICENSE file found in the top-level directory
 // of this distribution and at http://opencv.org/license.html.
 
-// The kernels behind dense_products.hpp, compiled once per instruction set (baseline and AVX2:
-// in-tree via ocv_add_dispatched_file, standalone by CMakeLists.txt). Eigen's kernels are inline
+// The kernels behind dense_products.hpp, compiled once per instruction set (baseline, AVX2 and
+// AVX-512: in-tree via ocv_add_dispatched_file, standalone by CMakeLists.txt). Eigen's kernels are inline
 // templates, so a variant must compile them in a namespace of its own (dense_products.avx2.cpp):
 // otherwise the linker keeps one copy for all variants, possibly an AVX2 one on a CPU without it.
 // The interface is therefore plain data: column-major arrays with their leading dimensions.
