@@ -284,12 +284,12 @@ void VarProProblem::assembleSystem(const Theta& theta, LinearSystem& sys) const
     // inside its radius, and the outermost radius has no node beyond it): its column is then
     // rounding, which the solve's equilibration would scale up to the others' size and fit as a
     // weight of 1e10. Exactly zero, it is a direction the data leave undetermined.
-    double radialMax = 0;
+    std::vector<double> colMax(M);
     for (int c = 0; c < M; c++)
-        radialMax = std::max({ radialMax, Sx.col(c).lpNorm<Eigen::Infinity>(), Sy.col(c).lpNorm<Eigen::Infinity>() });
+        colMax[c] = std::max(Sx.col(c).lpNorm<Eigen::Infinity>(), Sy.col(c).lpNorm<Eigen::Infinity>());
+    const double radialMax = M > 0 ? *std::max_element(colMax.begin(), colMax.end()) : 0.0;
     for (int c = 0; c < M; c++)
-        if (std::max(Sx.col(c).lpNorm<Eigen::Infinity>(), Sy.col(c).lpNorm<Eigen::Infinity>()) <=
-            kNegligibleColumn * radialMax)
+        if (colMax[c] <= kNegligibleColumn * radialMax)
         {
             Sx.col(c).setZero();
             Sy.col(c).setZero();
@@ -522,7 +522,10 @@ Eigen::MatrixXd VarProProblem::jacobian(const Theta& theta, const Evaluation& ev
         if (choleskyInPlace(A))
             choleskySolveInPlace(A, X);
         else
-            X = (ev.sys().N + config_.smoothing * R_).ldlt().solve(X);
+        {
+            A = ev.sys().N + config_.smoothing * R_;   // the Cholesky attempt overwrote it
+            PivotedLdlt(A).solveInPlace(X);
+        }
         ev.sys().subtractDesignTimes(X, J.topRows(n2));
         J.middleRows(n2, P) = -std::sqrt(config_.smoothing) * (Lr_ * X);
     }
