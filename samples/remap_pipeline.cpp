@@ -26,12 +26,13 @@ int main(int argc, char** argv)
         capture.open(std::stoi(source));
     else
         capture.open(source);
-    cv::Ptr<cv::microdistort::GenericDistortion> model = cv::microdistort::GenericDistortion::load(argv[1]);
-    if (!capture.isOpened() || model.empty() || model->empty())
+    if (!capture.isOpened())
     {
-        std::cerr << "cannot open " << source << " or read a model from " << argv[1] << "\n";
+        std::cerr << "cannot open " << source << "\n";
         return 1;
     }
+    // Throws, saying why, when the file holds no fitted model.
+    cv::Ptr<cv::microdistort::GenericDistortion> model = cv::microdistort::GenericDistortion::load(argv[1]);
     // The maps are the expensive part: once per image size, then one remap per frame.
     cv::Mat map1, map2, frame, corrected;
     model->initUndistortRectifyMap(model->getImageSize(), CV_16SC2, map1, map2);

@@ -134,8 +134,6 @@ int main(int argc, char** argv)
     try
     {
         const Ptr<microdistort::GenericDistortion> model = microdistort::GenericDistortion::load(modelFile);
-        if (model.empty() || model->empty())
-            CV_Error(Error::StsError, "no fitted model in " + modelFile);
         if (!model->isReliable())
             std::cerr << "warning: the model is marked not reliable; its fit report says why:\n"
                       << model->getFitReport() << std::endl;

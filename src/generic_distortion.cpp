@@ -251,21 +251,37 @@ public:
 
     void write(FileStorage& fs) const CV_OVERRIDE
     {
+        if (empty())
+            CV_Error(Error::StsError, "GenericDistortion: nothing to save: call fit() or read() first");
         writeFormat(fs);
         fs << "name" << getDefaultName();
         fs << "version" << (int)MODEL_FORMAT_VERSION;
         writeParams(fs, state_.params);
-        if (!empty())
-            writeState(fs, state_);
+        writeState(fs, state_);
+    }
+
+    void save(const String& filename) const CV_OVERRIDE
+    {
+        if (empty())
+            CV_Error(Error::StsError, "GenericDistortion: nothing to save: call fit() or read() first");
+        FileStorage fs(filename, FileStorage::WRITE);
+        if (!fs.isOpened())
+            CV_Error_(Error::StsError, ("GenericDistortion: cannot open '%s' for writing (does its folder exist?)",
+                                        filename.c_str()));
+        fs << getDefaultName() << "{";
+        write(fs);
+        fs << "}";
     }
 
     void read(const FileNode& fn) CV_OVERRIDE
     {
-        CV_Assert(!fn.empty() && "GenericDistortion::read: empty node");
-        if (fn["name"].empty() || (std::string)fn["name"] != getDefaultName())
-            CV_Error(Error::StsParseError, "GenericDistortion::read: node is not a microdistort_GenericDistortion");
+        if (fn.empty() || !fn.isMap() || fn["name"].empty() || !fn["name"].isString() ||
+            (std::string)fn["name"] != getDefaultName())
+            CV_Error(Error::StsParseError, "GenericDistortion::read: the node is not a microdistort_GenericDistortion");
         if (fn["version"].empty())
             CV_Error(Error::StsParseError, "GenericDistortion::read: missing key 'version'");
+        if (!fn["version"].isInt())
+            CV_Error(Error::StsParseError, "GenericDistortion::read: key 'version' must be an integer");
         const int version = (int)fn["version"];
         if (version > MODEL_FORMAT_VERSION || version < 1)
             CV_Error_(Error::StsUnsupportedFormat, ("GenericDistortion::read: format version %d is not supported "
@@ -273,8 +289,10 @@ public:
         ModelState s;
         readParams(fn, s.params);
         checkParams(s.params);
-        if (!fn["model"].empty())
-            readState(fn, s);
+        if (fn["model"].empty())
+            CV_Error(Error::StsParseError, "GenericDistortion::read: the node holds parameters but no fitted model "
+                                           "(missing key 'model')");
+        readState(fn, s);
         setState(s);   // only a fully read state replaces the current one
     }
 
@@ -313,7 +331,16 @@ Ptr<GenericDistortion> GenericDistortion::create(const GenericDistortion::Params
 
 Ptr<GenericDistortion> GenericDistortion::load(const String& filename, const String& objname)
 {
-    return Algorithm::load<GenericDistortion>(filename, objname);
+    FileStorage fs(filename, FileStorage::READ);
+    if (!fs.isOpened())
+        CV_Error_(Error::StsError, ("GenericDistortion::load: cannot open '%s'", filename.c_str()));
+    const FileNode fn = objname.empty() ? fs.getFirstTopLevelNode() : fs[objname];
+    if (fn.empty())
+        CV_Error_(Error::StsParseError, ("GenericDistortion::load: '%s' has no node '%s'", filename.c_str(),
+                                         objname.empty() ? "(any)" : objname.c_str()));
+    Ptr<GenericDistortion> model = create();
+    model->read(fn);
+    return model;
 }
 
 }} // namespace cv::microdistort

@@ -23,11 +23,39 @@ FileNode required(const FileNode& fn, const char* key)
     return n;
 }
 
-/** Value of a required key. */
+/** A number, or a sequence (of sequences) of numbers. */
+bool isNumeric(const FileNode& n)
+{
+    if (n.isInt() || n.isReal())
+        return true;
+    if (!n.isSeq())
+        return false;
+    for (FileNodeIterator it = n.begin(); it != n.end(); ++it)
+        if (!isNumeric(*it))
+            return false;
+    return true;
+}
+
+// Whether a node has the shape of a value of the tag's type: FileNode reads a string, a map or a
+// sequence where a number belongs without complaint, as 0 or as a huge number.
+bool hasShapeOf(const FileNode& n, const int*) { return n.isInt(); }
+bool hasShapeOf(const FileNode& n, const double*) { return n.isInt() || n.isReal(); }
+bool isPair(const FileNode& n) { return n.isSeq() && n.size() == 2 && isNumeric(n); }
+bool hasShapeOf(const FileNode& n, const Point2d*) { return isPair(n); }
+bool hasShapeOf(const FileNode& n, const Size*) { return isPair(n); }
+bool hasShapeOf(const FileNode& n, const Vec2d*) { return isPair(n); }
+template<typename E> bool hasShapeOf(const FileNode& n, const std::vector<E>*) { return n.isNone() || isNumeric(n); }
+bool hasShapeOf(const FileNode& n, const Mat*) { return n.isMap(); }   // cv::read checks its content
+
+/** Value of a required key, of the type's shape. */
 template<typename T> T readValue(const FileNode& fn, const char* key)
 {
+    const FileNode n = required(fn, key);
+    if (!hasShapeOf(n, (const T*)nullptr))
+        CV_Error(Error::StsParseError, cv::format("microdistort: invalid model file: key '%s' does not hold a value "
+                                                  "of its type", key));
     T v;
-    required(fn, key) >> v;
+    n >> v;
     return v;
 }
 

@@ -514,11 +514,19 @@ TEST(Microdistort_GenericDistortion, persistence_rejects_future_version_and_miss
     CV_TEST_EXPECT_EXCEPTION_MESSAGE(Algorithm::loadFromString<GenericDistortion>(noRadii), "'radii'");
 }
 
-TEST(Microdistort_GenericDistortion, unfitted_round_trip_is_empty)
+TEST(Microdistort_GenericDistortion, unfitted_model_is_never_saved_or_loaded)
 {
     const Ptr<GenericDistortion> model = GenericDistortion::create(makeParams());
-    const Ptr<GenericDistortion> loaded = Algorithm::loadFromString<GenericDistortion>(saveToString(*model, ".yml"));
-    EXPECT_TRUE(loaded.empty());
+    CV_TEST_EXPECT_EXCEPTION_MESSAGE(saveToString(*model, ".yml"), "nothing to save");
+    CV_TEST_EXPECT_EXCEPTION_MESSAGE(model->save(cv::tempfile(".yml")), "nothing to save");
+    // A file with the parameters alone, as earlier versions saved an unfitted model.
+    Ptr<FileStorage> fs = makePtr<FileStorage>(".yml", FileStorage::WRITE | FileStorage::MEMORY);
+    *fs << model->getDefaultName() << "{" << "format" << 3 << "name" << model->getDefaultName()
+        << "version" << (int)cv::microdistort::detail::MODEL_FORMAT_VERSION;
+    cv::microdistort::detail::writeParams(*fs, makeParams());
+    *fs << "}";
+    CV_TEST_EXPECT_EXCEPTION_MESSAGE(Algorithm::loadFromString<GenericDistortion>(fs->releaseAndGetString()),
+                                     "no fitted model");
 }
 
 }} // namespace

@@ -57,8 +57,10 @@ model->initUndistortRectifyMap(imageSize, CV_16SC2, map1, map2);
 remap(distorted, corrected, map1, map2, INTER_LINEAR);
 @endcode
 
-A fitted model is saved with Algorithm::save() and loaded with load() (YAML, JSON or XML; the
-file carries a format version, and a file of another version is refused). The const methods are
+A fitted model is saved with Algorithm::save() or Algorithm::write() and loaded with load() or
+read() (YAML, JSON or XML; the file carries a format version, and a file of another version is
+refused). Saving a model neither fitted nor loaded, or to a file that cannot be opened, throws
+cv::Exception. The const methods are
 thread-safe. On a model neither fitted nor loaded, the corrections, the maps, getOptimalNewProjection(),
 computeUncertaintyMap(), computeRadialProfile(), getCenter(), getHomography(), getNodeResiduals(),
 getInlierMask() and isReliable() throw cv::Exception; the other getters return empty values.
@@ -129,10 +131,12 @@ public:
     /** @brief Loads a model written by Algorithm::save() (YAML, JSON or XML).
     @param filename file name.
     @param objname name of the node holding the model; empty = the first top-level node.
-    @return the loaded model; an empty Ptr when the file holds no fitted model.
-    @throws cv::Exception when the file cannot be read, the node is not a GenericDistortion, its
-    format version is not this module's, a key is missing or malformed, or the model is inconsistent
-    (counts that differ, a non-finite number, an image side above 32768 px).
+    @return the loaded model, never empty.
+    @throws cv::Exception when the file cannot be opened or parsed, it has no node objname, the node
+    is not a GenericDistortion or holds no fitted model (an unfitted model is never saved), its
+    format version is not this module's, a key is missing or malformed, a parameter is out of its
+    range (as create() checks them), or the model is inconsistent (counts that differ, a non-finite
+    number, an image side above 32768 px). No other exception type escapes.
     @sa Algorithm::save
     */
     CV_WRAP static Ptr<GenericDistortion> load(const String& filename, const String& objname = String());
