@@ -25,6 +25,27 @@ namespace {
 
 using namespace detail;
 
+// Bounds of the knobs: beyond them a fit takes unbounded time, or the inversion cannot meet its
+// tolerance anywhere and returns NaN for every point.
+const int kMaxFolds = 50;
+const int kMaxRefinementIterations = 10000;
+const int kMinInverseIterations = 3;   // measured: 3 converge to 1e-12 px on the shared grids; 2 leave up to half
+const int kMaxInverseIterations = 1000;
+const double kMinInverseTolerance = 1e-12;   // px: a few ulps of a coordinate of a few thousand px
+
+/** Checks a TermCriteria: COUNT and/or EPS, a count in [minCount, maxCount] when COUNT is set,
+    and a finite epsilon in [minEps, 1] when EPS is set. */
+void checkCriteria(const TermCriteria& c, const char* name, int minCount, int maxCount, double minEps)
+{
+    const int flags = TermCriteria::COUNT | TermCriteria::EPS;
+    if (c.type == 0 || (c.type & ~flags) != 0)
+        CV_Error_(Error::StsOutOfRange, ("%s.type must be COUNT, EPS or COUNT + EPS (got %d)", name, c.type));
+    if ((c.type & TermCriteria::COUNT) && (c.maxCount < minCount || c.maxCount > maxCount))
+        CV_Error_(Error::StsOutOfRange, ("%s.maxCount must be in [%d, %d] (got %d)", name, minCount, maxCount, c.maxCount));
+    if ((c.type & TermCriteria::EPS) && !(c.epsilon >= minEps && c.epsilon <= 1))
+        CV_Error_(Error::StsOutOfRange, ("%s.epsilon must be in [%g, 1] (got %g)", name, minEps, c.epsilon));
+}
+
 void checkParams(const GenericDistortion::Params& p)
 {
     CV_CheckGE(p.radialKernel, (int)RBF_THIN_PLATE, "unknown radialKernel");
@@ -46,10 +67,22 @@ void checkParams(const GenericDistortion::Params& p)
         CV_Check(p.polynomialDegree, p.controlLattice.area() == 0,
                  "a polynomial field of fixed degree replaces the lattice: controlLattice must be automatic");
     }
+    CV_Check(p.smoothing, !cvIsNaN(p.smoothing) && !cvIsInf(p.smoothing), "smoothing must be a finite number (negative = automatic)");
+    CV_Check(p.fixedCenter.x, std::isfinite(p.fixedCenter.x) && std::isfinite(p.fixedCenter.y), "fixedCenter must be finite");
     CV_CheckGE(p.numCentralNodes, 4, "numCentralNodes must be at least 4");
-    CV_Check(p.cvFolds, p.cvFolds == 0 || p.cvFolds >= 2, "cvFolds must be 0 (GCV) or at least 2");
-    CV_Check(p.inverseCriteria.epsilon, (p.inverseCriteria.type & TermCriteria::EPS) && p.inverseCriteria.epsilon > 0,
-             "inverseCriteria needs a positive EPS tolerance");
+    CV_Check(p.cvFolds, p.cvFolds == 0 || (p.cvFolds >= 2 && p.cvFolds <= kMaxFolds), "cvFolds must be 0 (automatic) or 2..50");
+    checkCriteria(p.criteria, "criteria", 1, kMaxRefinementIterations, 0);
+    CV_Check(p.inverseCriteria.type, (p.inverseCriteria.type & TermCriteria::EPS) != 0, "inverseCriteria needs an EPS tolerance");
+    checkCriteria(p.inverseCriteria, "inverseCriteria", kMinInverseIterations, kMaxInverseIterations, kMinInverseTolerance);
+}
+
+/** Output sizes of the maps: positive, and within the side the model files allow, so that no
+    area overflows and a mistyped size fails at once instead of after minutes of allocation. */
+void checkOutputSize(Size size, const char* what)
+{
+    if (size.width <= 0 || size.height <= 0 || size.width > kMaxImageSide || size.height > kMaxImageSide)
+        CV_Error_(Error::StsOutOfRange, ("%s must be 1..%d px a side (got %d x %d)", what, kMaxImageSide,
+                                         size.width, size.height));
 }
 
 Matx33d projectionInverse(InputArray newProjection)
@@ -90,6 +123,12 @@ public:
         CV_CheckLE(imageSize.width, detail::kMaxImageSide, "imageSize is limited to 32768 px a side");
         CV_CheckLE(imageSize.height, detail::kMaxImageSide, "imageSize is limited to 32768 px a side");
         const std::vector<ViewData> views = collectViews(objectPoints, imagePoints);
+        size_t numNodes = 0;
+        for (const ViewData& v : views)
+            numNodes += v.target.size();
+        if (state_.params.cvFolds > 0 && (size_t)state_.params.cvFolds > numNodes)
+            CV_Error_(Error::StsOutOfRange, ("Params::cvFolds = %d is more folds than the %d nodes", state_.params.cvFolds,
+                                             (int)numNodes));
         // A node outside the image means a wrong imageSize (often width and height swapped), which
         // would misplace the normalisation and the maps; detectors stay within a pixel of the border.
         const Rect2d image(-1.5, -1.5, imageSize.width + 2.0, imageSize.height + 2.0);
@@ -151,8 +190,7 @@ public:
     {
         CV_INSTRUMENT_REGION();
         checkFitted();
-        CV_CheckGT(size.width, 0, "map size must be positive");
-        CV_CheckGT(size.height, 0, "map size must be positive");
+        checkOutputSize(size, "the map size");
         if (m1type <= 0)
             m1type = CV_16SC2;
         CV_CheckType(m1type, m1type == CV_16SC2 || m1type == CV_32FC1 || m1type == CV_32FC2,
@@ -181,7 +219,7 @@ public:
     void computeUncertaintyMap(Size size, OutputArray stddev, InputArray newProjection) const CV_OVERRIDE
     {
         checkFitted();
-        CV_CheckGT(size.area(), 0, "map size must be positive");
+        checkOutputSize(size, "the map size");
         computeUncertainty(state_.model, size, projectionInverse(newProjection), stddev);
     }
 

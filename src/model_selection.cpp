@@ -576,11 +576,17 @@ ScoredCandidate selectModel(const std::vector<ViewData>& views, const Distortion
     ScoredCandidate best = selector.search();
     if (!std::isfinite(best.cvError))
     {
-        const std::string fixed = params.numControlRadii > 0
-            ? cv::format("; Params::numControlRadii = %d asks for as many weights", params.numControlRadii) : "";
+        std::string fixed;
+        if (params.numControlRadii > 0)
+            fixed += cv::format("; Params::numControlRadii = %d asks for as many weights", params.numControlRadii);
+        if (params.controlLattice.area() > 0)
+            fixed += cv::format("; Params::controlLattice = %d x %d asks for %d weights", params.controlLattice.width,
+                                params.controlLattice.height, 2 * params.controlLattice.area());
+        if (params.polynomialDegree > 0)
+            fixed += cv::format("; Params::polynomialDegree = %d", params.polynomialDegree);
         CV_Error(Error::StsBadArg, cv::format("GenericDistortion::fit: too few nodes for any candidate model (%d nodes "
-                                              "in %d view(s)%s)", numResiduals(views) / 2, (int)views.size(),
-                                              fixed.c_str()));
+                                              "in %d view(s), %d residuals%s)", numResiduals(views) / 2, (int)views.size(),
+                                              numResiduals(views), fixed.c_str()));
     }
     return best;
 }

@@ -520,23 +520,29 @@ TEST(Microdistort_GenericDistortion, unconverged_points_are_nan_and_counted)
 
 TEST(Microdistort_GenericDistortion, inversion_budget_too_small_gives_nan)
 {
-    // One Newton step cannot reach 1e-15 px from the first-order start: every distorted point
-    // must come out NaN and be counted, none silently approximate.
+    // The smallest budget allowed (3 evaluations, 1e-12 px) meets its tolerance in the image; a
+    // point 1e8 px away, where the extrapolated model has no inverse within reach, must come out
+    // NaN and be counted, not silently approximate.
     GenericDistortion::Params p = fixedParams();
-    p.inverseCriteria = TermCriteria(TermCriteria::COUNT + TermCriteria::EPS, 1, 1e-15);
+    p.inverseCriteria = TermCriteria(TermCriteria::COUNT + TermCriteria::EPS, 3, 1e-12);
     Fixture& f = sharedFit();
     Ptr<GenericDistortion> m = GenericDistortion::create(p);
     m->fit(f.view.objectPoints, f.view.imagePoints, f.size);
-    const std::vector<Point2d> pts = { Point2d(10, 10), Point2d(2400, 2000), Point2d(100, 1900) };
+    const std::vector<Point2d> pts = { Point2d(10, 10), Point2d(2400, 2000), Point2d(-6.5e7, -7.6e7) };
     std::vector<Point2d> out;
     Mat status;
-    EXPECT_EQ(3, m->undistortPointsWithStatus(pts, out, status));
-    EXPECT_EQ(0, countNonZero(status));
-    for (const Point2d& u : out)
-        EXPECT_TRUE(std::isnan(u.x) && std::isnan(u.y));
+    EXPECT_EQ(1, m->undistortPointsWithStatus(pts, out, status));
+    EXPECT_EQ(1, status.at<uchar>(0));
+    EXPECT_EQ(1, status.at<uchar>(1));
+    EXPECT_EQ(0, status.at<uchar>(2));
+    EXPECT_TRUE(std::isnan(out[2].x) && std::isnan(out[2].y));
+    std::vector<Point2d> back;
+    m->distortPoints(std::vector<Point2d>(out.begin(), out.begin() + 2), back);
+    for (int i = 0; i < 2; i++)
+        EXPECT_LE(cv::norm(back[i] - pts[i]), 1e-11) << pts[i];
 }
 
-// Points that converge slowly (the linear kernel's kink; a tolerance no point can meet) stay in
+// Points that converge slowly (the linear kernel's kink; the smallest tolerance allowed) stay in
 // the Newton blocks for several rounds, where each one must be stepped once a round. The linear
 // kernel's outermost radius has no node beyond it: a weight there would be fitted to rounding.
 TEST(Microdistort_GenericDistortion, slow_inversion_with_every_radial_kernel)
@@ -545,7 +551,7 @@ TEST(Microdistort_GenericDistortion, slow_inversion_with_every_radial_kernel)
     const std::vector<Point2d> pts = imageGrid(f.size, 61);   // 1 400 points: blocks of 128 and a lattice
     using namespace cv::microdistort;
     for (int kernel : { RBF_THIN_PLATE, RBF_CUBIC, RBF_LINEAR, RBF_QUINTIC })
-        for (double eps : { 1e-9, 1e-300 })
+        for (double eps : { 1e-9, 1e-12 })
         {
             SCOPED_TRACE(cv::format("radial kernel %d, tolerance %g px", kernel, eps));
             GenericDistortion::Params p = fixedParams();

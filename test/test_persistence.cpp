@@ -37,7 +37,7 @@ GenericDistortion::Params makeParams()
     p.cvFolds = 3;
     p.rejectOutliers = false;
     p.criteria = TermCriteria(TermCriteria::COUNT, 17, 0.7);
-    p.inverseCriteria = TermCriteria(TermCriteria::EPS, 5, std::nextafter(1e-13, 1.0));
+    p.inverseCriteria = TermCriteria(TermCriteria::EPS, 5, std::nextafter(1e-11, 1.0));
     return p;
 }
 

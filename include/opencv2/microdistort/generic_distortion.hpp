@@ -104,7 +104,7 @@ public:
         CV_PROP_RW int numCentralNodes;
         /** Cross-validation of the automatic choices: 0 (default) = leave one view out with 3 views
         or more (each view's nodes predicted from the others, after their best homography), else
-        generalised cross-validation; k >= 2 = k-fold over the nodes. */
+        generalised cross-validation; k = 2..50 = k-fold over the nodes (at most one fold per node). */
         CV_PROP_RW int cvFolds;
         /** Leave out mis-detected nodes (default true): the model is fitted again without the nodes
         whose residual departs from their neighbours' far beyond the noise. */
@@ -113,9 +113,11 @@ public:
         decrease of the cost). The candidates compared while choosing it stop at a relative decrease
         of 1e-6, or of this epsilon if it is larger. Every refinement also stops once a step lowers
         the cost by less than a thousandth of the noise variance of one residual, where the
-        parameters move by a few per cent of their standard deviation. */
+        parameters move by a few per cent of their standard deviation. The type is COUNT, EPS or
+        both; maxCount 1..10000, epsilon 0..1. */
         CV_PROP_RW TermCriteria criteria;
-        //! Termination of the inversion in undistortPoints() (default 20 iterations, 1e-9 px; the type must include EPS).
+        /** Termination of the inversion in undistortPoints() (default 20 iterations, 1e-9 px): the
+        type must include EPS, with epsilon 1e-12..1 px, and with COUNT, maxCount is 3..1000. */
         CV_PROP_RW TermCriteria inverseCriteria;
     };
 
@@ -124,7 +126,8 @@ public:
     @return the new model; fit() or read() makes it usable.
     @throws cv::Exception when a parameter is out of its range (an unknown kernel, a lattice under
     2 x 2, a polynomial degree outside -1..10 or equal to 1, a polynomial field with a lattice or
-    without the asymmetric part, numCentralNodes under 4, cvFolds 1, inverseCriteria without EPS).
+    without the asymmetric part, a non-finite smoothing or fixedCenter, numCentralNodes under 4,
+    cvFolds 1 or above 50, criteria or inverseCriteria outside the ranges their fields state).
     */
     CV_WRAP static Ptr<GenericDistortion> create(const GenericDistortion::Params& params = GenericDistortion::Params());
 
@@ -163,8 +166,9 @@ public:
     within a pixel of its border.
     @return RMS residual of the nodes used, px.
     @throws cv::Exception on empty or mismatched inputs, non-planar or non-finite points, an image
-    side above 32768 px, nodes outside the image (e.g. width and height swapped), or fewer nodes than
-    every candidate model needs (each must leave at least 8 residual degrees of freedom).
+    side above 32768 px, nodes outside the image (e.g. width and height swapped), fewer nodes than
+    Params::cvFolds or than every candidate model needs (each must leave at least 8 residual degrees
+    of freedom).
     @sa isReliable, getFitReport, getInlierMask, getCrossValidationError
     */
     CV_WRAP virtual double fit(InputArrayOfArrays objectPoints, InputArrayOfArrays imagePoints, Size imageSize) = 0;
@@ -250,7 +254,8 @@ public:
     @param size size of the output map.
     @param stddev output CV_32FC1 map.
     @param newProjection optional 3 x 3 homography from the ideal frame to the output image.
-    @throws cv::Exception on an unfitted model, an empty size or an invalid newProjection.
+    @throws cv::Exception on an unfitted model, a size that is empty or above 32768 px a side, or an
+    invalid newProjection.
     @sa getCenterStdDev
     */
     CV_WRAP virtual void computeUncertaintyMap(Size size, OutputArray stddev, InputArray newProjection = noArray()) const = 0;
