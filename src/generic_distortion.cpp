@@ -154,6 +154,13 @@ public:
     {
         CV_INSTRUMENT_REGION();
         checkFitted();
+        if (src.empty())
+        {
+            dst.release();
+            if (status.needed())
+                status.release();
+            return 0;
+        }
         const Mat d = pointPairs(src, "src");
         const int n = d.checkVector(2);
         PointsOutput u(d, dst);
@@ -179,6 +186,11 @@ public:
     {
         CV_INSTRUMENT_REGION();
         checkFitted();
+        if (src.empty())
+        {
+            dst.release();
+            return;
+        }
         const Mat u = pointPairs(src, "src");
         PointsOutput d(u, dst);
         forwardPoints(state_.model, PointPairs(u.data, d.points(), u.depth()), u.checkVector(2));
@@ -186,7 +198,7 @@ public:
     }
 
     void initUndistortRectifyMap(Size size, int m1type, OutputArray map1, OutputArray map2,
-                                 InputArray newProjection) const CV_OVERRIDE
+                                 InputArray newProjection, Size srcSize) const CV_OVERRIDE
     {
         CV_INSTRUMENT_REGION();
         checkFitted();
@@ -195,17 +207,46 @@ public:
             m1type = CV_16SC2;
         CV_CheckType(m1type, m1type == CV_16SC2 || m1type == CV_32FC1 || m1type == CV_32FC2,
                      "map type must be CV_16SC2, CV_32FC1 or CV_32FC2");
-        computeUndistortMaps(state_.model, size, projectionInverse(newProjection), m1type, map1, map2);
+        const Size fitted = state_.model.imageSize;
+        if (srcSize.area() == 0 || srcSize == fitted)
+        {
+            computeUndistortMaps(state_.model, size, projectionInverse(newProjection), m1type, map1, map2);
+            return;
+        }
+        checkOutputSize(srcSize, "srcSize");
+        // Source pixel centres of a resampled view: x_src + 1/2 = (x + 1/2) * srcSize / fitted size.
+        const double sx = (double)srcSize.width / fitted.width, sy = (double)srcSize.height / fitted.height;
+        const Matx33d S(sx, 0, 0.5 * (sx - 1), 0, sy, 0.5 * (sy - 1), 0, 0, 1);
+        const Matx33d Pinv = newProjection.empty() ? S.inv() : projectionInverse(newProjection);
+        Mat xy;
+        computeUndistortMaps(state_.model, size, Pinv, CV_32FC2, xy, noArray());
+        transform(xy, xy, Matx23f((float)sx, 0, (float)S(0, 2), 0, (float)sy, (float)S(1, 2)));
+        if (m1type == CV_32FC2)
+        {
+            xy.copyTo(map1);
+            map2.release();
+        }
+        else
+            convertMaps(xy, noArray(), map1, map2, m1type);
     }
 
     void undistortImage(InputArray src, OutputArray dst, int interpolation, int borderMode,
-                        const Scalar& borderValue, InputArray newProjection, Size newSize) const CV_OVERRIDE
+                        const Scalar& borderValue, InputArray newProjection, Size newSize,
+                        int sizePolicy) const CV_OVERRIDE
     {
         CV_INSTRUMENT_REGION();
+        checkFitted();
         CV_Assert(!src.empty() && "src image must not be empty");
+        CV_Check(sizePolicy, sizePolicy == IMAGE_SIZE_EXACT || sizePolicy == IMAGE_SIZE_RESCALE,
+                 "sizePolicy must be IMAGE_SIZE_EXACT or IMAGE_SIZE_RESCALE");
+        const Size fitted = state_.model.imageSize;
+        if (src.size() != fitted && sizePolicy == IMAGE_SIZE_EXACT)
+            CV_Error_(Error::StsUnmatchedSizes,
+                      ("src is %d x %d but the model was fitted to %d x %d images; for the same view resampled "
+                       "(binning, resizing) pass IMAGE_SIZE_RESCALE", src.cols(), src.rows(), fitted.width, fitted.height));
         const Size size = newSize.area() > 0 ? newSize : src.size();
         Mat map1, map2;
-        initUndistortRectifyMap(size, CV_16SC2, map1, map2, newProjection);
+        initUndistortRectifyMap(size, CV_16SC2, map1, map2, newProjection, src.size());
         remap(src, dst, map1, map2, interpolation, borderMode, borderValue);
     }
 

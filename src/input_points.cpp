@@ -18,19 +18,54 @@ bool isArrayOfArrays(InputArrayOfArrays a)
            k == _InputArray::STD_ARRAY_MAT || k == _InputArray::STD_VECTOR_UMAT;
 }
 
-// Target nodes: 2 or 3 coordinates (z must be 0), any float depth.
-std::vector<Point2d> targetPoints(const Mat& m)
+/** What an array is, for error messages: "R x C, K channel(s), depth". */
+std::string describe(const Mat& m)
 {
+    return cv::format("%d x %d, %d channel(s), %s", m.rows, m.cols, m.channels(), depthToString(m.depth()));
+}
+
+/** The array itself when continuous, else a continuous copy (a strided slice, as numpy passes it). */
+Mat continuous(const Mat& m)
+{
+    return m.isContinuous() ? m : m.clone();
+}
+
+/** Each element a single point of 2 or 3 coordinates: the rows of one N x 2 / N x 3 array, which
+    OpenCV's Python bindings pass as one array per row. No view has a single node. */
+bool isRowsOfOneView(const std::vector<Mat>& arrays)
+{
+    for (const Mat& a : arrays)
+        if (a.total() * a.channels() != 2 && a.total() * a.channels() != 3)
+            return false;
+    return arrays.size() > 1;
+}
+
+/** The rows of isRowsOfOneView() as one N x K CV_64F array. */
+Mat stackRows(const std::vector<Mat>& rows)
+{
+    const int k = (int)(rows[0].total() * rows[0].channels());
+    Mat out((int)rows.size(), k, CV_64F);
+    for (size_t i = 0; i < rows.size(); i++)
+    {
+        CV_CheckEQ((int)(rows[i].total() * rows[i].channels()), k, "every point must have the same number of coordinates");
+        continuous(rows[i]).reshape(1, 1).convertTo(out.row((int)i), CV_64F);
+    }
+    return out;
+}
+
+// Target nodes: 2 or 3 coordinates (z must be 0), any float depth.
+std::vector<Point2d> targetPoints(const Mat& input)
+{
+    const Mat m = continuous(input);
     if (m.depth() != CV_32F && m.depth() != CV_64F)
-        CV_Error(Error::StsUnsupportedFormat, "objectPoints must be CV_32F or CV_64F");
+        CV_Error_(Error::StsUnsupportedFormat, ("objectPoints must be CV_32F or CV_64F (got %s)", describe(m).c_str()));
     const int n3 = m.checkVector(3), n2 = n3 >= 0 ? -1 : m.checkVector(2);
     if (n3 <= 0 && n2 <= 0)
-        CV_Error(Error::StsBadSize, "objectPoints must be N x 2 or N x 3 (1 channel) or N x 1 with 2/3 channels");
+        CV_Error_(Error::StsBadSize, ("objectPoints must be N x 2 or N x 3 (1 channel) or N x 1 with 2/3 channels (got %s)",
+                                      describe(m).c_str()));
     const int cn = n3 > 0 ? 3 : 2, n = n3 > 0 ? n3 : n2;
     Mat d;
     m.reshape(1, n).convertTo(d, CV_64F);
-    if (!d.isContinuous())
-        d = d.clone();
     std::vector<Point2d> pts(n);
     double extent = 0, zmax = 0;
     for (int i = 0; i < n; i++)
@@ -50,27 +85,24 @@ std::vector<Point2d> targetPoints(const Mat& m)
 
 Mat pointsAsDouble(InputArray pts, const char* what)
 {
-    Mat m = pts.getMat();
-    if (m.depth() != CV_32F && m.depth() != CV_64F)
-        CV_Error_(Error::StsUnsupportedFormat, ("%s must be CV_32F or CV_64F", what));
+    const Mat m = pointPairs(pts, what);
     const int n = m.checkVector(2);
-    if (n < 0)
-        CV_Error_(Error::StsBadSize, ("%s must be N x 2 (1 channel) or N x 1 / 1 x N (2 channels)", what));
-    if (m.depth() == CV_64F && m.isContinuous())
+    if (m.depth() == CV_64F)
         return m.reshape(2, n);
     Mat d;
     m.reshape(2, n).convertTo(d, CV_64F);
-    return d.isContinuous() ? d : d.clone();
+    return d;
 }
 
 Mat pointPairs(InputArray pts, const char* what)
 {
     Mat m = pts.getMat();
     if (m.depth() != CV_32F && m.depth() != CV_64F)
-        CV_Error_(Error::StsUnsupportedFormat, ("%s must be CV_32F or CV_64F", what));
+        CV_Error_(Error::StsUnsupportedFormat, ("%s must be CV_32F or CV_64F (got %s)", what, describe(m).c_str()));
     if (m.checkVector(2, -1, false) < 0)
-        CV_Error_(Error::StsBadSize, ("%s must be N x 2 (1 channel) or N x 1 / 1 x N (2 channels)", what));
-    return m.isContinuous() ? m : m.clone();
+        CV_Error_(Error::StsBadSize, ("%s must be N x 2 (1 channel) or N x 1 / 1 x N (2 channels) (got %s)", what,
+                                      describe(m).c_str()));
+    return continuous(m);
 }
 
 PointsOutput::PointsOutput(const Mat& like, OutputArray dst) : dst_(dst)
@@ -98,6 +130,11 @@ std::vector<ViewData> collectViews(InputArrayOfArrays objectPoints, InputArrayOf
         CV_Assert(isArrayOfArrays(imagePoints) && "objectPoints is a list of views, so imagePoints must be one too");
         objectPoints.getMatVector(obj);
         imagePoints.getMatVector(img);
+        if (isRowsOfOneView(obj) && isRowsOfOneView(img))
+        {
+            obj.assign(1, stackRows(obj));
+            img.assign(1, stackRows(img));
+        }
     }
     else
     {

@@ -630,4 +630,52 @@ TEST(Microdistort_GenericDistortion, undistortImage_matches_remap_with_maps)
     EXPECT_THROW(f.model->undistortImage(Mat(), direct), cv::Exception);
 }
 
+// A view resampled to another size (2 x 2 binning here): source pixel centres scale as
+// x_src + 1/2 = (x + 1/2) s. The maps must address the resampled image, and by default show it at
+// its own scale: q -> S(D(S^-1 q)).
+TEST(Microdistort_GenericDistortion, maps_of_a_resampled_view)
+{
+    using cv::microdistort::IMAGE_SIZE_RESCALE;
+    Fixture& f = sharedFit();
+    const Size binned(f.size.width / 2, f.size.height / 2);
+    const double s = 0.5;
+    Mat map;
+    f.model->initUndistortRectifyMap(binned, CV_32FC2, map, noArray(), noArray(), binned);
+    ASSERT_EQ(binned, map.size());
+    std::vector<Point2d> q, ideal;
+    for (int y = 0; y < binned.height; y += 37)
+        for (int x = 0; x < binned.width; x += 41)
+        {
+            q.push_back(Point2d(x, y));
+            ideal.push_back(Point2d((x + 0.5) / s - 0.5, (y + 0.5) / s - 0.5));
+        }
+    std::vector<Point2d> distorted;
+    f.model->distortPoints(ideal, distorted);
+    double err = 0;
+    for (size_t i = 0; i < q.size(); i++)
+    {
+        const Point2d expected((distorted[i].x + 0.5) * s - 0.5, (distorted[i].y + 0.5) * s - 0.5);
+        const Vec2f got = map.at<Vec2f>((int)q[i].y, (int)q[i].x);
+        err = std::max(err, cv::norm(Point2d(got[0], got[1]) - expected));
+    }
+    EXPECT_LE(err, 1e-3);
+
+    // undistortImage with IMAGE_SIZE_RESCALE is remap with those maps (CV_16SC2).
+    Mat img(binned, CV_8UC1);
+    RNG rng(0xb1);
+    rng.fill(img, RNG::UNIFORM, 0, 255);
+    GaussianBlur(img, img, Size(9, 9), 3);
+    Mat direct, m1, m2, expected;
+    f.model->undistortImage(img, direct, INTER_LINEAR, BORDER_CONSTANT, Scalar(), noArray(), Size(), IMAGE_SIZE_RESCALE);
+    f.model->initUndistortRectifyMap(binned, CV_16SC2, m1, m2, noArray(), binned);
+    remap(img, expected, m1, m2, INTER_LINEAR, BORDER_CONSTANT, Scalar());
+    EXPECT_EQ(0, cvtest::norm(direct, expected, NORM_INF));
+
+    // The fitted size itself is the plain map.
+    Mat plain, same;
+    f.model->initUndistortRectifyMap(Size(97, 53), CV_32FC2, plain, noArray());
+    f.model->initUndistortRectifyMap(Size(97, 53), CV_32FC2, same, noArray(), noArray(), f.size);
+    EXPECT_EQ(0, cvtest::norm(plain, same, NORM_INF));
+}
+
 }} // namespace

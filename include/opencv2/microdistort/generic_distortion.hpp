@@ -32,6 +32,15 @@ enum RBFKernel
     RBF_INVERSE_MULTIQUADRIC = 6  //!< \f$1 / \sqrt{1 + (\varepsilon r)^2}\f$
 };
 
+/** @brief How GenericDistortion::undistortImage() treats an image whose size differs from the
+fitted one (GenericDistortion::getImageSize()).
+*/
+enum ImageSizePolicy
+{
+    IMAGE_SIZE_EXACT = 0,   //!< the image must have the fitted size; another size throws (default)
+    IMAGE_SIZE_RESCALE = 1  //!< the image is the fitted view resampled to its size (binning, a resized image): the model is scaled with it
+};
+
 /** @brief Generic lens distortion model learnt from a planar calibration target @cite li2018generic.
 
 The forward model maps an ideal image point \f$u\f$ to the distorted (observed) point
@@ -177,7 +186,7 @@ public:
 
     Each result u satisfies \f$|D(u) - d| \le\f$ Params::inverseCriteria.epsilon px for its point
     d, or is NaN where the inversion does not converge. A point gets the same result in a call of
-    any size, and src may be dst (in place).
+    any size, and src may be dst (in place). An empty src gives an empty dst.
     @param src points: N x 1 or 1 x N CV_32FC2/CV_64FC2, N x 2 CV_32F/CV_64F, or vector<Point2f/Point2d>.
     @param dst output of the same shape and depth as src.
     @throws cv::Exception on an unfitted model or points of another layout.
@@ -205,7 +214,10 @@ public:
 
     /** @brief Computes maps for cv::remap that produce the ideal (undistorted) image.
 
-    For every output pixel q the maps hold the distorted source position \f$D(P^{-1} q)\f$. The
+    For every output pixel q the maps hold the distorted source position \f$D(P^{-1} q)\f$ in the
+    pixels of an image of getImageSize(), or with srcSize, of that view resampled to srcSize: a
+    source pixel centre \f$x_s + \frac12 = (x + \frac12)\,s_x\f$ with \f$s_x\f$ = srcSize.width /
+    getImageSize().width (binning, a resized image), and likewise in y. The
     CV_32F maps are within max(5e-5 px, half a float ulp at the largest pixel coordinate) of the
     model, plus the rounding of the value to float: within 1e-4 px below 1024 px, 2.5e-4 px below
     4096 px and 1e-3 px below 8192 px. CV_16SC2 maps carry cv::remap's 1/32 px fixed point.
@@ -214,14 +226,16 @@ public:
     cv::initUndistortRectifyMap.
     @param map1 first output map.
     @param map2 second output map (CV_32FC1 for CV_32FC1, CV_16UC1 for CV_16SC2, released for CV_32FC2).
-    @param newProjection optional 3 x 3 homography P from the ideal frame to the output image
-    (the role of newCameraMatrix); empty = identity.
-    @throws cv::Exception on an unfitted model, an empty size, another map type, or a
-    newProjection that is not an invertible 3 x 3 matrix.
+    @param newProjection optional 3 x 3 homography P from the ideal frame (in the fitted image's
+    pixels) to the output image (the role of newCameraMatrix); empty = identity, or with srcSize
+    the same resampling as the source's.
+    @param srcSize size of the image the maps will be applied to; Size() = getImageSize().
+    @throws cv::Exception on an unfitted model, a size or srcSize that is empty or above 32768 px a
+    side, another map type, or a newProjection that is not an invertible 3 x 3 matrix.
     @sa undistortImage, getOptimalNewProjection, cv::initUndistortRectifyMap, cv::remap
     */
     CV_WRAP virtual void initUndistortRectifyMap(Size size, int m1type, OutputArray map1, OutputArray map2,
-                                                 InputArray newProjection = noArray()) const = 0;
+                                                 InputArray newProjection = noArray(), Size srcSize = Size()) const = 0;
 
     /** @brief Removes the distortion from an image (initUndistortRectifyMap() and cv::remap).
     @param src distorted image.
@@ -229,14 +243,18 @@ public:
     @param interpolation interpolation of cv::remap.
     @param borderMode border mode of cv::remap.
     @param borderValue border value of cv::remap.
-    @param newProjection optional 3 x 3 homography from the ideal frame to the output image.
+    @param newProjection optional 3 x 3 homography from the ideal frame to the output image, as in
+    initUndistortRectifyMap() with srcSize = src.size().
     @param newSize output size; Size() = the size of src.
-    @throws cv::Exception on an unfitted model, an empty src or an invalid newProjection.
+    @param sizePolicy one of #ImageSizePolicy: what a src of another size than getImageSize() is.
+    @throws cv::Exception on an unfitted model, an empty src, a src of another size than the fitted
+    one under #IMAGE_SIZE_EXACT, or an invalid newProjection.
     @sa initUndistortRectifyMap, cv::undistort
     */
     CV_WRAP virtual void undistortImage(InputArray src, OutputArray dst, int interpolation = INTER_LINEAR,
                                         int borderMode = BORDER_CONSTANT, const Scalar& borderValue = Scalar(),
-                                        InputArray newProjection = noArray(), Size newSize = Size()) const = 0;
+                                        InputArray newProjection = noArray(), Size newSize = Size(),
+                                        int sizePolicy = IMAGE_SIZE_EXACT) const = 0;
 
     /** @brief Output projection for a corrected image, as cv::getOptimalNewCameraMatrix does for
     OpenCV's camera model.

@@ -212,6 +212,55 @@ class microdistort_test(NewOpenCVTests):
         with self.assertRaises(cv.error):
             model.fit([obj], [img[:-1]], IMAGE_SIZE)
 
+    def test_fit_accepts_one_array_and_strided_views(self):
+        # One view as a plain N x 2 array (the bindings pass it as its rows), and a strided slice
+        # of a wider array: both are the same view as [obj], [img].
+        obj, img = make_target()
+        p = cv.microdistort.GenericDistortion.Params()
+        p.numControlRadii = 6
+        p.useAsymmetric = False
+        rms = []
+        wide = np.hstack([img, np.zeros_like(img)])
+        for o, i in [([obj], [img]), (obj, img), (obj.astype(np.float32), img.astype(np.float32)),
+                     ([obj], [wide[:, :2]])]:
+            model = cv.microdistort.GenericDistortion_create(p)
+            rms.append(model.fit(o, i, IMAGE_SIZE))
+            self.assertEqual(model.getNumViews(), 1)
+        self.assertEqual(rms[1], rms[0])
+        self.assertEqual(rms[3], rms[0])
+        self.assertAlmostEqual(rms[2], rms[0], delta=1e-4)   # float32 input rounds the nodes
+        strided = model.undistortPoints(wide[:, :2])
+        self.assertLess(cv.norm(strided, model.undistortPoints(img.copy()), cv.NORM_INF), 1e-12)
+
+    def test_no_null_model_reaches_python(self):
+        unfitted = cv.microdistort.GenericDistortion_create()
+        fname = os.path.join(self.tmpdir, "unfitted.yml")
+        with self.assertRaisesRegex(cv.error, "nothing to save"):
+            unfitted.save(fname)
+        model = fitted_model()['model']
+        fname = os.path.join(self.tmpdir, "model.yml")
+        model.save(fname)
+        with self.assertRaisesRegex(cv.error, "has no node 'wrong-name'"):
+            cv.microdistort.GenericDistortion_load(fname, 'wrong-name')
+        with self.assertRaisesRegex(cv.error, "cannot open"):
+            cv.microdistort.GenericDistortion_load(os.path.join(self.tmpdir, "missing.yml"))
+        with self.assertRaisesRegex(cv.error, "cannot open .* for writing"):
+            model.save(os.path.join(self.tmpdir, "no-such-folder", "model.yml"))
+
+    def test_undistort_image_of_another_size(self):
+        model = fitted_model()['model']
+        w, h = IMAGE_SIZE
+        half = np.full((h // 2, w // 2), 128, np.uint8)
+        with self.assertRaisesRegex(cv.error, "IMAGE_SIZE_RESCALE"):
+            model.undistortImage(half)
+        out = model.undistortImage(half, sizePolicy=cv.microdistort.IMAGE_SIZE_RESCALE)
+        self.assertEqual(out.shape, half.shape)
+
+    def test_empty_points(self):
+        model = fitted_model()['model']
+        out = model.undistortPoints(np.zeros((0, 2), np.float64))
+        self.assertTrue(out is None or out.size == 0)
+
     def test_points_round_trip(self):
         model = fitted_model()['model']
         gx, gy = np.meshgrid(np.linspace(200, 1080, 23), np.linspace(160, 864, 17))
