@@ -410,7 +410,19 @@ Ptr<GenericDistortion> GenericDistortion::create(const GenericDistortion::Params
 
 Ptr<GenericDistortion> GenericDistortion::load(const String& filename, const String& objname)
 {
-    FileStorage fs(filename, FileStorage::READ);
+    FileStorage fs;
+    try
+    {
+        fs.open(filename, FileStorage::READ);
+    }
+    catch (const cv::Exception&)
+    {
+        throw;
+    }
+    catch (const std::exception& e)   // libopencv_core 4.6's YAML parser throws std::length_error on some input
+    {
+        CV_Error_(Error::StsParseError, ("GenericDistortion::load: cannot parse '%s': %s", filename.c_str(), e.what()));
+    }
     if (!fs.isOpened())
         CV_Error_(Error::StsError, ("GenericDistortion::load: cannot open '%s'", filename.c_str()));
     const FileNode fn = objname.empty() ? fs.getFirstTopLevelNode() : fs[objname];

@@ -45,7 +45,6 @@ bool hasShapeOf(const FileNode& n, const Point2d*) { return isPair(n); }
 bool hasShapeOf(const FileNode& n, const Size*) { return isPair(n); }
 bool hasShapeOf(const FileNode& n, const Vec2d*) { return isPair(n); }
 template<typename E> bool hasShapeOf(const FileNode& n, const std::vector<E>*) { return n.isNone() || isNumeric(n); }
-bool hasShapeOf(const FileNode& n, const Mat*) { return n.isMap(); }   // cv::read checks its content
 
 /** Value of a required key, of the type's shape. */
 template<typename T> T readValue(const FileNode& fn, const char* key)
@@ -77,6 +76,36 @@ void parseCheck(bool ok, const char* what)
 {
     if (!ok)
         CV_Error(Error::StsParseError, cv::format("microdistort: invalid model file: %s", what));
+}
+
+/** The `dt` cv::write() gives a matrix of `type`, for the three types a model file holds. */
+const char* matrixFormat(int type)
+{
+    return type == CV_64FC1 ? "d" : type == CV_64FC2 ? "2d" : "u";
+}
+
+/** A matrix node, checked as cv::write() writes one of `type` before cv::read() sees it:
+    libopencv_core 4.6's reader overruns stack buffers on a `dt` of more than 64 codes or an n-d
+    `sizes` of more than 32 entries, and allocates the declared rows x cols before it counts the
+    data (ten lines of text could ask for 80 GB). An empty matrix may have any short `dt`. */
+Mat readMatrix(const FileNode& n, int type, const char* what)
+{
+    const std::string invalid = cv::format("%s is not a matrix of its type", what);
+    parseCheck(n.isMap() && n["sizes"].empty(), invalid.c_str());
+    const FileNode rows = n["rows"], cols = n["cols"], dt = n["dt"], data = n["data"];
+    parseCheck(rows.isInt() && cols.isInt() && dt.isString() && dt.string().size() <= 4, invalid.c_str());
+    const int r = (int)rows, c = (int)cols;
+    parseCheck(r >= 0 && c >= 0, invalid.c_str());
+    if (r > 0 && c > 0)
+    {
+        // XML reads a single number back as the number itself, not as a sequence of one.
+        const double count = data.isSeq() ? (double)data.size() : (data.isInt() || data.isReal()) ? 1 : 0;
+        parseCheck(dt.string() == matrixFormat(type) && isNumeric(data) &&
+                   count == (double)r * c * CV_MAT_CN(type), invalid.c_str());
+    }
+    Mat m;
+    n >> m;
+    return m;
 }
 
 bool finite(const Point2d& p) { return std::isfinite(p.x) && std::isfinite(p.y); }
@@ -225,7 +254,7 @@ DistortionModel readModel(const FileNode& fn, int version)
         parseCheck(c.size() == m.polyTerms.size(), "the polynomial field's coefficients do not match its degree");
         m.polyCoeffs = c;
     }
-    m.covariance = readValue<Mat>(n, "covariance");
+    m.covariance = readMatrix(required(n, "covariance"), CV_64FC1, "the covariance");
 
     parseCheck(m.imageSize.width > 0 && m.imageSize.height > 0, "the image size is not positive");
     parseCheck(m.imageSize.width <= kMaxImageSide && m.imageSize.height <= kMaxImageSide,
@@ -323,8 +352,7 @@ void readState(const FileNode& fn, ModelState& out)
     parseCheck(isSequence(hn), "homographies is not a sequence");
     for (FileNodeIterator it = hn.begin(); it != hn.end(); ++it)
     {
-        Mat H;
-        *it >> H;
+        const Mat H = readMatrix(*it, CV_64FC1, "a homography");
         parseCheck(H.type() == CV_64FC1 && H.size() == Size(3, 3), "a homography is not a 3x3 CV_64FC1 matrix");
         s.homographies.push_back(Matx33d(H));
     }
@@ -332,8 +360,7 @@ void readState(const FileNode& fn, ModelState& out)
     parseCheck(isSequence(rn), "residuals is not a sequence");
     for (FileNodeIterator it = rn.begin(); it != rn.end(); ++it)
     {
-        Mat r;
-        *it >> r;
+        const Mat r = readMatrix(*it, CV_64FC2, "a residual list");
         parseCheck(r.empty() || (r.type() == CV_64FC2 && r.cols == 1), "residuals are not N x 1 CV_64FC2");
         s.residuals.push_back(r);
     }
@@ -344,9 +371,7 @@ void readState(const FileNode& fn, ModelState& out)
         parseCheck(isSequence(mn), "inlierMasks is not a sequence");
         for (FileNodeIterator it = mn.begin(); it != mn.end(); ++it)
         {
-            Mat m;
-            *it >> m;
-            s.inlierMasks.push_back(m);
+            s.inlierMasks.push_back(readMatrix(*it, CV_8UC1, "an inlier mask"));
         }
         parseCheck(s.inlierMasks.size() == s.residuals.size(), "inlierMasks and residuals differ in number of views");
         for (size_t v = 0; v < s.inlierMasks.size(); v++)

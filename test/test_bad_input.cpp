@@ -151,6 +151,22 @@ std::vector<Case> catalogue()
         {"read: a parameter out of range (inverseCriteria.maxCount 1)", [=] { readModel(editedModel("maxCount", "1", "      inverseCriteria")); },
          "inverseCriteria.maxCount must be in [3, 1000]"},
         {"read: a parameter out of range (cvFolds 100000)", [=] { readModel(editedModel("cvFolds", "100000")); }, "cvFolds must be 0"},
+        // Matrices that libopencv_core 4.6's own reader mishandles: refused before it sees them.
+        {"read: a matrix whose dt overruns OpenCV's reader", [=] { readModel(editedModel("dt", "\"" + std::string(70, 'c') + "\"", "      covariance")); },
+         "the covariance is not a matrix of its type"},
+        {"read: a matrix with 40 sizes", [=] {
+             std::string sizes = "1";
+             for (int i = 1; i < 40; i++)
+                 sizes += ", 1";
+             readModel(editedModel("rows", "-1\n         sizes: [ " + sizes + " ]", "      covariance"));
+         }, "the covariance is not a matrix of its type"},
+        {"read: a matrix declaring 1e10 elements", [=] { readModel(editedModel("rows", "100000", "      covariance")); },
+         "the covariance is not a matrix of its type"},
+        {"read: a homography of text", [=] {
+             readModel(std::regex_replace(f.yml, std::regex("(homographies:\n *- !!opencv-matrix\n *rows: 3\n *cols: 3\n *dt: d\n *data: \\[ )"), "$1abc, "));
+         }, "a homography is not a matrix of its type"},
+        {"load: YAML on which OpenCV's parser throws std::length_error", [] { GenericDistortion::load(writeTemp("%YAML:1.0\n---\na:\n   b: 1\n   :\n")); },
+         "cannot parse"},
         // ---- saving ----
         {"save: an unfitted model", [] { GenericDistortion::create()->save(cv::tempfile(".yml")); }, "nothing to save"},
         {"write: an unfitted model", [] {
