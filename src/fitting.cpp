@@ -514,7 +514,10 @@ void finishReport(const std::vector<ViewData>& views, const FitPass& pass, const
     const GenericDistortion::Params& params = state.params;
     const Point2d c = state.model.center, sd = state.centerStdDev;
     report += "Chosen: " + describeStructure(pass.chosen.config) + "\n";
-    if (!params.estimateCenter)
+    if (pass.chosen.config.numRadii == 0)
+        report += cv::format("COD: none, the model has no radial part ((%.3f, %.3f) px only anchors the ideal frame)\n",
+                             c.x, c.y);
+    else if (!params.estimateCenter)
         report += cv::format("COD: (%.3f, %.3f) px, held fixed\n", c.x, c.y);
     else if (pass.chosen.config.refineCenter)
         report += cv::format("COD: refined (%.3f, %.3f) px, standard deviation (%.3f, %.3f) px\n", c.x, c.y, sd.x,

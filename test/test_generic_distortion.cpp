@@ -630,6 +630,19 @@ TEST(Microdistort_GenericDistortion, undistortImage_matches_remap_with_maps)
     EXPECT_THROW(f.model->undistortImage(Mat(), direct), cv::Exception);
 }
 
+TEST(Microdistort_GenericDistortion, report_says_a_model_without_radial_part_has_no_cod)
+{
+    GenericDistortion::Params p = fixedParams();
+    p.numControlRadii = -1;
+    Fixture& f = sharedFit();
+    Ptr<GenericDistortion> m = GenericDistortion::create(p);
+    m->fit(f.view.objectPoints, f.view.imagePoints, f.size);
+    ASSERT_EQ(0, m->getNumControlRadii());
+    EXPECT_NE(std::string::npos, m->getFitReport().find("COD: none, the model has no radial part")) << m->getFitReport();
+    EXPECT_EQ(std::string::npos, m->getFitReport().find("COD: refined")) << m->getFitReport();
+    EXPECT_EQ(Point2d(0, 0), m->getCenterStdDev());
+}
+
 // A view resampled to another size (2 x 2 binning here): source pixel centres scale as
 // x_src + 1/2 = (x + 1/2) s. The maps must address the resampled image, and by default show it at
 // its own scale: q -> S(D(S^-1 q)).
