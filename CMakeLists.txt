@@ -16,6 +16,13 @@ if(COMMAND ocv_define_module)
   # test and perf target, so src/ and the tests' "../src/*.hpp" includes see <Eigen/Core>.
   ocv_define_module(microdistort opencv_core opencv_imgproc opencv_calib3d WRAP python)
   # Second pass only from here on (the first pass returns inside ocv_define_module): targets exist.
+  if(CV_GCC AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+    # GCC 12's avx512fintrin.h warns on its own _mm512_undefined_* idiom (GCC bug 105593, as in
+    # the standalone branch below): hundreds of warnings that are not about our code.
+    set_source_files_properties("${CMAKE_CURRENT_BINARY_DIR}/map_compute.avx512_skx.cpp"
+                                "${CMAKE_CURRENT_LIST_DIR}/src/dense_products.avx512_skx.cpp"
+                                PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized;-Wno-uninitialized")
+  endif()
   if(TARGET opencv_test_microdistort)
     target_compile_definitions(opencv_test_microdistort PRIVATE
       MD_TEST_DATA_DIR="${CMAKE_CURRENT_LIST_DIR}/test/data"
