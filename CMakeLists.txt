@@ -45,8 +45,19 @@ option(MD_BUILD_EXAMPLES "Build the samples (needs imgcodecs and videoio)" ON)
 option(MD_WARNINGS_AS_ERRORS "Turn compiler warnings in our targets into errors" OFF)
 option(MD_ENABLE_SANITIZERS "Build our targets with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(MD_USE_CCACHE "Compile through ccache when it is installed" ON)
+option(MD_BUILD_FUZZERS "Build the libFuzzer targets of fuzz/ (Clang; implies MD_ENABLE_SANITIZERS)" OFF)
 set(MD_PERF_SMOKE_FILTER "-*FitAutomatic*/1:*FitAutomatic*/2" CACHE STRING
     "gtest filter of the perf smoke run (CTest opencv_sanity_microdistort)")
+
+# The fuzzers need libFuzzer, which only Clang ships; they run on the sanitizer build, so that a
+# memory error or UB report is a finding like a crash (scripts/run_fuzz.sh builds them).
+if(MD_BUILD_FUZZERS)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "microdistort: MD_BUILD_FUZZERS needs Clang (libFuzzer), not ${CMAKE_CXX_COMPILER_ID}: "
+                        "configure a fresh build tree with CXX=clang++ (scripts/run_fuzz.sh uses clang++-14)")
+  endif()
+  set(MD_ENABLE_SANITIZERS ON)   # for the whole tree (build type, tests, consumer flags), not in the cache
+endif()
 
 get_property(md_multi_config GLOBAL PROPERTY GENERATOR_IS_MULTI_CONFIG)
 if(NOT md_multi_config AND NOT CMAKE_BUILD_TYPE)
@@ -103,6 +114,10 @@ function(md_setup_target target)
         target_compile_options(${target} PRIVATE -Wno-maybe-uninitialized)
       endif()
       target_link_options(${target} PRIVATE -fsanitize=address,undefined)
+    endif()
+    if(MD_BUILD_FUZZERS)
+      # Coverage instrumentation without libFuzzer's main: it guides the fuzzer through our code.
+      target_compile_options(${target} PRIVATE -fsanitize=fuzzer-no-link)
     endif()
   endif()
 endfunction()
@@ -294,6 +309,11 @@ endif()
 # ---- speed benchmark against calib3d (bench/perf, standalone only) ----
 if(EXISTS ${CMAKE_CURRENT_LIST_DIR}/bench/perf/CMakeLists.txt)
   add_subdirectory(bench/perf)
+endif()
+
+# ---- fuzz targets (libFuzzer, standalone only) ----
+if(MD_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
 endif()
 
 # ---- install + CMake package (find_package(microdistort) -> microdistort::microdistort) ----

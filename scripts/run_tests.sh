@@ -6,10 +6,12 @@
 # The test command: installs the dependencies, builds
 #   - build/      Release, warnings as errors,
 #   - build-asan/ Debug with AddressSanitizer + UBSan, warnings as errors,
-# then runs ctest in build-asan/ (all but the consumer test, which only re-checks packaging) and
-# last in build/ (accuracy tests, perf smoke run, install + downstream consumer), so the output
-# ends with the Release ctest summary; before them, the reference documentation is checked with
-# doxygen (scripts/check_docs.sh). Exit status non-zero if any of the three fails.
+# then runs ctest in build-asan/ (all but the consumer test, which only re-checks packaging), then
+# 60 s of libFuzzer on GenericDistortion::read() (scripts/run_fuzz.sh, its own clang-14 tree
+# build-fuzz/), and last ctest in build/ (accuracy tests, perf smoke run, install + downstream
+# consumer), so the output ends with the Release ctest summary; before them, the reference
+# documentation is checked with doxygen (scripts/check_docs.sh). Exit status non-zero if any of the
+# four fails.
 # Environment: MD_JOBS (parallel jobs, default: number of CPUs).
 set -euo pipefail
 
@@ -47,11 +49,16 @@ asan_rc=0
 (cd "$repo/build-asan" && ctest --output-on-failure -j "$jobs" -E '^microdistort_consumer$') || asan_rc=$?
 echo "==== ASan + UBSan ctest exit code: $asan_rc"
 
+echo "==== libFuzzer, GenericDistortion::read() (60 s)"
+fuzz_rc=0
+bash "$repo/scripts/run_fuzz.sh" 60 || fuzz_rc=$?
+echo "==== libFuzzer exit code: $fuzz_rc"
+
 # The Release run comes last so that the script ends with its ctest summary.
 echo "==== ctest, Release build"
 release_rc=0
 (cd "$repo/build" && ctest --output-on-failure -j "$jobs") || release_rc=$?
 
-if [ "$docs_rc" -ne 0 ] || [ "$asan_rc" -ne 0 ] || [ "$release_rc" -ne 0 ]; then
+if [ "$docs_rc" -ne 0 ] || [ "$asan_rc" -ne 0 ] || [ "$fuzz_rc" -ne 0 ] || [ "$release_rc" -ne 0 ]; then
   exit 1
 fi

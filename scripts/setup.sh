@@ -3,14 +3,15 @@
 # It is subject to the license terms in the LICENSE file found in the top-level directory
 # of this distribution and at http://opencv.org/license.html.
 #
-# Installs every Debian package the standalone build, the tests, the samples and the in-tree
-# verification need. Idempotent; run as root on a fresh Debian bookworm machine.
+# Installs every Debian package the standalone build, the tests, the samples, the fuzzer (libFuzzer
+# ships with Clang only) and the in-tree verification need. Idempotent; run as root on a fresh Debian bookworm machine.
 set -euo pipefail
 
 packages=(
   build-essential cmake ninja-build pkg-config ccache git
   libopencv-dev libeigen3-dev
   libgtest-dev libbenchmark-dev
+  clang-14 libclang-rt-14-dev
   python3-dev python3-numpy
   dpkg-dev
   doxygen texlive-binaries
