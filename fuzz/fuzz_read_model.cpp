@@ -52,8 +52,9 @@ bool xmlEndsInAttributeEquals(const std::string& parsed)
     text (at a line indented less than its first line, or at "..."), YAMLParser::parse() skips 3
     characters as if they were a "---" or "...", and if blanks and comments then lead to a '-' that
     does not start "---", its directive loop neither advances nor fails ("%YAML:1.0\n a: 1\nab\n-").
-    Not our code. Skipped: every text where such a line (or a "---" line) leads there, a superset
-    of those that hang; a model file has its first line at indent 0, so it has none. */
+    Not our code. Skipped: every text where such a line (or a "---" line, also one followed by
+    "...", an empty document) leads there, a superset of those that hang; a model file has its
+    first line at indent 0 and one "---", so it has none. */
 bool yamlParserMayHang(const std::string& parsed)
 {
     if (parsed.empty() || parsed[0] == '<' || parsed[0] == '{')   // XML and JSON have parsers of their own
@@ -77,6 +78,8 @@ bool yamlParserMayHang(const std::string& parsed)
                         p++;
                     else if (parsed[p] == '#')
                         p = std::min(parsed.find('\n', p), n);
+                    else if (parsed.compare(p, 3, "...") == 0)   // an empty document: "---..."
+                        p += 3;
                     else
                         break;
                 }
