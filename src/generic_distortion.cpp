@@ -76,9 +76,9 @@ void checkParams(const GenericDistortion::Params& p)
     checkCriteria(p.inverseCriteria, "inverseCriteria", kMinInverseIterations, kMaxInverseIterations, kMinInverseTolerance);
 }
 
-/** Output sizes of the maps: positive, and within the side the model files allow, so that no
-    area overflows and a mistyped size fails at once instead of after minutes of allocation. */
-void checkOutputSize(Size size, const char* what)
+/** Image and map sizes: positive, and within the side the model files allow, so that no area or
+    lattice size overflows and a mistyped size fails at once instead of after minutes of allocation. */
+void checkImageSize(Size size, const char* what)
 {
     if (size.width <= 0 || size.height <= 0 || size.width > kMaxImageSide || size.height > kMaxImageSide)
         CV_Error_(Error::StsOutOfRange, ("%s must be 1..%d px a side (got %d x %d)", what, kMaxImageSide,
@@ -118,10 +118,7 @@ public:
     double fit(InputArrayOfArrays objectPoints, InputArrayOfArrays imagePoints, Size imageSize) CV_OVERRIDE
     {
         CV_INSTRUMENT_REGION();
-        CV_CheckGT(imageSize.width, 0, "imageSize must be positive");
-        CV_CheckGT(imageSize.height, 0, "imageSize must be positive");
-        CV_CheckLE(imageSize.width, detail::kMaxImageSide, "imageSize is limited to 32768 px a side");
-        CV_CheckLE(imageSize.height, detail::kMaxImageSide, "imageSize is limited to 32768 px a side");
+        checkImageSize(imageSize, "imageSize");
         const std::vector<ViewData> views = collectViews(objectPoints, imagePoints);
         size_t numNodes = 0;
         for (const ViewData& v : views)
@@ -202,7 +199,7 @@ public:
     {
         CV_INSTRUMENT_REGION();
         checkFitted();
-        checkOutputSize(size, "the map size");
+        checkImageSize(size, "the map size");
         if (m1type <= 0)
             m1type = CV_16SC2;
         CV_CheckType(m1type, m1type == CV_16SC2 || m1type == CV_32FC1 || m1type == CV_32FC2,
@@ -213,7 +210,7 @@ public:
             computeUndistortMaps(state_.model, size, projectionInverse(newProjection), m1type, map1, map2);
             return;
         }
-        checkOutputSize(srcSize, "srcSize");
+        checkImageSize(srcSize, "srcSize");
         // Source pixel centres of a resampled view: x_src + 1/2 = (x + 1/2) * srcSize / fitted size.
         const double sx = (double)srcSize.width / fitted.width, sy = (double)srcSize.height / fitted.height;
         const Matx33d S(sx, 0, 0.5 * (sx - 1), 0, sy, 0.5 * (sy - 1), 0, 0, 1);
@@ -260,7 +257,7 @@ public:
     void computeUncertaintyMap(Size size, OutputArray stddev, InputArray newProjection) const CV_OVERRIDE
     {
         checkFitted();
-        checkOutputSize(size, "the map size");
+        checkImageSize(size, "the map size");
         computeUncertainty(state_.model, size, projectionInverse(newProjection), stddev);
     }
 
@@ -341,7 +338,7 @@ public:
 
     void save(const String& filename) const CV_OVERRIDE
     {
-        if (empty())
+        if (empty())   // before the file is created: a failed save must not truncate it
             CV_Error(Error::StsError, "GenericDistortion: nothing to save: call fit() or read() first");
         FileStorage fs(filename, FileStorage::WRITE);
         if (!fs.isOpened())

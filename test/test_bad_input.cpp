@@ -223,9 +223,10 @@ std::vector<Case> catalogue()
              GenericDistortion::create()->fit(obj, bad, size);
          }, "imagePoints must be finite"},
         {"fit: width and height swapped", [=] { GenericDistortion::create()->fit(obj, img, Size(size.height, size.width)); }, "must lie in the image"},
-        {"fit: an empty image size", [=] { GenericDistortion::create()->fit(obj, img, Size(0, 480)); }, "imageSize must be positive"},
+        {"fit: an empty image size", [=] { GenericDistortion::create()->fit(obj, img, Size(0, 480)); },
+         "imageSize must be 1..32768 px a side (got 0 x 480)"},
         {"fit: an image size whose lattice overflows int", [=] { GenericDistortion::create()->fit(obj, img, Size(4194113, 4194177)); },
-         "limited to 32768 px"},
+         "imageSize must be 1..32768 px a side (got 4194113 x 4194177)"},
         {"fit: 11 nodes in a view", [=] {
              GenericDistortion::create()->fit(std::vector<Point2d>(obj.begin(), obj.begin() + 11), std::vector<Point2d>(img.begin(), img.begin() + 11), size);
          }, "too few nodes in a view"},
