@@ -145,10 +145,11 @@ TermCriteria readCriteria(const FileNode& fn, const char* key)
 
 /** FileStorage mangles some strings (lone quotes, control characters, trailing blanks), so the report
     is written as pieces (one per line, at most kReportPiece bytes) with every byte outside printable
-    ASCII, the quotes, '\\', '%' and a final blank as %XX. */
+    ASCII, the quotes, '\\', '%', '$' and a final blank as %XX: a string that starts "$base64$" is
+    read back as a base64 header, so a report line of that text would save but not load. */
 bool isPlain(unsigned char c, bool last)
 {
-    return c > ' ' ? (c < 0x7f && c != '"' && c != '\'' && c != '\\' && c != '%') : (c == ' ' && !last);
+    return c > ' ' ? (c < 0x7f && c != '"' && c != '\'' && c != '\\' && c != '%' && c != '$') : (c == ' ' && !last);
 }
 
 /** The report as a sequence of escaped pieces (see isPlain). */

@@ -207,7 +207,7 @@ TEST(Microdistort_Persistence, report_survives_any_bytes)
         all += (char)c;
     const std::string reports[] = {
         "", "'", "\"", "%", "%41", "\\", " ", "  lead and trail  ", "\n", "\n\n\r\n", "[open", "{open", "- dash",
-        "# hash", "key: value", "123", "1.5e3", "~", "null", "<tag>&amp;", std::string(5000, 'x'),
+        "# hash", "key: value", "123", "1.5e3", "~", "null", "<tag>&amp;", "$base64$", "$base64$AAAA\n$", std::string(5000, 'x'),
         std::string(3000, '"') + "\n" + std::string(3000, '\''), all + "\n" + all};
     for (const char* ext : kFormats)
         for (const std::string& report : reports)
