@@ -12,13 +12,15 @@
 # Arguments: [seconds] total fuzzing time, default 60.
 # Environment: MD_JOBS (parallel build jobs, default: number of CPUs),
 #   MD_FUZZ_TIMEOUT (seconds one input may take, default 10),
-#   MD_FUZZ_STRICT=1 (checks beyond the documented contract, see fuzz/fuzz_read_model.cpp).
+#   MD_FUZZ_STRICT=1 (checks beyond the documented contract, see fuzz/fuzz_read_model.cpp),
+#   MD_FUZZ_SEED (libFuzzer's -seed; default 0, a new random seed each run).
 set -euo pipefail
 
 repo=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 seconds=${1:-60}
 jobs=${MD_JOBS:-$(nproc)}
 timeout=${MD_FUZZ_TIMEOUT:-10}
+seed=${MD_FUZZ_SEED:-0}
 build="$repo/build-fuzz"
 case "$seconds" in ''|*[!0-9]*) echo "run_fuzz: seconds must be a whole number, got '$seconds'" >&2; exit 2;; esac
 
@@ -48,7 +50,7 @@ fuzz_rc=0
 ASAN_OPTIONS="halt_on_error=1:abort_on_error=1:detect_leaks=1:detect_stack_use_after_return=1:${ASAN_OPTIONS:-}" \
 UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:${UBSAN_OPTIONS:-}" \
   "$build/bin/microdistort_fuzz_read_model" "$corpus" \
-    -max_total_time="$seconds" -timeout="$timeout" -rss_limit_mb=2048 -max_len=65536 \
+    -max_total_time="$seconds" -seed="$seed" -timeout="$timeout" -rss_limit_mb=2048 -max_len=65536 \
     -dict="$repo/fuzz/model.dict" -artifact_prefix="$artifacts/" -print_final_stats=1 \
     2>&1 | tee "$log" || fuzz_rc=$?
 

@@ -51,7 +51,9 @@ echo "==== ASan + UBSan ctest exit code: $asan_rc"
 
 echo "==== libFuzzer, GenericDistortion::read() (60 s)"
 fuzz_rc=0
-bash "$repo/scripts/run_fuzz.sh" 60 || fuzz_rc=$?
+# A fixed seed from the seed corpus: the same inputs in every run (a prefix of them on a slower
+# machine), so the step's verdict belongs to the commit; long runs (README) draw new seeds.
+MD_FUZZ_SEED=1 bash "$repo/scripts/run_fuzz.sh" 60 || fuzz_rc=$?
 echo "==== libFuzzer exit code: $fuzz_rc"
 
 # The Release run comes last so that the script ends with its ctest summary.
