@@ -19,6 +19,45 @@ namespace cv {
 namespace microdistort {
 namespace detail {
 
+double radialQuinticThirdDerivativeBound(const std::vector<double>& radii, const std::vector<double>& weights)
+{
+    CV_CheckEQ(radii.size(), weights.size(), "one weight per control radius");
+    std::vector<double> knots(1, 0.0);
+    knots.insert(knots.end(), radii.begin(), radii.end());
+    std::sort(knots.begin(), knots.end());
+    double K = 0, scale = 0;
+    for (size_t i = 0; i + 1 < knots.size(); i++)
+    {
+        const double a = knots[i], b = knots[i + 1];
+        if (!(b > a))
+            continue;
+        // Over (a, b): radii below contribute -240 w r rho, radii above -120 w (rho^2 + r^2).
+        double c0 = 0, c1 = 0, c2 = 0;
+        for (size_t j = 0; j < radii.size(); j++)
+        {
+            if (radii[j] <= a)
+                c1 -= 240 * weights[j] * radii[j];
+            else
+            {
+                c2 -= 120 * weights[j];
+                c0 -= 120 * weights[j] * radii[j] * radii[j];
+            }
+        }
+        const auto q = [&](double x) { return std::abs(c0 + x * (c1 + x * c2)); };
+        K = std::max(K, std::max(q(a), q(b)));
+        if (c2 != 0)
+        {
+            const double v = -c1 / (2 * c2);
+            if (v > a && v < b)
+                K = std::max(K, q(v));
+        }
+    }
+    // The sums cancel when the weights are large and of both signs: allow for their rounding.
+    for (size_t j = 0; j < radii.size(); j++)
+        scale += 240 * std::abs(weights[j]) * (1 + radii[j]) * (1 + radii[j]);
+    return K + 1e-12 * scale;
+}
+
 BatchModelStorage::BatchModelStorage(const DistortionModel& model)
     : radii_(model.radii), radialWeights_(model.radialWeights)
 {
@@ -84,7 +123,12 @@ BatchModelStorage::BatchModelStorage(const DistortionModel& model)
         bm_.polyK3 = pk3_.data();
     }
     const int rk = bm_.radialKernel, ak = bm_.asymKernel;
-    bm_.boundable = (bm_.numRadial == 0 || rk == RBF_THIN_PLATE || rk == RBF_CUBIC) &&
+    if (rk == RBF_QUINTIC && bm_.numRadial > 0)
+    {
+        bm_.radialK3 = radialQuinticThirdDerivativeBound(radii_, radialWeights_);
+        bm_.radialBoundRadius = *std::max_element(radii_.begin(), radii_.end());
+    }
+    bm_.boundable = (bm_.numRadial == 0 || rk == RBF_THIN_PLATE || rk == RBF_CUBIC || rk == RBF_QUINTIC) &&
                     (bm_.numControl == 0 || ak == RBF_THIN_PLATE || ak == RBF_CUBIC || ak == RBF_QUINTIC);
     for (double w : radialWeights_)
         bm_.radWeightSum += std::abs(w);

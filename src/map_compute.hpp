@@ -53,7 +53,15 @@ struct BatchModel
         admit it, sum_k |w_k| of the lattice, sum_j |w_j| of the radii, |quad| and |quart|. */
     bool boundable = false;
     double latWeightSum = 0, radWeightSum = 0, quadNorm = 0, quartNorm = 0;
+    /** The quintic radial kernel's: sup |delta'''| (normalised) over rho in [0, radialBoundRadius],
+        the outermost control radius (radialQuinticThirdDerivativeBound()). */
+    double radialK3 = 0, radialBoundRadius = 0;
 };
+
+/** sup |delta'''| over rho in [0, max radii] of the quintic radial part delta = sum_j w_j psi_j
+    (normalised units): delta''' = 60 sum_j w_j ((rho - r_j) |rho - r_j| - (rho + r_j)^2) is a
+    quadratic between consecutive radii, whose largest magnitude on each interval is taken exactly. */
+CV_EXPORTS double radialQuinticThirdDerivativeBound(const std::vector<double>& radii, const std::vector<double>& weights);
 
 /** Owns the arrays a BatchModel points to. */
 class CV_EXPORTS BatchModelStorage
@@ -115,8 +123,9 @@ struct NewtonStepOut
     double* step;    //!< |J^-1 r|, px; NaN where J is singular
     /** Upper bound on the residual at the new u, px: the second-order remainder of the step,
         |D(u - s) - D(u) + J s| <= |s|^2 / 2 sup ||D''|| along the step, with sup ||D''|| from the
-        Hessian norms at u plus their change along the step (thin-plate and cubic kernels in either
-        part, quintic in the lattice, any polynomial field; the thin-plate Hessian grows like log r
+        Hessian norms at u plus their change along the step (thin-plate, cubic and quintic kernels
+        in either part, the quintic radial part within its outermost radius, any polynomial field;
+        the thin-plate Hessian grows like log r
         at its centres and knots, the radial part's like 1 / rho at the COD, so the bound holds only
         while the step is at most 1/64 of the distance to each). +inf where it does not apply or for other kernels
         (BatchModel::boundable). */

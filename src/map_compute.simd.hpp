@@ -183,7 +183,7 @@ inline VD hessianNormAt(const VD& q)
 
 /** phi(a) and phi'(a) at a >= 0 for one RBFKernel (as rbfPhi / rbfPhiPrime), for the radial
     part, where a is at hand (no square root of a^2); with CURV also phi''(a) for the kernels of
-    hessianNormAt (2 log a + 3 and 6 a; 0 for the others). */
+    hessianNormAt and the quintic (2 log a + 3, 6 a and 20 a^3; 0 for the others). */
 template<int KERNEL, bool CURV = false>
 inline void kernel1D(const VD& a, double eps2, VD& phi, VD& dphi, VD* d2phi = nullptr)
 {
@@ -216,7 +216,7 @@ inline void kernel1D(const VD& a, double eps2, VD& phi, VD& dphi, VD* d2phi = nu
         phi = a2 * a2 * a;
         dphi = a2 * a2 * vdSet(5.0);
         if (CURV)
-            *d2phi = vdSet(0.0);
+            *d2phi = a2 * a * vdSet(20.0);
         break;
     }
     default:   // the shaped kernels depend on a^2 only
@@ -587,6 +587,12 @@ inline VD radialCurvature(const BatchModel& m, const Acc& a, const VD& rho, cons
         // phi'' = 2 log a + 3 at a = |rho - r_j| and rho + r_j, both at least the knot distance.
         valid = vdSelect(l * vdSet(kReach) <= a.radKnotMin, valid, inf);
         A = A + vdSet(8 * m.radWeightSum) * l / a.radKnotMin;
+    }
+    else if (m.radialKernel == RBF_QUINTIC)
+    {
+        // delta''' is piecewise quadratic, bounded by radialK3 out to radialBoundRadius.
+        valid = vdSelect(rho + l <= vdSet(m.radialBoundRadius), valid, inf);
+        A = A + vdSet(m.radialK3) * l;
     }
     else
     {

@@ -9,6 +9,7 @@
 #include "../src/map_compute.hpp"
 #include "../src/persistence.hpp"
 #include "../src/point_inverse.hpp"
+#include "../src/rbf.hpp"
 
 namespace opencv_test { namespace {
 
@@ -313,11 +314,23 @@ std::vector<Point2d> pointsNearSingularities(RNG& rng, const DistortionModel& m,
     return u;
 }
 
+/** The rounding of one evaluation of D, px: 1e-12, or 64 ulp of the radial part's largest term
+    (a quintic psi_j sums terms of (rho + rho_j)^5, up to (2 max rho_j)^5, for a result of rho_j^2 rho^3). */
+double evaluationRounding(const DistortionModel& m)
+{
+    double largest = 0;
+    const double rmax = m.radii.empty() ? 0.0 : *std::max_element(m.radii.begin(), m.radii.end());
+    for (size_t j = 0; j < m.radii.size(); j++)
+        largest += std::abs(m.radialWeights[j]) * cv::microdistort::detail::rbfPhi(m.radialKernel, 2 * rmax, m.radialShape);
+    return std::max(1e-12, 64 * DBL_EPSILON * m.scale * largest);
+}
+
 /** The bound's check on one model: no violation for steps of 1e-4 .. 3 px in 8 directions from
     each point, certification of most short steps, and a median over points of the tightest
     direction's bound / remainder of at most maxRatio. */
 void checkRemainderBound(RNG& rng, const DistortionModel& m, double maxRatio)
 {
+    const double rounding = evaluationRounding(m);
     const BatchModelStorage storage(m);
     ASSERT_TRUE(storage.get().boundable);
     const int points = 400, dirs = 8, n = points * dirs;
@@ -350,7 +363,7 @@ void checkRemainderBound(RNG& rng, const DistortionModel& m, double maxRatio)
             Matx22d J;
             const Point2d r = m.forward(u0, J) - d;
             const Point2d s(J.inv() * Vec2d(r.x, r.y));
-            ASSERT_NEAR(resid[i], cv::norm(r), 1e-12);
+            ASSERT_NEAR(resid[i], cv::norm(r), rounding);
             ASSERT_LE(cv::norm(Point2d(nx[i], ny[i]) - (u0 - s)), 1e-9 * (1 + cv::norm(s)));
             ASSERT_NEAR(step[i], cv::norm(s), 1e-9 * (1 + cv::norm(s)));
             shortSteps += step[i] < 1e-3 ? 1 : 0;
@@ -358,7 +371,7 @@ void checkRemainderBound(RNG& rng, const DistortionModel& m, double maxRatio)
                 continue;
             shortApplied += step[i] < 1e-3 ? 1 : 0;
             const double actual = cv::norm(m.forward(Point2d(nx[i], ny[i])) - d);
-            if (!(actual <= bound[i] + 1e-12))   // + the rounding of the evaluation
+            if (!(actual <= bound[i] + rounding))
             {
                 violations++;
                 worstExcess = std::max(worstExcess, actual / bound[i]);
@@ -376,44 +389,59 @@ void checkRemainderBound(RNG& rng, const DistortionModel& m, double maxRatio)
     EXPECT_LE(ratios[ratios.size() / 2], maxRatio);
 }
 
-TEST(Microdistort_NewtonStep, remainder_bound_holds)
+enum ModelPart { PART_RADIAL, PART_LATTICE, PART_QUADRATIC, PART_QUARTIC, PART_POLYNOMIAL, PART_ALL };
+
+/** checkRemainderBound() on each part of a model alone (where its term of the bound is close to
+    attained in some direction) and on all parts together, for each pair of kernels given. */
+void checkRemainderBoundByPart(RNG& rng, const std::vector<int>& parts, const std::vector<int>& radialKernels,
+                               const std::vector<int>& latticeKernels)
 {
-    // The residual a step leaves, |D(u - s) - d| with s = J^-1 (D(u) - d), is the step's
-    // second-order remainder. Each part of the model alone (where its term of the bound is close
-    // to attained in some direction) and all parts together, for each kernel the bound covers.
-    RNG rng(0xb0d5);
-    const int radialKernels[] = { cv::microdistort::RBF_CUBIC, cv::microdistort::RBF_THIN_PLATE };
-    const int latticeKernels[] = { cv::microdistort::RBF_CUBIC, cv::microdistort::RBF_THIN_PLATE,
-                                   cv::microdistort::RBF_QUINTIC };
-    enum { RADIAL, LATTICE, QUADRATIC, QUARTIC, POLYNOMIAL, ALL };
-    for (int part : { RADIAL, LATTICE, QUADRATIC, QUARTIC, POLYNOMIAL, ALL })
+    for (int part : parts)
         for (int rk : radialKernels)
             for (int ak : latticeKernels)
             {
-                if ((part == QUADRATIC || part == QUARTIC || part == POLYNOMIAL) &&
+                if ((part == PART_QUADRATIC || part == PART_QUARTIC || part == PART_POLYNOMIAL) &&
                     (rk != radialKernels[0] || ak != latticeKernels[0]))
                     continue;   // no kernel involved
-                if (part == RADIAL && ak != latticeKernels[0])
+                if (part == PART_RADIAL && ak != latticeKernels[0])
                     continue;   // the lattice is cleared
                 SCOPED_TRACE(cv::format("part %d, radial kernel %d, lattice kernel %d", part, rk, ak));
                 DistortionModel m = makeKernelMixModel(rng, rk, ak);
                 m.useQuartic = true;
                 m.quartic = Vec2d(2e-3, -1.5e-3);
-                if (part != RADIAL && part != ALL)
+                if (part != PART_RADIAL && part != PART_ALL)
                     std::fill(m.radialWeights.begin(), m.radialWeights.end(), 0.0);
-                if (part != LATTICE && part != ALL)
+                if (part != PART_LATTICE && part != PART_ALL)
                     std::fill(m.controlWeights.begin(), m.controlWeights.end(), Vec2d());
-                if (part == LATTICE)   // one centre: its term alone is nearly attained (no cancellation)
+                if (part == PART_LATTICE)   // one centre: its term alone is nearly attained (no cancellation)
                 {
                     std::fill(m.controlWeights.begin() + 1, m.controlWeights.end(), Vec2d());
                     m.controlWeights[0] *= 30;
                 }
-                m.useQuadratic = part == QUADRATIC || part == ALL;
-                m.useQuartic = part == QUARTIC || part == ALL;
-                if (part == POLYNOMIAL || part == ALL)
+                m.useQuadratic = part == PART_QUADRATIC || part == PART_ALL;
+                m.useQuartic = part == PART_QUARTIC || part == PART_ALL;
+                if (part == PART_POLYNOMIAL || part == PART_ALL)
                     setRandomPolynomial(rng, m, 8);
-                checkRemainderBound(rng, m, part == ALL ? 20.0 : 3.0);   // parts together: the triangle inequality
+                checkRemainderBound(rng, m, part == PART_ALL ? 20.0 : 3.0);   // parts together: the triangle inequality
             }
+}
+
+TEST(Microdistort_NewtonStep, remainder_bound_holds)
+{
+    // The residual a step leaves, |D(u - s) - d| with s = J^-1 (D(u) - d), is the step's
+    // second-order remainder.
+    RNG rng(0xb0d5);
+    checkRemainderBoundByPart(rng, { PART_RADIAL, PART_LATTICE, PART_QUADRATIC, PART_QUARTIC, PART_POLYNOMIAL, PART_ALL },
+                              { cv::microdistort::RBF_CUBIC, cv::microdistort::RBF_THIN_PLATE },
+                              { cv::microdistort::RBF_CUBIC, cv::microdistort::RBF_THIN_PLATE, cv::microdistort::RBF_QUINTIC });
+}
+
+TEST(Microdistort_NewtonStep, remainder_bound_holds_for_the_quintic_radial_part)
+{
+    // Its radii as the fit places them (two at and beyond the image), alone and with every other part.
+    RNG rng(0x5e71);
+    checkRemainderBoundByPart(rng, { PART_RADIAL, PART_ALL }, { cv::microdistort::RBF_QUINTIC },
+                              { cv::microdistort::RBF_THIN_PLATE, cv::microdistort::RBF_QUINTIC });
 }
 
 TEST(Microdistort_InversePoints, converged_or_flagged)
