@@ -64,8 +64,12 @@ void DistortionModel::setRadii(int M, int kernel, double rmax)
     radii.resize(M);
     radialWeights.assign(M, 0.0);
     rmax = std::max(rmax, maxRadius());
+    // The quintic's psi_j is -20 rho_j^2 rho^3 - 2 rho^5 below rho_j: two radii at or beyond rmax
+    // span rho^3 and rho^5 exactly over the image (Brown's k1 and k2), and the others are interior
+    // knots. Other kernels: the outermost radius alone gives the rho^3 of the cubic.
+    const bool twoOuter = kernel == RBF_QUINTIC && M >= 2;
     for (int j = 0; j < M; j++)
-        radii[j] = rmax * (j + 1) / M;
+        radii[j] = twoOuter ? (j == M - 1 ? 2 * rmax : rmax * (j + 1) / (M - 1)) : rmax * (j + 1) / M;
     radialShape = M > 0 ? rbfDefaultShape(kernel, rmax / M) : 0.0;
     if (polyDegree > 0)
         setPolynomial(polyDegree);

@@ -81,8 +81,9 @@ struct CV_EXPORTS DistortionModel
     void setImageSize(Size sz);
     /** Distance (normalised) from the COD to the farthest image corner. */
     double maxRadius() const;
-    /** Places M control radii at rmax * j / M, j = 1..M, and sets the shape for shaped kernels;
-        rmax (normalised) is at least maxRadius(). A polynomial field's terms follow
+    /** Places M control radii at rmax * j / M, j = 1..M (the quintic kernel with M >= 2: at
+        rmax * j / (M - 1), j = 1..M-1, and 2 rmax), and sets the shape for shaped kernels; rmax
+        (normalised) is at least maxRadius(). A polynomial field's terms follow
         (setPolynomial()), its coefficients reset. */
     void setRadii(int M, int kernel, double rmax = 0);
     /** Places a cols x rows lattice of control points over the image (corners included). */

@@ -78,12 +78,16 @@ inline Point2d applyH(const Matx33d& H, Point2d p)
     return Point2d((H(0, 0) * p.x + H(0, 1) * p.y + H(0, 2)) / w, (H(1, 0) * p.x + H(1, 1) * p.y + H(1, 2)) / w);
 }
 
-// Reduced linear layout -> full layout (DistortionModel): lattice weights are Z * alpha; q tail terms.
-Eigen::MatrixXd reducedToFull(int M, int K, const Eigen::MatrixXd& Z, int q)
+// Reduced linear layout -> full layout (DistortionModel): radial weights are Tr * beta (Tr empty:
+// the identity), lattice weights Z * alpha; q tail terms.
+Eigen::MatrixXd reducedToFull(int M, const Eigen::MatrixXd& Tr, int K, const Eigen::MatrixXd& Z, int q)
 {
     const int kr = K > 0 ? (int)Z.cols() : 0;
     Eigen::MatrixXd T = Eigen::MatrixXd::Zero(M + 2 * K + q, M + 2 * kr + q);
-    T.topLeftCorner(M, M).setIdentity();
+    if (Tr.size() > 0)
+        T.topLeftCorner(M, M) = Tr;
+    else
+        T.topLeftCorner(M, M).setIdentity();
     if (K > 0)
     {
         T.block(M, M, K, kr) = Z;
@@ -152,7 +156,10 @@ VarProProblem::VarProProblem(const std::vector<ViewData>& views, const Distortio
     const int P = M + 2 * kr + base_.numTail();
     R_ = Eigen::MatrixXd::Zero(P, P);
     Lr_ = Eigen::MatrixXd::Zero(P, P);
-    assembleSystem(start, startSystem_);
+    assembleRows(start, startSystem_);
+    radialT_ = orthonormalRadialBasis(startSystem_);
+    applyRadialBasis(startSystem_);
+    formNormalEquations(startSystem_);
     if (kr > 0)
     {
         const LinearSystem& sys = startSystem_;
@@ -219,12 +226,18 @@ const LinearSystem& VarProProblem::buildSystem(const Theta& theta, LinearSystem&
 
 void VarProProblem::assembleSystem(const Theta& theta, LinearSystem& sys) const
 {
+    assembleRows(theta, sys);
+    formNormalEquations(sys);
+}
+
+void VarProProblem::assembleRows(const Theta& theta, LinearSystem& sys) const
+{
     const int kNodeBlock = 256;   // rows of Phi per reduction: a few hundred KB
     const DistortionModel m = structureAt(theta);
     const int M = m.numRadial(), K = m.numControl(), q = m.numTail();
     const int full = m.numLinear();
     const int kr = K > 0 ? (int)basis_.Z().cols() : 0;
-    const int P = M + 2 * kr + q, S = M + q, N = numNodes_;
+    const int S = M + q, N = numNodes_;
     sys.M = M;
     sys.kr = kr;
     sys.q = q;
@@ -294,6 +307,50 @@ void VarProProblem::assembleSystem(const Theta& theta, LinearSystem& sys) const
             Sx.col(c).setZero();
             Sy.col(c).setZero();
         }
+    applyRadialBasis(sys);
+}
+
+void VarProProblem::applyRadialBasis(LinearSystem& sys) const
+{
+    if (radialT_.size() == 0)
+        return;
+    sys.Sx.leftCols(sys.M) = sys.Sx.leftCols(sys.M) * radialT_;
+    sys.Sy.leftCols(sys.M) = sys.Sy.leftCols(sys.M) * radialT_;
+}
+
+// The radial columns psi_j share their low-order part (the quintic's is -20 rho_j^2 rho^3 - 2 rho^5
+// below every radius), so they are nearly collinear: 8 quintic radii on a grid target have a
+// condition number of 2.5e7, 6e14 in the normal matrix, whose weakest directions are then rounding
+// (measured, quintic fits of OpenCV's 13 chessboard views: leave-one-view-out 0.2427 px, 0.2408 px
+// with this). Combinations of them that are orthonormal on the start's nodes (from a QR of the
+// equilibrated columns, which does not square the condition) span the same profiles; the model
+// keeps the psi_j.
+Eigen::MatrixXd VarProProblem::orthonormalRadialBasis(const LinearSystem& sys)
+{
+    const int M = sys.M, N = sys.numNodes();
+    if (M < 2)
+        return Eigen::MatrixXd();
+    Eigen::MatrixXd B(2 * N, M);
+    B.topRows(N) = sys.Sx.leftCols(M);
+    B.bottomRows(N) = sys.Sy.leftCols(M);
+    const Eigen::VectorXd norms = B.colwise().norm().transpose();
+    // A column that vanishes on every node (zeroed above) stays an undetermined direction of its own.
+    if (!(norms.minCoeff() > 0))
+        return Eigen::MatrixXd();
+    const Eigen::MatrixXd Bs = B * norms.cwiseInverse().asDiagonal();
+    const Eigen::HouseholderQR<Eigen::MatrixXd> qr(Bs);
+    const Eigen::MatrixXd U = qr.matrixQR().topRows(M).triangularView<Eigen::Upper>();
+    if (!(U.diagonal().cwiseAbs().minCoeff() > 1e-14 * U.diagonal().cwiseAbs().maxCoeff()))
+        return Eigen::MatrixXd();
+    const Eigen::MatrixXd Uinv = U.triangularView<Eigen::Upper>().solve(Eigen::MatrixXd::Identity(M, M));
+    return norms.cwiseInverse().asDiagonal() * Uinv;
+}
+
+void VarProProblem::formNormalEquations(LinearSystem& sys) const
+{
+    const int M = sys.M, kr = sys.kr, q = sys.q;
+    const int P = M + 2 * kr + q, S = M + q;
+    auto &Sx = sys.Sx, &Sy = sys.Sy;
     sys.N.setZero(P, P);
     sys.g.setZero(P);
     if (P == 0)   // a pure homography: nothing linear to solve (and no empty products for BLAS)
@@ -448,7 +505,7 @@ Eigen::MatrixXd VarProProblem::jacobian(const Theta& theta, const Evaluation& ev
     DistortionModel m = structureAt(theta);
     if (P > 0)
     {
-        const Eigen::MatrixXd T = reducedToFull(m.numRadial(), m.numControl(), basis_.Z(), m.numTail());
+        const Eigen::MatrixXd T = reducedToFull(m.numRadial(), radialT_, m.numControl(), basis_.Z(), m.numTail());
         const Eigen::VectorXd full = T * ev.beta;
         m.setLinear(full.data());
     }
@@ -772,7 +829,7 @@ DistortionModel VarProProblem::modelAt(const Theta& theta, const LinearSystem& s
         return m;
     }
     const Eigen::VectorXd b = solveWeights(sys, smoothing, info);
-    const Eigen::VectorXd full = reducedToFull(m.numRadial(), m.numControl(), basis_.Z(), m.numTail()) * b;
+    const Eigen::VectorXd full = reducedToFull(m.numRadial(), radialT_, m.numControl(), basis_.Z(), m.numTail()) * b;
     m.setLinear(full.data());
     if (beta)
         *beta = b;
@@ -799,7 +856,7 @@ DistortionModel VarProProblem::makeModel(const Theta& theta, const LinearSystem&
         *rss = r2;
     if (!withCovariance)
         return m;
-    const Eigen::MatrixXd T = reducedToFull(m.numRadial(), m.numControl(), basis_.Z(), m.numTail());
+    const Eigen::MatrixXd T = reducedToFull(m.numRadial(), radialT_, m.numControl(), basis_.Z(), m.numTail());
     // Sandwich covariance of the ridge estimate: A^-1 N A^-1 sigma^2.
     // A is inverted by Cholesky when the weights' solve found it well conditioned, and by the
     // pseudo-inverse (several times the cost) when that solve had to fall back.

@@ -156,6 +156,10 @@ private:
     Eigen::VectorXd pack(const Theta& theta) const;
     DistortionModel structureAt(const Theta& theta) const;
     void assembleSystem(const Theta& theta, LinearSystem& sys) const;   // buildSystem() without the copy
+    void assembleRows(const Theta& theta, LinearSystem& sys) const;     // t, Sx, Sy and A
+    void formNormalEquations(LinearSystem& sys) const;                  // N and g from the rows
+    void applyRadialBasis(LinearSystem& sys) const;                     // radial columns times radialT_
+    static Eigen::MatrixXd orthonormalRadialBasis(const LinearSystem& sys);
 
     const std::vector<ViewData>& views_;
     DistortionModel base_;         // structure (radii, lattice, quadratic) with zero weights
@@ -169,6 +173,7 @@ private:
     SideConditionBasis basis_;            // side-condition null space Z of the lattice
     Eigen::MatrixXd R_;                   // regulariser (reduced layout), zero on the tails
     Eigen::MatrixXd Lr_;                  // R_ = Lr_^T Lr_
+    Eigen::MatrixXd radialT_;             // radial weights = radialT_ * solved ones (empty: the same)
     LinearSystem startSystem_;            // the normal equations at start_
 };
 

@@ -130,6 +130,36 @@ TEST(Microdistort_FitRecovery, automatic_lattice_kernel_takes_the_better_one)
     EXPECT_LE(automatic.error.rmsInside, 1.05 * quintic.error.rmsInside);
 }
 
+TEST(Microdistort_FitRecovery, quintic_radial_part_is_exact_for_brown_and_converges_on_smooth_profiles)
+{
+    const Size size = defaultTruthImageSize();
+    const Point2d c(0.5 * (size.width - 1) + 20, 0.5 * (size.height - 1) + 10);
+    const double s = 0.5 * std::hypot((double)size.width, (double)size.height);
+    GenericDistortion::Params p;
+    p.useAsymmetric = false;
+    p.estimateCenter = false;
+    p.fixedCenter = c;
+    // k1 rho^3 + k2 rho^5 about the COD: two quintic radii hold it exactly.
+    p.radialKernel = cv::microdistort::RBF_QUINTIC;
+    p.numControlRadii = 2;
+    const Ptr<DistortionTruth> brown = makeOpenCVModelTruth("k1, k2", c, s, { -0.2, 0.05 });
+    const Recovery exact = fitAndScore(*brown, 0.0, 0x1001, p);
+    SCOPED_TRACE(describe(exact.error) + "\n" + exact.model->getFitReport());
+    EXPECT_LE(exact.error.rmsInside, 1e-6);
+
+    // An equidistant lens of 100 degrees diagonal: the nodes determine 8 quintic radii, and their
+    // spline fits far closer than the cubic's.
+    const Ptr<DistortionTruth> fisheye = makeEquidistantTruth("equidistant 100 deg", c, s / (50 * CV_PI / 180));
+    p.numControlRadii = 8;
+    const Recovery quintic = fitAndScore(*fisheye, 0.0, 0x1001, p);
+    p.radialKernel = cv::microdistort::RBF_CUBIC;
+    const Recovery cubic = fitAndScore(*fisheye, 0.0, 0x1001, p);
+    SCOPED_TRACE(cv::format("quintic %.2e px, cubic %.2e px", quintic.error.rmsInside, cubic.error.rmsInside) + "\n" +
+                 quintic.model->getFitReport());
+    EXPECT_EQ(std::string::npos, quintic.model->getFitReport().find("rank-deficient"));
+    EXPECT_LE(quintic.error.rmsInside, 0.1 * cubic.error.rmsInside);
+}
+
 TEST(Microdistort_FitRecovery, polynomial_field_is_taken_where_it_fits_better)
 {
     // Waves (under 1.3 periods over the image) are a polynomial's field at low noise; bumps are a

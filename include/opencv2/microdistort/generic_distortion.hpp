@@ -24,9 +24,9 @@ enum RBFKernel
 {
     RBF_AUTOMATIC = -1,           //!< for GenericDistortion::Params::asymmetricKernel only (its default): fit() chooses #RBF_THIN_PLATE or #RBF_QUINTIC
     RBF_THIN_PLATE = 0,           //!< \f$r^2 \log r\f$ (the paper's kernel for the asymmetric part)
-    RBF_CUBIC = 1,                //!< \f$r^3\f$ (default for the radial part: a natural cubic spline in 1-D)
+    RBF_CUBIC = 1,                //!< \f$r^3\f$ (default for the radial part: a cubic spline in 1-D)
     RBF_LINEAR = 2,               //!< \f$r\f$
-    RBF_QUINTIC = 3,              //!< \f$r^5\f$ (a polyharmonic spline of order 3 in 2-D)
+    RBF_QUINTIC = 3,              //!< \f$r^5\f$ (a polyharmonic spline of order 3 in 2-D, a quintic spline in 1-D)
     RBF_GAUSSIAN = 4,             //!< \f$\exp(-(\varepsilon r)^2)\f$
     RBF_MULTIQUADRIC = 5,         //!< \f$\sqrt{1 + (\varepsilon r)^2}\f$
     RBF_INVERSE_MULTIQUADRIC = 6  //!< \f$1 / \sqrt{1 + (\varepsilon r)^2}\f$
@@ -85,7 +85,10 @@ public:
         //! Sets the defaults listed with each field.
         CV_WRAP Params();
 
-        //! Kernel of the radial part, one of #RBFKernel but #RBF_AUTOMATIC (default #RBF_CUBIC).
+        /** Kernel of the radial part, one of #RBFKernel but #RBF_AUTOMATIC (default #RBF_CUBIC).
+        #RBF_QUINTIC holds \f$k_1 \rho^3 + k_2 \rho^5\f$ with 2 radii and adds a spline knot with
+        each further one: it follows a strong, smooth radial profile (a fisheye's) with fewer radii,
+        and extrapolates less tamely beyond the nodes (@ref microdistort_formulation). */
         CV_PROP_RW int radialKernel;
         //! Number of control radii of the radial part: 0 = chosen by fit() (default), -1 = no radial part.
         CV_PROP_RW int numControlRadii;
