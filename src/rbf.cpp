@@ -4,6 +4,7 @@
 
 #include "precomp.hpp"
 #include "rbf.hpp"
+#include "dense_products.hpp"
 
 #include <Eigen/QR>
 
@@ -212,18 +213,36 @@ SideConditionBasis::SideConditionBasis(const Eigen::MatrixXd& C, int degree)
         Z_ = Eigen::MatrixXd::Identity(K, K);
         return;
     }
-    qr_ = Eigen::ColPivHouseholderQR<Eigen::MatrixXd>(K, (Eigen::Index)polyTailSize((int)C.cols(), degree));
-    qr_.setThreshold(kTailRankTol);
-    qr_.compute(polyTail(C, degree));
-    const Eigen::MatrixXd Q = qr_.householderQ();  // K x K; its first `rank` columns span the tail
-    Z_ = Q.rightCols(K - qr_.rank());
+    Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(K, (Eigen::Index)polyTailSize((int)C.cols(), degree));
+    qr.setThreshold(kTailRankTol);
+    qr.compute(polyTail(C, degree));
+    const Eigen::MatrixXd Q = qr.householderQ();  // K x K; its first `rank` columns span the tail
+    Z_ = Q.rightCols(K - qr.rank());
+    // H_0 ... H_{r-1} = I - V T V^T with T upper triangular (LAPACK's forward columnwise factor).
+    const Eigen::Index r = qr.hCoeffs().size();
+    V_ = Eigen::MatrixXd::Zero(K, r);
+    Eigen::MatrixXd T = Eigen::MatrixXd::Zero(r, r);
+    for (Eigen::Index i = 0; i < r; i++)
+    {
+        V_(i, i) = 1;
+        V_.col(i).tail(K - i - 1) = qr.matrixQR().col(i).tail(K - i - 1);
+        const double tau = qr.hCoeffs()(i);
+        T(i, i) = tau;
+        if (i > 0)
+        {
+            const Eigen::VectorXd w = V_.leftCols(i).transpose() * V_.col(i);
+            const Eigen::VectorXd Tw = T.topLeftCorner(i, i).triangularView<Eigen::Upper>() * w;
+            T.col(i).head(i) = -tau * Tw;
+        }
+    }
+    U_ = T * V_.transpose();
 }
 
 void SideConditionBasis::applyQ(Eigen::Ref<Eigen::MatrixXd> X) const
 {
     CV_CheckEQ((int)X.cols(), (int)Z_.rows(), "SideConditionBasis: X must have one column per centre");
     if (!identity_)
-        X.applyOnTheRight(qr_.householderQ());   // applies the reflections, no dense Q
+        X -= product(product(X, V_), U_);   // the reflections, no dense Q
 }
 
 Eigen::MatrixXd sideConditionNullspace(const Eigen::MatrixXd& C, int degree)

@@ -80,9 +80,11 @@ public:
     void applyQ(Eigen::Ref<Eigen::MatrixXd> X) const;
 
 private:
-    Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr_;
     bool identity_ = true;
     Eigen::MatrixXd Z_;
+    // Q = I - V U: the r reflections in compact WY form (V = their vectors, U = T V^T), so that X Q
+    // costs two rank-r products.
+    Eigen::MatrixXd V_, U_;
 };
 
 /** General-purpose RBF regression f: R^dim -> R^m (dim 1 or 2),

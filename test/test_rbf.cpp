@@ -159,6 +159,20 @@ TEST(Microdistort_Rbf, poly_tail_layout)
     EXPECT_THROW(polyTail(Eigen::MatrixXd::Zero(2, 3), 1), cv::Exception);
 }
 
+/** SideConditionBasis::applyQ: X Q is orthogonal (row norms kept) and its last columns are X Z. */
+void checkApplyQ(RNG& rng, const Eigen::MatrixXd& C, int degree)
+{
+    const SideConditionBasis basis(C, degree);
+    Eigen::MatrixXd X(7, C.rows());
+    for (Eigen::Index i = 0; i < X.size(); i++)
+        X.data()[i] = rng.uniform(-1.0, 1.0);
+    Eigen::MatrixXd XQ = X;
+    basis.applyQ(XQ);
+    const Eigen::Index kr = basis.Z().cols();
+    EXPECT_LE((XQ.rightCols(kr) - X * basis.Z()).cwiseAbs().maxCoeff(), 1e-13);
+    EXPECT_LE((XQ.rowwise().norm() - X.rowwise().norm()).cwiseAbs().maxCoeff(), 1e-13);
+}
+
 TEST(Microdistort_Rbf, side_condition_nullspace)
 {
     RNG rng(0x7b01);
@@ -172,6 +186,7 @@ TEST(Microdistort_Rbf, side_condition_nullspace)
         ASSERT_EQ(20 - q, (int)Z.cols());
         EXPECT_LE((Z.transpose() * Z - Eigen::MatrixXd::Identity(20 - q, 20 - q)).cwiseAbs().maxCoeff(), 1e-13);
         EXPECT_LE((polyTail(C, degree).transpose() * Z).cwiseAbs().maxCoeff(), 1e-13);
+        checkApplyQ(rng, C, degree);
     }
     EXPECT_EQ(0.0, (sideConditionNullspace(C, -1) - Eigen::MatrixXd::Identity(20, 20)).cwiseAbs().maxCoeff());
 
@@ -182,6 +197,7 @@ TEST(Microdistort_Rbf, side_condition_nullspace)
     const Eigen::MatrixXd ZL = sideConditionNullspace(L, 1);
     EXPECT_EQ(4, (int)ZL.cols());
     EXPECT_LE((polyTail(L, 1).transpose() * ZL).cwiseAbs().maxCoeff(), 1e-13);
+    checkApplyQ(rng, L, 1);
 }
 
 typedef testing::TestWithParam<int> Microdistort_RbfKernel;
