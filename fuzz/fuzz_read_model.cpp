@@ -54,7 +54,8 @@ bool xmlEndsInAttributeEquals(const std::string& parsed)
     does not start "---", its directive loop neither advances nor fails ("%YAML:1.0\n a: 1\nab\n-").
     Not our code. Skipped: every text where such a line (or a "---" line, also one followed by
     "...", an empty document) leads there, a superset of those that hang; a model file has its
-    first line at indent 0 and one "---", so it has none. */
+    first line at indent 0 and one "---", so it has none. A document's first line may be its
+    "---" line itself ("--- a: 0\n--\n--" hangs at the second "--", indented less than "a"). */
 bool yamlParserMayHang(const std::string& parsed)
 {
     if (parsed.empty() || parsed[0] == '<' || parsed[0] == '{')   // XML and JSON have parsers of their own
@@ -85,7 +86,9 @@ bool yamlParserMayHang(const std::string& parsed)
                 }
                 if (p < n && parsed[p] == '-' && parsed.compare(p, 3, "---") != 0)
                     return true;
-                documentIndent = std::string::npos;   // the parser goes on with a new document
+                // The parser goes on with a new document, whose first line may follow the marker.
+                const size_t content = marker ? parsed.find_first_not_of(" \t\r", first + 3) : eol;
+                documentIndent = content < eol && parsed[content] != '#' ? content - line : std::string::npos;
             }
             else if (documentIndent == std::string::npos)
                 documentIndent = indent;
