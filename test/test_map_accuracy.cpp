@@ -314,23 +314,26 @@ std::vector<Point2d> pointsNearSingularities(RNG& rng, const DistortionModel& m,
     return u;
 }
 
-/** The rounding of one evaluation of D, px: 1e-12, or 64 ulp of the radial part's largest term
-    (a quintic psi_j sums terms of (rho + rho_j)^5, up to (2 max rho_j)^5, for a result of rho_j^2 rho^3). */
-double evaluationRounding(const DistortionModel& m)
+/** The rounding of one evaluation of D at u, px: 1e-12, plus with radialTerms 32 ulp of the radial
+    part's terms there (a quintic psi_j sums phi(rho + rho_j) = (rho + rho_j)^5 and its like for a
+    result of rho_j^2 rho^3, and its outermost radius lies at twice the image's). */
+double evaluationRounding(const DistortionModel& m, Point2d u, bool radialTerms)
 {
-    double largest = 0;
-    const double rmax = m.radii.empty() ? 0.0 : *std::max_element(m.radii.begin(), m.radii.end());
+    if (!radialTerms)
+        return 1e-12;
+    const double rho = cv::norm(u - m.center) / m.scale;
+    double terms = 0;
     for (size_t j = 0; j < m.radii.size(); j++)
-        largest += std::abs(m.radialWeights[j]) * cv::microdistort::detail::rbfPhi(m.radialKernel, 2 * rmax, m.radialShape);
-    return std::max(1e-12, 64 * DBL_EPSILON * m.scale * largest);
+        terms += std::abs(m.radialWeights[j]) * cv::microdistort::detail::rbfPhi(m.radialKernel, rho + m.radii[j], m.radialShape);
+    return 1e-12 + 32 * DBL_EPSILON * m.scale * terms;
 }
 
 /** The bound's check on one model: no violation for steps of 1e-4 .. 3 px in 8 directions from
     each point, certification of most short steps, and a median over points of the tightest
-    direction's bound / remainder of at most maxRatio. */
-void checkRemainderBound(RNG& rng, const DistortionModel& m, double maxRatio)
+    direction's bound / remainder of at most maxRatio; evaluations compared to within
+    evaluationRounding(). */
+void checkRemainderBound(RNG& rng, const DistortionModel& m, double maxRatio, bool radialRounding)
 {
-    const double rounding = evaluationRounding(m);
     const BatchModelStorage storage(m);
     ASSERT_TRUE(storage.get().boundable);
     const int points = 400, dirs = 8, n = points * dirs;
@@ -363,7 +366,7 @@ void checkRemainderBound(RNG& rng, const DistortionModel& m, double maxRatio)
             Matx22d J;
             const Point2d r = m.forward(u0, J) - d;
             const Point2d s(J.inv() * Vec2d(r.x, r.y));
-            ASSERT_NEAR(resid[i], cv::norm(r), rounding);
+            ASSERT_NEAR(resid[i], cv::norm(r), evaluationRounding(m, u0, radialRounding));
             ASSERT_LE(cv::norm(Point2d(nx[i], ny[i]) - (u0 - s)), 1e-9 * (1 + cv::norm(s)));
             ASSERT_NEAR(step[i], cv::norm(s), 1e-9 * (1 + cv::norm(s)));
             shortSteps += step[i] < 1e-3 ? 1 : 0;
@@ -371,7 +374,7 @@ void checkRemainderBound(RNG& rng, const DistortionModel& m, double maxRatio)
                 continue;
             shortApplied += step[i] < 1e-3 ? 1 : 0;
             const double actual = cv::norm(m.forward(Point2d(nx[i], ny[i])) - d);
-            if (!(actual <= bound[i] + rounding))
+            if (!(actual <= bound[i] + evaluationRounding(m, Point2d(nx[i], ny[i]), radialRounding)))
             {
                 violations++;
                 worstExcess = std::max(worstExcess, actual / bound[i]);
@@ -422,7 +425,9 @@ void checkRemainderBoundByPart(RNG& rng, const std::vector<int>& parts, const st
                 m.useQuartic = part == PART_QUARTIC || part == PART_ALL;
                 if (part == PART_POLYNOMIAL || part == PART_ALL)
                     setRandomPolynomial(rng, m, 8);
-                checkRemainderBound(rng, m, part == PART_ALL ? 20.0 : 3.0);   // parts together: the triangle inequality
+                // Parts together: the triangle inequality. The quintic's outermost radius puts large
+                // terms into every evaluation.
+                checkRemainderBound(rng, m, part == PART_ALL ? 20.0 : 3.0, rk == cv::microdistort::RBF_QUINTIC);
             }
 }
 
