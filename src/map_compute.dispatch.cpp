@@ -19,6 +19,11 @@ namespace cv {
 namespace microdistort {
 namespace detail {
 
+namespace {
+
+/** sup |delta'''| over rho in [0, max radii] of the quintic radial part delta = sum_j w_j psi_j
+    (normalised units): delta''' = 60 sum_j w_j ((rho - r_j) |rho - r_j| - (rho + r_j)^2) is a
+    quadratic between consecutive radii, whose largest magnitude on each interval is taken exactly. */
 double radialQuinticThirdDerivativeBound(const std::vector<double>& radii, const std::vector<double>& weights)
 {
     CV_CheckEQ(radii.size(), weights.size(), "one weight per control radius");
@@ -57,6 +62,8 @@ double radialQuinticThirdDerivativeBound(const std::vector<double>& radii, const
         scale += 240 * std::abs(weights[j]) * (1 + radii[j]) * (1 + radii[j]);
     return K + 1e-12 * scale;
 }
+
+} // namespace
 
 BatchModelStorage::BatchModelStorage(const DistortionModel& model)
     : radii_(model.radii), radialWeights_(model.radialWeights)

@@ -54,14 +54,9 @@ struct BatchModel
     bool boundable = false;
     double latWeightSum = 0, radWeightSum = 0, quadNorm = 0, quartNorm = 0;
     /** The quintic radial kernel's: sup |delta'''| (normalised) over rho in [0, radialBoundRadius],
-        the outermost control radius (radialQuinticThirdDerivativeBound()). */
+        the outermost control radius. */
     double radialK3 = 0, radialBoundRadius = 0;
 };
-
-/** sup |delta'''| over rho in [0, max radii] of the quintic radial part delta = sum_j w_j psi_j
-    (normalised units): delta''' = 60 sum_j w_j ((rho - r_j) |rho - r_j| - (rho + r_j)^2) is a
-    quadratic between consecutive radii, whose largest magnitude on each interval is taken exactly. */
-CV_EXPORTS double radialQuinticThirdDerivativeBound(const std::vector<double>& radii, const std::vector<double>& weights);
 
 /** Owns the arrays a BatchModel points to. */
 class CV_EXPORTS BatchModelStorage
