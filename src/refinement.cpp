@@ -78,26 +78,6 @@ inline Point2d applyH(const Matx33d& H, Point2d p)
     return Point2d((H(0, 0) * p.x + H(0, 1) * p.y + H(0, 2)) / w, (H(1, 0) * p.x + H(1, 1) * p.y + H(1, 2)) / w);
 }
 
-// Reduced linear layout -> full layout (DistortionModel): radial weights are Tr * beta (Tr empty:
-// the identity), lattice weights Z * alpha; q tail terms.
-Eigen::MatrixXd reducedToFull(int M, const Eigen::MatrixXd& Tr, int K, const Eigen::MatrixXd& Z, int q)
-{
-    const int kr = K > 0 ? (int)Z.cols() : 0;
-    Eigen::MatrixXd T = Eigen::MatrixXd::Zero(M + 2 * K + q, M + 2 * kr + q);
-    if (Tr.size() > 0)
-        T.topLeftCorner(M, M) = Tr;
-    else
-        T.topLeftCorner(M, M).setIdentity();
-    if (K > 0)
-    {
-        T.block(M, M, K, kr) = Z;
-        T.block(M + K, M + kr, K, kr) = Z;
-    }
-    if (q)
-        T.bottomRightCorner(q, q).setIdentity();
-    return T;
-}
-
 } // namespace
 
 VarProProblem::VarProProblem(const std::vector<ViewData>& views, const DistortionModel& base,
@@ -194,6 +174,25 @@ VarProProblem::VarProProblem(const std::vector<ViewData>& views, const Distortio
             Lr_.block(M + b * kr, M + b * kr, kr, kr) = Lb;
         }
     }
+}
+
+Eigen::MatrixXd VarProProblem::reducedToFull(const DistortionModel& m) const
+{
+    const int M = m.numRadial(), K = m.numControl(), q = m.numTail();
+    const int kr = K > 0 ? (int)basis_.Z().cols() : 0;
+    Eigen::MatrixXd T = Eigen::MatrixXd::Zero(M + 2 * K + q, M + 2 * kr + q);
+    if (radialT_.size() > 0)
+        T.topLeftCorner(M, M) = radialT_;
+    else
+        T.topLeftCorner(M, M).setIdentity();
+    if (K > 0)
+    {
+        T.block(M, M, K, kr) = basis_.Z();
+        T.block(M + K, M + kr, K, kr) = basis_.Z();
+    }
+    if (q)
+        T.bottomRightCorner(q, q).setIdentity();
+    return T;
 }
 
 DistortionModel VarProProblem::structureAt(const Theta& theta) const
@@ -505,7 +504,7 @@ Eigen::MatrixXd VarProProblem::jacobian(const Theta& theta, const Evaluation& ev
     DistortionModel m = structureAt(theta);
     if (P > 0)
     {
-        const Eigen::MatrixXd T = reducedToFull(m.numRadial(), radialT_, m.numControl(), basis_.Z(), m.numTail());
+        const Eigen::MatrixXd T = reducedToFull(m);
         const Eigen::VectorXd full = T * ev.beta;
         m.setLinear(full.data());
     }
@@ -829,7 +828,7 @@ DistortionModel VarProProblem::modelAt(const Theta& theta, const LinearSystem& s
         return m;
     }
     const Eigen::VectorXd b = solveWeights(sys, smoothing, info);
-    const Eigen::VectorXd full = reducedToFull(m.numRadial(), radialT_, m.numControl(), basis_.Z(), m.numTail()) * b;
+    const Eigen::VectorXd full = reducedToFull(m) * b;
     m.setLinear(full.data());
     if (beta)
         *beta = b;
@@ -856,7 +855,7 @@ DistortionModel VarProProblem::makeModel(const Theta& theta, const LinearSystem&
         *rss = r2;
     if (!withCovariance)
         return m;
-    const Eigen::MatrixXd T = reducedToFull(m.numRadial(), radialT_, m.numControl(), basis_.Z(), m.numTail());
+    const Eigen::MatrixXd T = reducedToFull(m);
     // Sandwich covariance of the ridge estimate: A^-1 N A^-1 sigma^2.
     // A is inverted by Cholesky when the weights' solve found it well conditioned, and by the
     // pseudo-inverse (several times the cost) when that solve had to fall back.

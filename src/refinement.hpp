@@ -155,6 +155,9 @@ private:
     Theta unpack(const Eigen::VectorXd& x) const;
     Eigen::VectorXd pack(const Theta& theta) const;
     DistortionModel structureAt(const Theta& theta) const;
+    /** Reduced linear layout -> full layout (DistortionModel's): radial weights radialT_ beta,
+        lattice weights Z alpha, the tail as it is. */
+    Eigen::MatrixXd reducedToFull(const DistortionModel& m) const;
     void assembleSystem(const Theta& theta, LinearSystem& sys) const;   // buildSystem() without the copy
     void assembleRows(const Theta& theta, LinearSystem& sys) const;     // t, Sx, Sy and A
     void formNormalEquations(LinearSystem& sys) const;                  // N and g from the rows
