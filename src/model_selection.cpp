@@ -42,12 +42,14 @@ std::vector<double> smoothingGrid(const GenericDistortion::Params& p)
     return g;
 }
 
-// Candidates are refined until a step lowers the cost by less than this fraction (or by less than
-// params.criteria asks, if that is looser); the chosen one is refined to params.criteria at the end.
-// Where a quintic lattice trades with the homographies along a flat valley, refining on to 1e-10
-// took 45 steps of 1e-6 to 1e-8 each and moved the candidate's score by 0.07 %, well below the
-// margins that decide (dot_pattern_05, 4 414 nodes: 5.5 s of a 20 s fit, 2.3 s with this).
-const double kSelectionTolerance = 1e-6;
+// Candidates are refined until a step, or the Gauss-Newton step's predicted gain, lowers the cost
+// by less than this fraction (or by less than params.criteria asks, if that is looser): the score
+// is then within about 5e-6 of its converged value by the linearisation, 400 times below the
+// margins that decide. The chosen one is refined to params.criteria at the end. Where a lattice
+// trades with the homographies along a flat valley, the steps creep: a quintic lattice on
+// dot_pattern_05 took 45 steps of 1e-6 to 1e-8 to reach 1e-10, a 19 x 16 thin-plate lattice on
+// dot_pattern_01 (6 000 nodes) all 50 steps at 1e-5 each (3.1 s of an 8 s fit), for 0.04 % of score.
+const double kSelectionTolerance = 1e-5;
 
 } // namespace
 

@@ -47,7 +47,7 @@ std::string describeStructure(const ModelConfig& c);
 
 /** Termination of the refinements that compare candidates, and of the passes whose residuals the
     check for mis-detected nodes reads: `criteria`, stopped at a relative decrease of the cost of
-    1e-6 at the latest. The final model is refined to `criteria` itself. */
+    1e-5 at the latest. The final model is refined to `criteria` itself. */
 TermCriteria selectionCriteria(const TermCriteria& criteria);
 
 //! Views from which the default cross-validation leaves one view out at a time instead of GCV.
