@@ -173,6 +173,7 @@ struct SeedResult
 {
     int nodes = 0;
     double ours = 0, best = 0, clean = 0;
+    double oracle = 0;   // the fit on the clean nodes that were not corrupted: what a perfect rejection leaves
     std::string bestName, summary;
     bool reliable = true;
     int moved = 0, missed = 0;   // corrupted nodes displaced by more than 1 px, and those the model used
@@ -226,6 +227,15 @@ SeedResult runSeed(const Cell& cell, cv::Size size, uint64 seed)
     if (cell.outlierShare + cell.misindexShare > 0)
     {
         r.clean = scoreGenericDistortion(GenericDistortion::Params(), cleanObject, clean, size, pts).error.rmsInside;
+        std::vector<cv::Point3f> keptObject;
+        std::vector<cv::Point2d> kept;
+        for (int i = 0; i < n; i++)
+            if (!corrupted[i])
+            {
+                keptObject.push_back(cleanObject[i]);
+                kept.push_back(clean[i]);
+            }
+        r.oracle = scoreGenericDistortion(GenericDistortion::Params(), keptObject, kept, size, pts).error.rmsInside;
         cv::Mat mask;
         model->getInlierMask(0, mask);
         for (int i = 0; i < n; i++)
@@ -247,17 +257,20 @@ int runStress(const StressOptions& o)
     const std::vector<Cell> cells = makeCells(o.size, o.families);
     const std::string csvPath = cv::utils::fs::join(o.out, "stress.csv");
     std::ofstream csv(csvPath.c_str());
-    csv << "family,cell,seed,nodes,ours,best_anchor,best_rms,ratio,reliable,clean,moved,missed,summary\n";
+    csv << "family,cell,seed,nodes,ours,best_anchor,best_rms,ratio,reliable,clean,oracle,moved,missed,summary\n";
     std::printf("\n=== stress: %dx%d, sigma 0.05 px unless said, %d seeds a cell; RMS px inside the node hull ===\n"
                 "ratio = mean ours / mean best anchor of each seed; worst = max over seeds of ours / best anchor "
                 "of that seed\n", o.size.width, o.size.height, o.seeds);
-    std::printf("%-10s %-26s %6s %8s %-9s %8s %6s %6s %5s %9s %7s  %s\n", "family", "cell", "nodes", "ours", "best",
-                "best rms", "ratio", "worst", "unrel", "dirty/cln", "missed", "checks");
+    std::printf("dirty/cln = worst over seeds of ours on corrupted nodes / ours on the clean ones; /orcl = the same "
+                "against ours on the clean nodes less the corrupted ones (what a perfect rejection leaves); missed = "
+                "corrupted nodes displaced > 1 px that the fit used / all of them\n");
+    std::printf("%-10s %-26s %6s %8s %-9s %8s %6s %6s %5s %9s %5s %6s  %s\n", "family", "cell", "nodes", "ours", "best",
+                "best rms", "ratio", "worst", "unrel", "dirty/cln", "/orcl", "missed", "checks");
     int failed = 0;
     const int64 t0 = cv::getTickCount();
     for (const Cell& cell : cells)
     {
-        double ours = 0, best = 0, worst = 0, worstClean = 0;
+        double ours = 0, best = 0, worst = 0, worstClean = 0, worstOracle = 0;
         int nodes = 0, unreliable = 0, moved = 0, missed = 0;
         std::map<std::string, int> bestNames;
         for (int k = 0; k < o.seeds; k++)
@@ -270,11 +283,14 @@ int runStress(const StressOptions& o)
             unreliable += !r.reliable;
             bestNames[r.bestName]++;
             if (r.clean > 0)
+            {
                 worstClean = std::max(worstClean, r.ours / r.clean);
+                worstOracle = std::max(worstOracle, r.ours / r.oracle);
+            }
             moved += r.moved;
             missed += r.missed;
             csv << cell.family << ",\"" << cell.label << "\"," << k << "," << r.nodes << "," << r.ours << ","
-                << r.bestName << "," << r.best << "," << r.ours / r.best << "," << (int)r.reliable << "," << r.clean << ","
+                << r.bestName << "," << r.best << "," << r.ours / r.best << "," << (int)r.reliable << "," << r.clean << "," << r.oracle << ","
                 << r.moved << "," << r.missed << ",\"" << r.summary << "\"\n" << std::flush;
         }
         const std::string bestName = std::max_element(bestNames.begin(), bestNames.end(),
@@ -291,9 +307,9 @@ int runStress(const StressOptions& o)
         if (worstClean > 0)
         {
             check(worstClean <= 1.25 && missed == 0, "<=1.25xclean, all found");
-            outl = cv::format("%.2f %d/%d", worstClean, missed, moved);
+            outl = cv::format("%.2f  %.2f %6s", worstClean, worstOracle, cv::format("%d/%d", missed, moved).c_str());
         }
-        std::printf("%-10s %-26s %6d %8.4f %-9s %8.4f %6.2f %6.2f %5d %13s  %s\n", cell.family.c_str(), cell.label.c_str(),
+        std::printf("%-10s %-26s %6d %8.4f %-9s %8.4f %6.2f %6.2f %5d %22s  %s\n", cell.family.c_str(), cell.label.c_str(),
                     nodes, ours, bestName.c_str(), best, ours / best, worst, unreliable, outl.c_str(), checks.c_str());
         std::fflush(stdout);
     }
