@@ -128,11 +128,12 @@ public:
              const GenericDistortion::Params& params, double centerPrior, std::string& log)
         : views_(views), base_(base), params_(params), centerPrior_(centerPrior), log_(log),
           grid_(smoothingGrid(params)), criteria_(selectionCriteria(params.criteria)), ranking_(numResiduals(views)),
-          start_(start), warm_(start)
+          start_(start)
     {}
 
-    /** cfg refined from the incumbent's parameters, with its smoothing. */
-    ScoredCandidate evaluate(ModelConfig cfg)
+    /** cfg refined from the parameters `from` (the incumbent's, or the neutral start), with its
+        smoothing. */
+    ScoredCandidate evaluate(ModelConfig cfg, const Theta& from)
     {
         ScoredCandidate out;
         out.config = cfg;
@@ -142,9 +143,9 @@ public:
         // would let (COD, H) absorb noise and bias the pick), then the parameters are refined at it
         // and the pick is repeated until it settles. The candidate is refined to convergence;
         // starting from the incumbent only saves iterations.
-        VarProProblem problem(views_, base_, cfg, warm_, params_.estimateCenter, centerPrior_);
-        out.start = warm_;
-        out.theta = warm_;
+        VarProProblem problem(views_, base_, cfg, from, params_.estimateCenter, centerPrior_);
+        out.start = from;
+        out.theta = from;
         LinearSystem scratch;
         const LinearSystem* sys = &problem.buildSystem(out.theta, scratch);
         Pick pick = pickSmoothing(problem, *sys, cfg);
@@ -253,14 +254,11 @@ public:
         return out;
     }
 
-    // Takes cand when the ranking says so; the next candidate is refined from its parameters.
-    void consider(ScoredCandidate& best, const ScoredCandidate& cand, double margin = -1)
+    // Takes cand when the ranking says so.
+    void consider(ScoredCandidate& best, const ScoredCandidate& cand, double margin = -1) const
     {
         if (ranking_.takes(best, cand, margin))
-        {
             best = cand;
-            warm_ = cand.theta;
-        }
     }
 
     ScoredCandidate search()
@@ -270,20 +268,19 @@ public:
         const std::vector<int> kernels = params_.asymmetricKernel == RBF_AUTOMATIC
             ? std::vector<int>{ RBF_THIN_PLATE, RBF_QUINTIC } : std::vector<int>{ params_.asymmetricKernel };
         // Stage 1: radial part (with the thin-prism tail when asymmetric terms are allowed) without a
-        // lattice, unless the lattice is fixed; then whether the tail earns its 2 parameters.
+        // lattice, unless the lattice is fixed; then whether the tail earns its 2 parameters. Every
+        // candidate of this stage is refined from the neutral start: with the tail, a rho^3-only
+        // candidate leaves the COD undetermined, and its drift must not become another's start.
         const Size lattice0 = lattices.size() == 1 ? lattices[0] : Size();
         ScoredCandidate best;
         for (int M : radii)
         {
-            // From the neutral start each time: with the tail, a rho^3-only candidate leaves the COD
-            // undetermined, and its drift must not become the next candidate's start.
-            warm_ = start_;
             ModelConfig c;
             c.numRadii = M;
             c.quadratic = params_.useAsymmetric;
             c.lattice = lattice0;
             c.asymKernel = kernels[0];
-            consider(best, evaluate(c));
+            consider(best, evaluate(c, start_));
         }
         if (!std::isfinite(best.cvError))   // no candidate fits these nodes: nothing to build on
             return best;
@@ -294,7 +291,7 @@ public:
             // without it has absorbed part of the quartic prism field.
             ModelConfig c = best.config;
             c.quartic = true;
-            consider(best, evaluate(c));
+            consider(best, evaluate(c, start_));
             if (!best.config.quartic)
             {
                 // Without the tail the COD mimics decentring, and its two parameters are not
@@ -303,14 +300,11 @@ public:
                 // 130 px off and its correction 1.4 times that of the fit with the tail).
                 c.quartic = false;
                 c.quadratic = false;
-                consider(best, evaluate(c), kSimplerWins);
+                consider(best, evaluate(c, start_), kSimplerWins);
             }
         }
         if (params_.polynomialDegree > 0)   // the field the user asked for, on the chosen radial part
-        {
-            warm_ = best.theta;
-            return evaluate(polynomialConfig(best.config, params_.polynomialDegree));
-        }
+            return evaluate(polynomialConfig(best.config, params_.polynomialDegree), best.theta);
         if (lattices.size() == 1)
         {
             // A fixed lattice was part of stage 1 with the first kernel; the others at its radial part.
@@ -372,14 +366,14 @@ private:
     {
         ScoredCandidate best;
         int worse = 0;
-        warm_ = radial.theta;
+        Theta from = radial.theta;
         for (int degree : kFieldDegrees)
         {
             if (worse == 2)
                 break;
-            const ScoredCandidate cand = evaluate(polynomialConfig(radial.config, degree));
+            const ScoredCandidate cand = evaluate(polynomialConfig(radial.config, degree), from);
             if (std::isfinite(cand.cvError))
-                warm_ = cand.theta;   // the next degree contains this field: start there
+                from = cand.theta;   // the next degree contains this field: start there
             worse = cand.cvError < best.cvError ? 0 : worse + 1;
             consider(best, cand);   // the first finite one is taken outright
         }
@@ -407,7 +401,6 @@ private:
     {
         ScoredCandidate radial = radialFit;
         radial.config.asymKernel = kernel;
-        warm_ = radial.theta;
         ScoredCandidate best = screenLattices(radial, radial.config, lattices);
         if (best.config.lattice.area() == 0)
             return best;
@@ -448,8 +441,7 @@ private:
         if (best.config.lattice.area() == 0)
             return best;
         best = screenRadii(best, radii, chosen.theta);
-        warm_ = chosen.theta;
-        return evaluate(best.config);
+        return evaluate(best.config, chosen.theta);
     }
 
     // Stage 3's candidates around `chosen` (the neighbouring numbers of radii and none at all)
@@ -507,8 +499,7 @@ private:
     ScoredCandidate refined(const ScoredCandidate& incumbent, const ModelConfig& cfg)
     {
         ScoredCandidate best = incumbent;
-        warm_ = incumbent.theta;
-        consider(best, evaluate(cfg));
+        consider(best, evaluate(cfg, incumbent.theta));
         return best;
     }
 
@@ -521,7 +512,6 @@ private:
     TermCriteria criteria_;   // of the candidates' refinements
     CandidateRanking ranking_;
     Theta start_;  // the paper's initialisation
-    Theta warm_;   // parameters of the incumbent: the start of the next candidate's refinement
 };
 
 } // namespace
