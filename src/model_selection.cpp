@@ -121,14 +121,15 @@ bool needsFallback(const VarProProblem& problem, const LinearSystem& sys, double
     return info.usedFallback;
 }
 
-class Selector
+/** Scores one candidate on the nodes: refined from given parameters (evaluate()) or at fixed ones
+    (screen()), each with its smoothing picked, and logged. */
+class CandidateScorer
 {
 public:
-    Selector(const std::vector<ViewData>& views, const DistortionModel& base, const Theta& start,
-             const GenericDistortion::Params& params, double centerPrior, std::string& log)
+    CandidateScorer(const std::vector<ViewData>& views, const DistortionModel& base,
+                    const GenericDistortion::Params& params, double centerPrior, std::string& log)
         : views_(views), base_(base), params_(params), centerPrior_(centerPrior), log_(log),
-          grid_(smoothingGrid(params)), criteria_(selectionCriteria(params.criteria)), ranking_(numResiduals(views)),
-          start_(start)
+          grid_(smoothingGrid(params)), criteria_(selectionCriteria(params.criteria))
     {}
 
     /** cfg refined from the parameters `from` (the incumbent's, or the neutral start), with its
@@ -197,6 +198,7 @@ public:
         return scored(out, cfg, pick, ", screened at fixed (COD, H)");
     }
 
+private:
     struct Pick
     {
         double smoothing = 0;
@@ -254,6 +256,26 @@ public:
         return out;
     }
 
+    const std::vector<ViewData>& views_;
+    const DistortionModel& base_;
+    const GenericDistortion::Params& params_;
+    double centerPrior_;
+    std::string& log_;
+    std::vector<double> grid_;
+    TermCriteria criteria_;   // of the candidates' refinements
+};
+
+/** The staged search over the candidates (the formulation page's model selection): which are
+    scored, from which parameters, and which of two is kept. */
+class Selector
+{
+public:
+    Selector(const std::vector<ViewData>& views, const DistortionModel& base, const Theta& start,
+             const GenericDistortion::Params& params, double centerPrior, std::string& log)
+        : params_(params), imageSize_(base.imageSize), scorer_(views, base, params, centerPrior, log),
+          ranking_(numResiduals(views)), start_(start)
+    {}
+
     // Takes cand when the ranking says so.
     void consider(ScoredCandidate& best, const ScoredCandidate& cand, double margin = -1) const
     {
@@ -264,7 +286,7 @@ public:
     ScoredCandidate search()
     {
         const std::vector<int> radii = radiiCandidates(params_);
-        const std::vector<Size> lattices = latticeCandidates(params_, base_.imageSize);
+        const std::vector<Size> lattices = latticeCandidates(params_, imageSize_);
         const std::vector<int> kernels = params_.asymmetricKernel == RBF_AUTOMATIC
             ? std::vector<int>{ RBF_THIN_PLATE, RBF_QUINTIC } : std::vector<int>{ params_.asymmetricKernel };
         // Stage 1: radial part (with the thin-prism tail when asymmetric terms are allowed) without a
@@ -280,7 +302,7 @@ public:
             c.quadratic = params_.useAsymmetric;
             c.lattice = lattice0;
             c.asymKernel = kernels[0];
-            consider(best, evaluate(c, start_));
+            consider(best, scorer_.evaluate(c, start_));
         }
         if (!std::isfinite(best.cvError))   // no candidate fits these nodes: nothing to build on
             return best;
@@ -291,7 +313,7 @@ public:
             // without it has absorbed part of the quartic prism field.
             ModelConfig c = best.config;
             c.quartic = true;
-            consider(best, evaluate(c, start_));
+            consider(best, scorer_.evaluate(c, start_));
             if (!best.config.quartic)
             {
                 // Without the tail the COD mimics decentring, and its two parameters are not
@@ -300,11 +322,11 @@ public:
                 // 130 px off and its correction 1.4 times that of the fit with the tail).
                 c.quartic = false;
                 c.quadratic = false;
-                consider(best, evaluate(c, start_), kSimplerWins);
+                consider(best, scorer_.evaluate(c, start_), kSimplerWins);
             }
         }
         if (params_.polynomialDegree > 0)   // the field the user asked for, on the chosen radial part
-            return evaluate(polynomialConfig(best.config, params_.polynomialDegree), best.theta);
+            return scorer_.evaluate(polynomialConfig(best.config, params_.polynomialDegree), best.theta);
         if (lattices.size() == 1)
         {
             // A fixed lattice was part of stage 1 with the first kernel; the others at its radial part.
@@ -371,7 +393,7 @@ private:
         {
             if (worse == 2)
                 break;
-            const ScoredCandidate cand = evaluate(polynomialConfig(radial.config, degree), from);
+            const ScoredCandidate cand = scorer_.evaluate(polynomialConfig(radial.config, degree), from);
             if (std::isfinite(cand.cvError))
                 from = cand.theta;   // the next degree contains this field: start there
             worse = cand.cvError < best.cvError ? 0 : worse + 1;
@@ -441,7 +463,7 @@ private:
         if (best.config.lattice.area() == 0)
             return best;
         best = screenRadii(best, radii, chosen.theta);
-        return evaluate(best.config, chosen.theta);
+        return scorer_.evaluate(best.config, chosen.theta);
     }
 
     // Stage 3's candidates around `chosen` (the neighbouring numbers of radii and none at all)
@@ -463,7 +485,7 @@ private:
                 continue;
             ModelConfig c = chosen.config;
             c.numRadii = M;
-            consider(best, screen(c, theta));
+            consider(best, scorer_.screen(c, theta));
         }
         return best;
     }
@@ -486,7 +508,7 @@ private:
             c.quadratic = true;
             c.lattice = lattices[i];
             c.refineCenter = false;
-            const ScoredCandidate cand = screen(c, incumbent.theta);
+            const ScoredCandidate cand = scorer_.screen(c, incumbent.theta);
             if (runnerUp && cand.cvError < runnerUp->cvError)
                 *runnerUp = cand;
             worse = cand.cvError < best.cvError ? 0 : worse + 1;
@@ -499,17 +521,13 @@ private:
     ScoredCandidate refined(const ScoredCandidate& incumbent, const ModelConfig& cfg)
     {
         ScoredCandidate best = incumbent;
-        consider(best, evaluate(cfg, incumbent.theta));
+        consider(best, scorer_.evaluate(cfg, incumbent.theta));
         return best;
     }
 
-    const std::vector<ViewData>& views_;
-    const DistortionModel& base_;
     const GenericDistortion::Params& params_;
-    double centerPrior_;
-    std::string& log_;
-    std::vector<double> grid_;
-    TermCriteria criteria_;   // of the candidates' refinements
+    Size imageSize_;
+    CandidateScorer scorer_;
     CandidateRanking ranking_;
     Theta start_;  // the paper's initialisation
 };
