@@ -74,15 +74,17 @@ while :; do
       -max_total_time="$left" -seed="$((seed == 0 ? 0 : seed + round))" -timeout="$timeout" \
       -rss_limit_mb=2048 -max_len=65536 -dict="$repo/fuzz/model.dict" -artifact_prefix="$artifacts/" \
       -print_final_stats=1 2>&1 | tee "$log" || fuzz_rc=$?
-  left=$((seconds - ($(date +%s) - start)))
   if [ "$fuzz_rc" -eq 0 ] || ! externalHang "$log"; then break; fi
   external=$((external + 1))
   cp "$log" "$build/fuzz-external-hang-$external.log"
+  input=$(grep -o 'Test unit written to .*' "$log" | cut -d' ' -f5-)
   echo "==== run_fuzz: a hang inside OpenCV's own FileStorage parser, not in microdistort (stack in"
-  echo "     $build/fuzz-external-hang-$external.log; input: $(grep -o 'Test unit written to .*' "$log" | cut -d' ' -f5-))"
+  echo "     $build/fuzz-external-hang-$external.log; input: $input)"
   # Bounded, so that a parser that hangs on most inputs still ends the step as a failure.
   if [ "$external" -ge 5 ]; then break; fi
-  if [ "$left" -le 5 ]; then fuzz_rc=0; : > "$log"; break; fi
+  # At least a second more (-max_total_time=0 would not end), so that the last log is a round's own.
+  left=$((seconds - ($(date +%s) - start)))
+  left=$((left > 1 ? left : 1))
   round=$((round + 1))
   echo "==== run_fuzz: going on with the next seed for the ${left} s left"
 done
