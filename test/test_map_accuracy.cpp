@@ -324,7 +324,8 @@ double evaluationRounding(const DistortionModel& m, Point2d u, bool radialTerms)
     const double rho = cv::norm(u - m.center) / m.scale;
     double terms = 0;
     for (size_t j = 0; j < m.radii.size(); j++)
-        terms += std::abs(m.radialWeights[j]) * cv::microdistort::detail::rbfPhi(m.radialKernel, rho + m.radii[j], m.radialShape);
+        terms += std::abs(m.radialWeights[j]) *
+                 cv::microdistort::detail::rbfPhi(m.radialKernel, rho + m.radii[j], m.radialShape);
     return 1e-12 + 32 * DBL_EPSILON * m.scale * terms;
 }
 

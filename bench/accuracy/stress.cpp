@@ -290,8 +290,8 @@ int runStress(const StressOptions& o)
             moved += r.moved;
             missed += r.missed;
             csv << cell.family << ",\"" << cell.label << "\"," << k << "," << r.nodes << "," << r.ours << ","
-                << r.bestName << "," << r.best << "," << r.ours / r.best << "," << (int)r.reliable << "," << r.clean << "," << r.oracle << ","
-                << r.moved << "," << r.missed << ",\"" << r.summary << "\"\n" << std::flush;
+                << r.bestName << "," << r.best << "," << r.ours / r.best << "," << (int)r.reliable << "," << r.clean << ","
+                << r.oracle << "," << r.moved << "," << r.missed << ",\"" << r.summary << "\"\n" << std::flush;
         }
         const std::string bestName = std::max_element(bestNames.begin(), bestNames.end(),
             [](const std::pair<const std::string, int>& a, const std::pair<const std::string, int>& b) {
@@ -309,8 +309,9 @@ int runStress(const StressOptions& o)
             check(worstClean <= 1.25 && missed == 0, "<=1.25xclean, all found");
             outl = cv::format("%.2f  %.2f %6s", worstClean, worstOracle, cv::format("%d/%d", missed, moved).c_str());
         }
-        std::printf("%-10s %-26s %6d %8.4f %-9s %8.4f %6.2f %6.2f %5d %22s  %s\n", cell.family.c_str(), cell.label.c_str(),
-                    nodes, ours, bestName.c_str(), best, ours / best, worst, unreliable, outl.c_str(), checks.c_str());
+        std::printf("%-10s %-26s %6d %8.4f %-9s %8.4f %6.2f %6.2f %5d %22s  %s\n", cell.family.c_str(),
+                    cell.label.c_str(), nodes, ours, bestName.c_str(), best, ours / best, worst, unreliable,
+                    outl.c_str(), checks.c_str());
         std::fflush(stdout);
     }
     std::printf("stress: %d check(s) failed, %.0f s; wrote %s\n", failed,
