@@ -242,7 +242,7 @@ Point2d bestStartingCenter(const std::vector<ViewData>& views, const DistortionM
         const Theta t = startAt(probeViews, base, c, central);
         const VarProProblem problem(probeViews, base, probe, t, true, 0);
         const Theta refined = problem.refine(t, params.criteria);
-        const double score = problem.gcvError(problem.buildSystem(refined), 0);
+        const double score = problem.crossValidation().gcvError(problem.buildSystem(refined), 0);
         // Another start must do clearly better: from the same basin the scores tie.
         if (score < bestScore * (1 - 1e-4))
         {

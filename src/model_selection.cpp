@@ -214,14 +214,15 @@ private:
     Pick pickSmoothing(const VarProProblem& problem, const LinearSystem& sys, const ModelConfig& cfg) const
     {
         const bool hasRidge = cfg.lattice.area() > 0, kfold = params_.cvFolds >= 2;
+        const CrossValidation scores = problem.crossValidation();
         // GCV of every smoothing from one decomposition of the system.
-        const RidgeSpectrum spectrum = kfold || !hasRidge ? RidgeSpectrum() : problem.ridgeSpectrum(sys);
+        const RidgeSpectrum spectrum = kfold || !hasRidge ? RidgeSpectrum() : scores.ridgeSpectrum(sys);
         const int n = hasRidge ? (int)grid_.size() : 1;
         std::vector<double> score(n, std::numeric_limits<double>::infinity());
         auto eval = [&](int i) {
             if (i >= 0 && i < n && !std::isfinite(score[i]))
-                score[i] = kfold ? problem.kfoldError(sys, grid_[i], params_.cvFolds)
-                                 : problem.gcvError(sys, spectrum, grid_[i]);
+                score[i] = kfold ? scores.kfoldError(sys, grid_[i], params_.cvFolds)
+                                 : scores.gcvError(sys, spectrum, grid_[i]);
         };
         for (int i = 0; i < n; i += 2)
             eval(i);
@@ -231,7 +232,7 @@ private:
         best = (int)(std::min_element(score.begin(), score.end()) - score.begin());
         Pick p;
         p.smoothing = grid_[best];
-        p.cvError = scoresByView(problem, params_.cvFolds) ? problem.viewFoldError(sys, p.smoothing) : score[best];
+        p.cvError = scoresByView(problem, params_.cvFolds) ? scores.viewFoldError(sys, p.smoothing) : score[best];
         return p;
     }
 
@@ -571,12 +572,13 @@ bool scoresByView(const VarProProblem& problem, int folds)
 
 double crossValidationError(const VarProProblem& problem, const LinearSystem& sys, double smoothing, int folds)
 {
+    const CrossValidation scores = problem.crossValidation();
     if (folds >= 2)
-        return problem.kfoldError(sys, smoothing, folds);
+        return scores.kfoldError(sys, smoothing, folds);
     if (scoresByView(problem, folds))
-        return problem.viewFoldError(sys, smoothing);
+        return scores.viewFoldError(sys, smoothing);
     // With a lattice, from its ridge path: a fraction of the cost of factorising the whole system.
-    return sys.kr > 0 ? problem.gcvError(sys, problem.ridgeSpectrum(sys), smoothing) : problem.gcvError(sys, smoothing);
+    return sys.kr > 0 ? scores.gcvError(sys, scores.ridgeSpectrum(sys), smoothing) : scores.gcvError(sys, smoothing);
 }
 
 ScoredCandidate selectModel(const std::vector<ViewData>& views, const DistortionModel& base, const Theta& start,

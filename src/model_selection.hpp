@@ -57,7 +57,7 @@ const int kMinViewFolds = 3;
 bool scoresByView(const VarProProblem& problem, int folds);
 
 /** Cross-validation error of a configuration at theta: k-fold over the nodes when folds >= 2,
-    else leave-one-view-out (VarProProblem::viewFoldError()) from kMinViewFolds views, else GCV. */
+    else leave-one-view-out (CrossValidation::viewFoldError()) from kMinViewFolds views, else GCV. */
 double crossValidationError(const VarProProblem& problem, const LinearSystem& sys, double smoothing, int folds);
 
 }}} // namespace cv::microdistort::detail

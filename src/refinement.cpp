@@ -22,13 +22,6 @@ const double kStepTolerancePx = 1e-6;
 // away: the refinement has converged, whatever relative decrease Params::criteria asks. Further
 // steps change the cost at the level of the solves' rounding.
 const double kChiSquareTolerance = 1e-3;
-// Smallest pivot (relative to the largest) of the equilibrated lattice block G + E for which the
-// tridiagonal ridge path is trusted: the threshold of the weight solves (regularized_solve.cpp).
-const double kMinSpectrumPivot = 1e-12;
-
-// A radial column whose largest entry is below this fraction of the largest radial entry is
-// rounding (1e-13: three digits above double precision, far below any signal).
-const double kNegligibleColumn = 1e-13;
 
 Matx33d targetNormalisation(const std::vector<Point2d>& a)
 {
@@ -137,9 +130,9 @@ VarProProblem::VarProProblem(const std::vector<ViewData>& views, const Distortio
     R_ = Eigen::MatrixXd::Zero(P, P);
     Lr_ = Eigen::MatrixXd::Zero(P, P);
     assembleRows(start, startSystem_);
-    radialT_ = orthonormalRadialBasis(startSystem_);
-    applyRadialBasis(startSystem_);
-    formNormalEquations(startSystem_);
+    radialT_ = startSystem_.orthonormalRadialBasis();
+    startSystem_.applyRadialBasis(radialT_);
+    startSystem_.formNormalEquations();
     if (kr > 0)
     {
         const LinearSystem& sys = startSystem_;
@@ -226,7 +219,7 @@ const LinearSystem& VarProProblem::buildSystem(const Theta& theta, LinearSystem&
 void VarProProblem::assembleSystem(const Theta& theta, LinearSystem& sys) const
 {
     assembleRows(theta, sys);
-    formNormalEquations(sys);
+    sys.formNormalEquations();
 }
 
 void VarProProblem::assembleRows(const Theta& theta, LinearSystem& sys) const
@@ -291,167 +284,8 @@ void VarProProblem::assembleRows(const Theta& theta, LinearSystem& sys) const
             }
         }
     });
-    auto &Sx = sys.Sx, &Sy = sys.Sy;
-    // A control radius's basis function can vanish on every node (the linear kernel's is zero
-    // inside its radius, and the outermost radius has no node beyond it): its column is then
-    // rounding, which the solve's equilibration would scale up to the others' size and fit as a
-    // weight of 1e10. Exactly zero, it is a direction the data leave undetermined.
-    std::vector<double> colMax(M);
-    for (int c = 0; c < M; c++)
-        colMax[c] = std::max(Sx.col(c).lpNorm<Eigen::Infinity>(), Sy.col(c).lpNorm<Eigen::Infinity>());
-    const double radialMax = M > 0 ? *std::max_element(colMax.begin(), colMax.end()) : 0.0;
-    for (int c = 0; c < M; c++)
-        if (colMax[c] <= kNegligibleColumn * radialMax)
-        {
-            Sx.col(c).setZero();
-            Sy.col(c).setZero();
-        }
-    applyRadialBasis(sys);
-}
-
-void VarProProblem::applyRadialBasis(LinearSystem& sys) const
-{
-    if (radialT_.size() == 0)
-        return;
-    sys.Sx.leftCols(sys.M) = sys.Sx.leftCols(sys.M) * radialT_;
-    sys.Sy.leftCols(sys.M) = sys.Sy.leftCols(sys.M) * radialT_;
-}
-
-// The radial columns psi_j share their low-order part (the quintic's is -20 rho_j^2 rho^3 - 2 rho^5
-// below every radius), so they are nearly collinear: 8 quintic radii on a grid target have a
-// condition number of 2.5e7, 6e14 in the normal matrix, whose weakest directions are then rounding
-// (measured, quintic fits of OpenCV's 13 chessboard views: leave-one-view-out 0.2427 px, 0.2408 px
-// with this). Combinations of them that are orthonormal on the start's nodes (from a QR of the
-// equilibrated columns, which does not square the condition) span the same profiles; the model
-// keeps the psi_j.
-Eigen::MatrixXd VarProProblem::orthonormalRadialBasis(const LinearSystem& sys)
-{
-    const int M = sys.M, N = sys.numNodes();
-    if (M < 2)
-        return Eigen::MatrixXd();
-    Eigen::MatrixXd B(2 * N, M);
-    B.topRows(N) = sys.Sx.leftCols(M);
-    B.bottomRows(N) = sys.Sy.leftCols(M);
-    const Eigen::VectorXd norms = B.colwise().norm().transpose();
-    // A column that vanishes on every node (zeroed above) stays an undetermined direction of its own.
-    if (!(norms.minCoeff() > 0))
-        return Eigen::MatrixXd();
-    const Eigen::MatrixXd Bs = B * norms.cwiseInverse().asDiagonal();
-    const Eigen::HouseholderQR<Eigen::MatrixXd> qr(Bs);
-    const Eigen::MatrixXd U = qr.matrixQR().topRows(M).triangularView<Eigen::Upper>();
-    if (!(U.diagonal().cwiseAbs().minCoeff() > 1e-14 * U.diagonal().cwiseAbs().maxCoeff()))
-        return Eigen::MatrixXd();
-    const Eigen::MatrixXd Uinv = U.triangularView<Eigen::Upper>().solve(Eigen::MatrixXd::Identity(M, M));
-    return norms.cwiseInverse().asDiagonal() * Uinv;
-}
-
-void VarProProblem::formNormalEquations(LinearSystem& sys) const
-{
-    const int M = sys.M, kr = sys.kr, q = sys.q;
-    const int P = M + 2 * kr + q, S = M + q;
-    auto &Sx = sys.Sx, &Sy = sys.Sy;
-    sys.N.setZero(P, P);
-    sys.g.setZero(P);
-    if (P == 0)   // a pure homography: nothing linear to solve (and no empty products for BLAS)
-        return;
-
-    sys.g = sys.designTransposeTimes(sys.t);
-    // Reduced layout: [radial (M) | lattice x (kr) | lattice y (kr) | tail (q)].
-    const auto col = [M, kr](int c) { return c < M ? c : c + 2 * kr; };   // S column -> reduced index
-    const Eigen::MatrixXd& A = sys.A;
-    if (S > 0)
-    {
-        const Eigen::MatrixXd NSS = Sx.transpose() * Sx + Sy.transpose() * Sy;
-        for (int a = 0; a < S; a++)
-            for (int b = 0; b < S; b++)
-                sys.N(col(a), col(b)) = NSS(a, b);
-    }
-    if (kr > 0)
-    {
-        auto G = sys.N.block(M, M, kr, kr);   // A^T A, formed in place
-        gramLowerUpdate(A, G);
-        G.triangularView<Eigen::StrictlyUpper>() = G.transpose();
-        sys.N.block(M + kr, M + kr, kr, kr) = G;
-        if (S > 0)
-        {
-            const Eigen::MatrixXd NSX = Sx.transpose() * A, NSY = Sy.transpose() * A;
-            for (int a = 0; a < S; a++)
-            {
-                sys.N.row(col(a)).segment(M, kr) = NSX.row(a);
-                sys.N.row(col(a)).segment(M + kr, kr) = NSY.row(a);
-                sys.N.col(col(a)).segment(M, kr) = NSX.row(a).transpose();
-                sys.N.col(col(a)).segment(M + kr, kr) = NSY.row(a).transpose();
-            }
-        }
-    }
-}
-
-Eigen::VectorXd LinearSystem::residual(const Eigen::VectorXd& beta) const
-{
-    Eigen::VectorXd r = t;
-    if (beta.size() > 0)
-        subtractDesignTimes(beta, r);
-    return r;
-}
-
-Eigen::MatrixXd LinearSystem::designTransposeTimes(const Eigen::Ref<const Eigen::MatrixXd>& X) const
-{
-    const int n = numNodes(), S = M + q;
-    CV_CheckEQ((int)X.rows(), 2 * n, "LinearSystem: X must have one row per data row");
-    Eigen::MatrixXd out(M + 2 * kr + q, X.cols());
-    const auto top = X.topRows(n), bottom = X.bottomRows(n);
-    if (S > 0)
-    {
-        const Eigen::MatrixXd XS = Sx.transpose() * top + Sy.transpose() * bottom;
-        out.topRows(M) = XS.topRows(M);
-        out.bottomRows(q) = XS.bottomRows(q);
-    }
-    if (kr > 0)
-    {
-        out.middleRows(M, kr) = product(A, top, true);
-        out.middleRows(M + kr, kr) = product(A, bottom, true);
-    }
-    return out;
-}
-
-void LinearSystem::subtractDesignTimes(const Eigen::MatrixXd& Y, Eigen::Ref<Eigen::MatrixXd> X) const
-{
-    const int n = numNodes(), S = M + q;
-    CV_CheckEQ((int)Y.rows(), M + 2 * kr + q, "LinearSystem: Y must have one row per linear parameter");
-    CV_CheckEQ((int)X.rows(), 2 * n, "LinearSystem: X must have one row per data row");
-    auto top = X.topRows(n), bottom = X.bottomRows(n);
-    if (S > 0)
-    {
-        Eigen::MatrixXd YS(S, Y.cols());
-        YS.topRows(M) = Y.topRows(M);
-        YS.bottomRows(q) = Y.bottomRows(q);
-        top.noalias() -= Sx * YS;
-        bottom.noalias() -= Sy * YS;
-    }
-    if (kr > 0)
-    {
-        top -= product(A, Y.middleRows(M, kr));
-        bottom -= product(A, Y.middleRows(M + kr, kr));
-    }
-}
-
-void LinearSystem::designRow(int r, double* out) const
-{
-    const int n = numNodes();
-    CV_CheckGE(r, 0, "LinearSystem: row out of range");
-    CV_CheckLT(r, 2 * n, "LinearSystem: row out of range");
-    const bool y = r >= n;
-    const int i = y ? r - n : r;
-    const auto& Sc = y ? Sy : Sx;
-    for (int c = 0; c < M; c++)
-        out[c] = Sc(i, c);
-    for (int c = 0; c < kr; c++)
-    {
-        out[M + c] = y ? 0.0 : A(i, c);
-        out[M + kr + c] = y ? A(i, c) : 0.0;
-    }
-    for (int c = 0; c < q; c++)
-        out[M + 2 * kr + c] = Sc(i, M + c);
+    sys.clearVanishingRadialColumns();
+    sys.applyRadialBasis(radialT_);
 }
 
 Eigen::VectorXd VarProProblem::solveWeights(const LinearSystem& sys, double smoothing, LinearSolveInfo* info) const
@@ -681,139 +515,6 @@ Theta VarProProblem::refine(const Theta& start, const TermCriteria& criteria) co
             break;
     }
     return unpack(x);
-}
-
-double VarProProblem::gcvError(const LinearSystem& sys, double smoothing) const
-{
-    const double n = (double)sys.t.size();
-    const int P = (int)sys.N.rows();
-    double rss = sys.t.squaredNorm(), df = 0;
-    if (P > 0)
-    {
-        Eigen::MatrixXd A = sys.N + smoothing * R_;
-        const PivotedLdlt ldlt(A);
-        Eigen::VectorXd beta = sys.g;
-        ldlt.solveInPlace(beta);
-        rss = std::max(rss - 2 * beta.dot(sys.g) + beta.dot(sys.N * beta), 0.0);
-        Eigen::MatrixXd hat = sys.N;
-        ldlt.solveInPlace(hat);
-        df = hat.trace();
-    }
-    const double denom = 1.0 - (df + numNonlinear()) / n;
-    if (!(denom > 0.05))
-        return std::numeric_limits<double>::infinity();
-    return std::sqrt(2 * rss / n) / denom;
-}
-
-RidgeSpectrum VarProProblem::ridgeSpectrum(const LinearSystem& sys) const
-{
-    return detail::ridgeSpectrum(sys.N, sys.g, sys.t.squaredNorm(), R_, sys.M, sys.kr, kMinSpectrumPivot);
-}
-
-double VarProProblem::gcvError(const LinearSystem& sys, const RidgeSpectrum& sp, double smoothing) const
-{
-    // A direction neither data nor regulariser pins down is left to the pivoted factorisations.
-    double rss = 0, df = 0;
-    if (!sp.valid || smoothing > 0.5 || !ridgePathAt(sp, smoothing, rss, df))
-        return gcvError(sys, smoothing);
-    const double n = (double)sys.t.size();
-    const double denom = 1.0 - (df + numNonlinear()) / n;
-    if (!(denom > 0.05))
-        return std::numeric_limits<double>::infinity();
-    return std::sqrt(2 * rss / n) / denom;
-}
-
-double VarProProblem::kfoldError(const LinearSystem& sys, double smoothing, int folds) const
-{
-    CV_CheckGE(folds, 2, "k-fold cross-validation needs at least 2 folds");
-    std::vector<int> order(numNodes_);
-    for (int i = 0; i < numNodes_; i++)
-        order[i] = i;
-    RNG rng(0x6d6f64656cULL);   // fixed: the same folds for every candidate
-    for (int i = numNodes_ - 1; i > 0; i--)
-        std::swap(order[i], order[rng.uniform(0, i + 1)]);
-
-    const int P = (int)sys.N.rows();
-    double err = 0;
-    for (int f = 0; f < folds; f++)
-    {
-        std::vector<int> rows;
-        for (int i = f; i < numNodes_; i += folds)
-        {
-            rows.push_back(order[i]);
-            rows.push_back(numNodes_ + order[i]);
-        }
-        Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> Bf(rows.size(), P);
-        Eigen::VectorXd tf(rows.size());
-        for (size_t r = 0; r < rows.size(); r++)
-        {
-            if (P > 0)
-                sys.designRow(rows[r], Bf.row(r).data());
-            tf[r] = sys.t[rows[r]];
-        }
-        if (P == 0)
-        {
-            err += tf.squaredNorm();
-            continue;
-        }
-        // Downdate the full normal equations instead of rebuilding them per fold.
-        const Eigen::MatrixXd Nf = sys.N - Bf.transpose() * Bf;
-        const Eigen::VectorXd gf = sys.g - Bf.transpose() * tf;
-        const Eigen::VectorXd beta = solveNormalRegularized(Nf, gf, smoothing, R_);
-        err += (tf - Bf * beta).squaredNorm();
-    }
-    return std::sqrt(err / numNodes_);
-}
-
-double VarProProblem::viewFoldError(const LinearSystem& sys, double smoothing) const
-{
-    const int P = (int)sys.N.rows();
-    double err = 0, dof = 0;
-    int first = 0;
-    for (const ViewData& view : views_)
-    {
-        const int n = (int)view.target.size();
-        Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> Bf(2 * n, std::max(P, 1));
-        Eigen::VectorXd e(2 * n);
-        // The 8 infinitesimal homographies of the ideal frame at the nodes, about their centroid
-        // and scaled to unit spread (conditioning only: the span is the same).
-        Eigen::MatrixXd J(2 * n, 8);
-        Point2d c(0, 0);
-        for (int i = 0; i < n; i++)
-            c += view.image[i] - Point2d(sys.t[first + i], sys.t[numNodes_ + first + i]);
-        c *= 1.0 / n;
-        double spread = 0;
-        for (int i = 0; i < n; i++)
-            spread += cv::norm(view.image[i] - Point2d(sys.t[first + i], sys.t[numNodes_ + first + i]) - c);
-        spread = std::max(spread / n, 1e-12);
-        for (int i = 0; i < n; i++)
-        {
-            const int rx = first + i, ry = numNodes_ + first + i;
-            if (P > 0)
-            {
-                sys.designRow(rx, Bf.row(i).data());
-                sys.designRow(ry, Bf.row(n + i).data());
-            }
-            e[i] = sys.t[rx];
-            e[n + i] = sys.t[ry];
-            const Point2d u = (view.image[i] - Point2d(sys.t[rx], sys.t[ry]) - c) * (1.0 / spread);
-            J.row(i) << 1, 0, u.x, u.y, 0, 0, -u.x * u.x, -u.x * u.y;
-            J.row(n + i) << 0, 1, 0, 0, u.x, u.y, -u.x * u.y, -u.y * u.y;
-        }
-        if (P > 0)
-        {
-            const Eigen::MatrixXd Nf = sys.N - Bf.transpose() * Bf;
-            const Eigen::VectorXd gf = sys.g - Bf.transpose() * e;
-            e -= Bf * solveNormalRegularized(Nf, gf, smoothing, R_);
-        }
-        const Eigen::HouseholderQR<Eigen::MatrixXd> qr(J);
-        const Eigen::MatrixXd Q = qr.householderQ() * Eigen::MatrixXd::Identity(2 * n, 8);
-        err += (e - Q * (Q.transpose() * e)).squaredNorm();
-        dof += 2 * n - 8;
-        first += n;
-    }
-    // Per node, as the other scores: a model at the noise gives sqrt(2) sigma.
-    return std::sqrt(2 * err / std::max(dof, 1.0));
 }
 
 DistortionModel VarProProblem::modelAt(const Theta& theta, const LinearSystem& sys, double smoothing,

@@ -3,16 +3,16 @@
 // of this distribution and at http://opencv.org/license.html.
 
 // Joint refinement of the centre of distortion and the view homographies with every RBF weight
-// solved linearly inside (variable projection), and the cross-validation scores computed from the
-// same normal equations (internal).
+// solved linearly inside (variable projection) (internal).
 
 #ifndef OPENCV_MICRODISTORT_REFINEMENT_HPP
 #define OPENCV_MICRODISTORT_REFINEMENT_HPP
 
+#include "cross_validation.hpp"
+#include "linear_system.hpp"
 #include "model_state.hpp"
 #include "rbf.hpp"
 #include "regularized_solve.hpp"
-#include "ridge_path.hpp"
 #include <Eigen/Core>
 
 namespace cv {
@@ -49,34 +49,6 @@ struct Theta
     2 of them, tens of px). */
 CV_EXPORTS Theta transferTheta(const Theta& theta, const std::vector<ViewData>& from, const std::vector<ViewData>& to);
 
-/** Normal equations of the linear part at a fixed Theta. Rows of the data are the x residuals of
-    every node, then the y residuals. The 2N x P design B is not stored: it is the block matrix
-        [ Sx_radial  A  0  Sx_tail ]
-        [ Sy_radial  0  A  Sy_tail ]
-    in the reduced parameter layout [radial (M) | lattice x (kr) | lattice y (kr) | tail (q)], with A
-    the kernel matrix of the lattice on the side-condition null space (a lattice weight for x acts
-    only on x rows, one for y only on y rows), and the products with it are taken block by block. */
-struct CV_EXPORTS LinearSystem
-{
-    Eigen::VectorXd t;      //!< 2N targets d - u (px): x of every node, then y
-    Eigen::MatrixXd N;      //!< B^T B
-    Eigen::VectorXd g;      //!< B^T t
-    /** Radial and tail columns [radial (M) | tail (q)] of the x and y rows (N x (M + q)). */
-    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> Sx, Sy;
-    Eigen::MatrixXd A;      //!< N x kr lattice columns
-    int M = 0, kr = 0, q = 0;   //!< radial, reduced lattice (per coordinate) and tail columns
-
-    int numNodes() const { return (int)t.size() / 2; }
-    /** t - B beta: the data residuals at the weights beta. */
-    Eigen::VectorXd residual(const Eigen::VectorXd& beta) const;
-    /** B^T X for X with 2N rows (rows as in t). */
-    Eigen::MatrixXd designTransposeTimes(const Eigen::Ref<const Eigen::MatrixXd>& X) const;
-    /** X -= B Y for Y with P rows. */
-    void subtractDesignTimes(const Eigen::MatrixXd& Y, Eigen::Ref<Eigen::MatrixXd> X) const;
-    /** Row r of B (rows as in t) into out (P entries). */
-    void designRow(int r, double* out) const;
-};
-
 /** Variable-projection problem for one configuration. */
 class CV_EXPORTS VarProProblem
 {
@@ -104,24 +76,8 @@ public:
     /** Ridge-regularised weights (reduced layout) for the given normal equations and smoothing. */
     Eigen::VectorXd solveWeights(const LinearSystem& sys, double smoothing, LinearSolveInfo* info = nullptr) const;
 
-    /** Generalised cross-validation error (RMS px of held-out 2-D residuals) at theta for `smoothing`:
-        sqrt(2 RSS / n) / (1 - (df + n_theta) / n), df = trace of the hat matrix. */
-    double gcvError(const LinearSystem& sys, double smoothing) const;
-    /** The same from the spectrum of sys (ridgeSpectrum()); falls back to the direct formula when the
-        spectrum is not valid. */
-    double gcvError(const LinearSystem& sys, const RidgeSpectrum& spectrum, double smoothing) const;
-    /** The ridge path of sys (ridge_path.hpp): the lattice's x and y blocks share their Gram matrix
-        and regulariser. */
-    RidgeSpectrum ridgeSpectrum(const LinearSystem& sys) const;
-    /** k-fold cross-validation error (RMS px over held-out nodes) at theta, folds drawn by node. */
-    double kfoldError(const LinearSystem& sys, double smoothing, int folds) const;
-    /** Leave-one-view-out error at theta: each view's nodes predicted from the weights solved
-        without them, after the best homography of that view (to first order: the residual less its
-        projection on the 8 infinitesimal homographies at the nodes' ideal positions), as RMS px per
-        node over the residual degrees of freedom, 2 n - 8 per view of n nodes. A model that fits
-        what one view's corners share (their perspective, a detector's bias in that pose) does not
-        carry over to the others, which node folds cannot see. */
-    double viewFoldError(const LinearSystem& sys, double smoothing) const;
+    /** The cross-validation scores of this problem's systems (valid while the problem lives). */
+    CrossValidation crossValidation() const { return CrossValidation(R_, numNonlinear(), views_); }
     int numViews() const { return (int)views_.size(); }
 
     /** The model at theta with weights from `smoothing`, without a covariance; beta, if given,
@@ -160,9 +116,6 @@ private:
     Eigen::MatrixXd reducedToFull(const DistortionModel& m) const;
     void assembleSystem(const Theta& theta, LinearSystem& sys) const;   // buildSystem() without the copy
     void assembleRows(const Theta& theta, LinearSystem& sys) const;     // t, Sx, Sy and A
-    void formNormalEquations(LinearSystem& sys) const;                  // N and g from the rows
-    void applyRadialBasis(LinearSystem& sys) const;                     // radial columns times radialT_
-    static Eigen::MatrixXd orthonormalRadialBasis(const LinearSystem& sys);
 
     const std::vector<ViewData>& views_;
     DistortionModel base_;         // structure (radii, lattice, quadratic) with zero weights

@@ -65,7 +65,7 @@ TEST(Microdistort_Refinement, stops_at_the_optimum_when_the_tolerance_cannot_be_
 // The ridge path solves the lattice's x and y blocks in tridiagonal form and the free columns (radial
 // and tail) through their Schur complement, which has to agree with factorising the whole system,
 // with and without free columns.
-TEST(Microdistort_Refinement, spectral_gcv_matches_direct)
+TEST(Microdistort_CrossValidation, spectral_gcv_matches_direct)
 {
     const LatticeProblemFixture f(50);
     for (int variant = 0; variant < 3; variant++)
@@ -78,7 +78,8 @@ TEST(Microdistort_Refinement, spectral_gcv_matches_direct)
         cfg.lattice = Size(8, 6);
         const VarProProblem problem(f.views, f.base, cfg, f.start, true, 0);
         const LinearSystem sys = problem.buildSystem(f.start);
-        const RidgeSpectrum spectrum = problem.ridgeSpectrum(sys);
+        const CrossValidation scores = problem.crossValidation();
+        const RidgeSpectrum spectrum = scores.ridgeSpectrum(sys);
         ASSERT_TRUE(spectrum.valid);
         ASSERT_EQ(sys.kr, spectrum.diag.size());
         ASSERT_EQ(sys.M + sys.q, spectrum.NFF.rows());
@@ -86,7 +87,7 @@ TEST(Microdistort_Refinement, spectral_gcv_matches_direct)
         {
             const double s = std::pow(10.0, 0.5 * e);
             SCOPED_TRACE(cv::format("smoothing %g", s));
-            const double direct = problem.gcvError(sys, s), spectral = problem.gcvError(sys, spectrum, s);
+            const double direct = scores.gcvError(sys, s), spectral = scores.gcvError(sys, spectrum, s);
             ASSERT_TRUE(std::isfinite(direct));
             EXPECT_NEAR(direct, spectral, 1e-7 * direct);
         }
@@ -143,14 +144,55 @@ TEST(Microdistort_Refinement, lattice_side_conditions_follow_the_kernel)
     }
 }
 
-TEST(Microdistort_Refinement, spectral_gcv_without_linear_part)
+TEST(Microdistort_CrossValidation, spectral_gcv_without_linear_part)
 {
     const LatticeProblemFixture f(80);
     const VarProProblem problem(f.views, f.base, ModelConfig(), f.start, false, 0);   // homography only
     const LinearSystem sys = problem.buildSystem(f.start);
-    const RidgeSpectrum spectrum = problem.ridgeSpectrum(sys);
+    const CrossValidation scores = problem.crossValidation();
+    const RidgeSpectrum spectrum = scores.ridgeSpectrum(sys);
     ASSERT_TRUE(spectrum.valid);
-    EXPECT_EQ(problem.gcvError(sys, 1e-6), problem.gcvError(sys, spectrum, 1e-6));
+    EXPECT_EQ(scores.gcvError(sys, 1e-6), scores.gcvError(sys, spectrum, 1e-6));
+}
+
+// With one fold per node, k-fold is leave-one-node-out whatever the folds' order, so the downdated
+// normal equations must give what a least-squares solve on the other nodes' rows gives.
+TEST(Microdistort_CrossValidation, kfold_with_a_fold_per_node_is_leave_one_out)
+{
+    const LatticeProblemFixture f(90);
+    ModelConfig cfg;
+    cfg.numRadii = 3;
+    cfg.quadratic = true;
+    cfg.lattice = Size(5, 4);
+    const VarProProblem problem(f.views, f.base, cfg, f.start, true, 0);
+    const LinearSystem sys = problem.buildSystem(f.start);
+    const int n = sys.numNodes(), P = (int)sys.N.rows();
+    ASSERT_GT(2 * n, 4 * P);
+    Eigen::MatrixXd B(2 * n, P);
+    std::vector<double> row(P);
+    for (int r = 0; r < 2 * n; r++)
+    {
+        sys.designRow(r, row.data());
+        B.row(r) = Eigen::Map<const Eigen::RowVectorXd>(row.data(), P);
+    }
+    double err = 0;
+    for (int i = 0; i < n; i++)
+    {
+        Eigen::MatrixXd Bi(2 * n - 2, P);
+        Eigen::VectorXd ti(2 * n - 2);
+        for (int r = 0, k = 0; r < 2 * n; r++)
+            if (r != i && r != n + i)
+            {
+                Bi.row(k) = B.row(r);
+                ti[k++] = sys.t[r];
+            }
+        const Eigen::VectorXd beta = Bi.colPivHouseholderQr().solve(ti);
+        err += std::pow(sys.t[i] - B.row(i).dot(beta), 2) + std::pow(sys.t[n + i] - B.row(n + i).dot(beta), 2);
+    }
+    const double loo = std::sqrt(err / n);
+    EXPECT_NEAR(problem.crossValidation().kfoldError(sys, 0, n), loo, 1e-6 * loo);
+    // Fewer, larger folds hold out more of the lattice's support: never a smaller error here.
+    EXPECT_GT(problem.crossValidation().kfoldError(sys, 0, 2), loo);
 }
 
 TEST(Microdistort_Refinement, structured_design_products_match_dense_design)

@@ -1,0 +1,165 @@
+// This file is part of OpenCV project.
+// It is subject to the license terms in the LICENSE file found in the top-level directory
+// of this distribution and at http://opencv.org/license.html.
+
+#include "precomp.hpp"
+#include "cross_validation.hpp"
+#include "dense_products.hpp"
+
+#include <Eigen/Dense>
+
+namespace cv {
+namespace microdistort {
+namespace detail {
+
+namespace {
+
+// Smallest pivot (relative to the largest) of the equilibrated lattice block G + E for which the
+// tridiagonal ridge path is trusted: the threshold of the weight solves (regularized_solve.cpp).
+const double kMinSpectrumPivot = 1e-12;
+
+// RMS px of held-out 2-D residuals from the residual sum of squares of n data rows and the
+// parameters' effective number.
+double gcvScore(double rss, double parameters, double n)
+{
+    const double denom = 1.0 - parameters / n;
+    if (!(denom > 0.05))
+        return std::numeric_limits<double>::infinity();
+    return std::sqrt(2 * rss / n) / denom;
+}
+
+} // namespace
+
+CrossValidation::CrossValidation(const Eigen::MatrixXd& regulariser, int numNonlinear,
+                                 const std::vector<ViewData>& views)
+    : R_(regulariser), numNonlinear_(numNonlinear), views_(views)
+{
+}
+
+double CrossValidation::gcvError(const LinearSystem& sys, double smoothing) const
+{
+    const int P = (int)sys.N.rows();
+    double rss = sys.t.squaredNorm(), df = 0;
+    if (P > 0)
+    {
+        Eigen::MatrixXd A = sys.N + smoothing * R_;
+        const PivotedLdlt ldlt(A);
+        Eigen::VectorXd beta = sys.g;
+        ldlt.solveInPlace(beta);
+        rss = std::max(rss - 2 * beta.dot(sys.g) + beta.dot(sys.N * beta), 0.0);
+        Eigen::MatrixXd hat = sys.N;
+        ldlt.solveInPlace(hat);
+        df = hat.trace();
+    }
+    return gcvScore(rss, df + numNonlinear_, (double)sys.t.size());
+}
+
+RidgeSpectrum CrossValidation::ridgeSpectrum(const LinearSystem& sys) const
+{
+    return detail::ridgeSpectrum(sys.N, sys.g, sys.t.squaredNorm(), R_, sys.M, sys.kr, kMinSpectrumPivot);
+}
+
+double CrossValidation::gcvError(const LinearSystem& sys, const RidgeSpectrum& sp, double smoothing) const
+{
+    // A direction neither data nor regulariser pins down is left to the pivoted factorisations.
+    double rss = 0, df = 0;
+    if (!sp.valid || smoothing > 0.5 || !ridgePathAt(sp, smoothing, rss, df))
+        return gcvError(sys, smoothing);
+    return gcvScore(rss, df + numNonlinear_, (double)sys.t.size());
+}
+
+double CrossValidation::kfoldError(const LinearSystem& sys, double smoothing, int folds) const
+{
+    CV_CheckGE(folds, 2, "k-fold cross-validation needs at least 2 folds");
+    const int nodes = sys.numNodes();
+    std::vector<int> order(nodes);
+    for (int i = 0; i < nodes; i++)
+        order[i] = i;
+    RNG rng(0x6d6f64656cULL);   // fixed: the same folds for every candidate
+    for (int i = nodes - 1; i > 0; i--)
+        std::swap(order[i], order[rng.uniform(0, i + 1)]);
+
+    const int P = (int)sys.N.rows();
+    double err = 0;
+    for (int f = 0; f < folds; f++)
+    {
+        std::vector<int> rows;
+        for (int i = f; i < nodes; i += folds)
+        {
+            rows.push_back(order[i]);
+            rows.push_back(nodes + order[i]);
+        }
+        Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> Bf(rows.size(), P);
+        Eigen::VectorXd tf(rows.size());
+        for (size_t r = 0; r < rows.size(); r++)
+        {
+            if (P > 0)
+                sys.designRow(rows[r], Bf.row(r).data());
+            tf[r] = sys.t[rows[r]];
+        }
+        if (P == 0)
+        {
+            err += tf.squaredNorm();
+            continue;
+        }
+        // Downdate the full normal equations instead of rebuilding them per fold.
+        const Eigen::MatrixXd Nf = sys.N - Bf.transpose() * Bf;
+        const Eigen::VectorXd gf = sys.g - Bf.transpose() * tf;
+        const Eigen::VectorXd beta = solveNormalRegularized(Nf, gf, smoothing, R_);
+        err += (tf - Bf * beta).squaredNorm();
+    }
+    return std::sqrt(err / nodes);
+}
+
+double CrossValidation::viewFoldError(const LinearSystem& sys, double smoothing) const
+{
+    const int P = (int)sys.N.rows(), nodes = sys.numNodes();
+    double err = 0, dof = 0;
+    int first = 0;
+    for (const ViewData& view : views_)
+    {
+        const int n = (int)view.target.size();
+        Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> Bf(2 * n, std::max(P, 1));
+        Eigen::VectorXd e(2 * n);
+        // The 8 infinitesimal homographies of the ideal frame at the nodes, about their centroid
+        // and scaled to unit spread (conditioning only: the span is the same).
+        Eigen::MatrixXd J(2 * n, 8);
+        Point2d c(0, 0);
+        for (int i = 0; i < n; i++)
+            c += view.image[i] - Point2d(sys.t[first + i], sys.t[nodes + first + i]);
+        c *= 1.0 / n;
+        double spread = 0;
+        for (int i = 0; i < n; i++)
+            spread += cv::norm(view.image[i] - Point2d(sys.t[first + i], sys.t[nodes + first + i]) - c);
+        spread = std::max(spread / n, 1e-12);
+        for (int i = 0; i < n; i++)
+        {
+            const int rx = first + i, ry = nodes + first + i;
+            if (P > 0)
+            {
+                sys.designRow(rx, Bf.row(i).data());
+                sys.designRow(ry, Bf.row(n + i).data());
+            }
+            e[i] = sys.t[rx];
+            e[n + i] = sys.t[ry];
+            const Point2d u = (view.image[i] - Point2d(sys.t[rx], sys.t[ry]) - c) * (1.0 / spread);
+            J.row(i) << 1, 0, u.x, u.y, 0, 0, -u.x * u.x, -u.x * u.y;
+            J.row(n + i) << 0, 1, 0, 0, u.x, u.y, -u.x * u.y, -u.y * u.y;
+        }
+        if (P > 0)
+        {
+            const Eigen::MatrixXd Nf = sys.N - Bf.transpose() * Bf;
+            const Eigen::VectorXd gf = sys.g - Bf.transpose() * e;
+            e -= Bf * solveNormalRegularized(Nf, gf, smoothing, R_);
+        }
+        const Eigen::HouseholderQR<Eigen::MatrixXd> qr(J);
+        const Eigen::MatrixXd Q = qr.householderQ() * Eigen::MatrixXd::Identity(2 * n, 8);
+        err += (e - Q * (Q.transpose() * e)).squaredNorm();
+        dof += 2 * n - 8;
+        first += n;
+    }
+    // Per node, as the other scores: a model at the noise gives sqrt(2) sigma.
+    return std::sqrt(2 * err / std::max(dof, 1.0));
+}
+
+}}} // namespace cv::microdistort::detail
