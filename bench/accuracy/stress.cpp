@@ -177,7 +177,42 @@ struct SeedResult
     std::string bestName, summary;
     bool reliable = true;
     int moved = 0, missed = 0;   // corrupted nodes displaced by more than 1 px, and those the model used
+    // Share of the test points inside the node hull, and of all of them, whose frame-free error is
+    // within 3 times the standard deviation computeUncertaintyMap() reports there (uncertaintyCoverage()).
+    double coveredInside = 0, coveredAll = 0;
 };
+
+// The true error of each test point (after the frame-free homography of the score) against 3 times
+// the uncertainty map at its corrected position; points corrected outside the image, where the map
+// says nothing, are left out.
+void uncertaintyCoverage(const GenericDistortion& model, const DenseTestPoints& pts, const cv::Matx33d& H,
+                         cv::Size size, double& inside, double& all)
+{
+    std::vector<cv::Point2d> corrected;
+    model.undistortPoints(pts.distorted, corrected);
+    cv::Mat sd;
+    model.computeUncertaintyMap(size, sd);
+    int nInside = 0, nAll = 0, okInside = 0, okAll = 0;
+    for (size_t i = 0; i < corrected.size(); i++)
+    {
+        const cv::Point2d c = corrected[i];
+        const cv::Vec3d h = H * cv::Vec3d(c.x, c.y, 1.0);
+        const double err = cv::norm(cv::Point2d(h[0] / h[2], h[1] / h[2]) - pts.ideal[i]);
+        const int x = cvRound(c.x), y = cvRound(c.y);
+        if (!(x >= 0 && y >= 0 && x < size.width && y < size.height))
+            continue;
+        const bool ok = std::isfinite(err) && err <= 3.0 * sd.at<float>(y, x);
+        nAll++;
+        okAll += ok;
+        if (pts.insideHull[i])
+        {
+            nInside++;
+            okInside += ok;
+        }
+    }
+    inside = nInside ? (double)okInside / nInside : 1.0;
+    all = nAll ? (double)okAll / nAll : 1.0;
+}
 
 SeedResult runSeed(const Cell& cell, cv::Size size, uint64 seed)
 {
@@ -220,6 +255,7 @@ SeedResult runSeed(const Cell& cell, cv::Size size, uint64 seed)
     r.ours = ours.error.rmsInside;
     r.summary = ours.summary;
     r.reliable = model->isReliable();
+    uncertaintyCoverage(*model, pts, ours.error.homography, size, r.coveredInside, r.coveredAll);
     const std::vector<ModelScore> anchors = scoreAnchors(view.objectPoints2d, view.imagePoints, size, pts, ANCHOR_FAMILY_ANY);
     const int b = bestScore(anchors, ANCHOR_FAMILY_ANY);
     r.best = anchors[b].error.rmsInside;
@@ -257,20 +293,24 @@ int runStress(const StressOptions& o)
     const std::vector<Cell> cells = makeCells(o.size, o.families);
     const std::string csvPath = cv::utils::fs::join(o.out, "stress.csv");
     std::ofstream csv(csvPath.c_str());
-    csv << "family,cell,seed,nodes,ours,best_anchor,best_rms,ratio,reliable,clean,oracle,moved,missed,summary\n";
+    csv << "family,cell,seed,nodes,ours,best_anchor,best_rms,ratio,reliable,clean,oracle,moved,missed,"
+           "covered_inside,covered_all,summary\n";
     std::printf("\n=== stress: %dx%d, sigma 0.05 px unless said, %d seeds a cell; RMS px inside the node hull ===\n"
                 "ratio = mean ours / mean best anchor of each seed; worst = max over seeds of ours / best anchor "
                 "of that seed\n", o.size.width, o.size.height, o.seeds);
     std::printf("dirty/cln = worst over seeds of ours on corrupted nodes / ours on the clean ones; /orcl = the same "
                 "against ours on the clean nodes less the corrupted ones (what a perfect rejection leaves); missed = "
                 "corrupted nodes displaced > 1 px that the fit used / all of them\n");
-    std::printf("%-10s %-26s %6s %8s %-9s %8s %6s %6s %5s %9s %5s %6s  %s\n", "family", "cell", "nodes", "ours", "best",
-                "best rms", "ratio", "worst", "unrel", "dirty/cln", "/orcl", "missed", "checks");
+    std::printf("3sd in/all = least share over seeds of the test points, inside the node hull / all that the "
+                "correction maps into the image, whose error is within 3 times computeUncertaintyMap()'s standard "
+                "deviation\n");
+    std::printf("%-10s %-26s %6s %8s %-9s %8s %6s %6s %5s %9s %5s %6s %11s  %s\n", "family", "cell", "nodes", "ours",
+                "best", "best rms", "ratio", "worst", "unrel", "dirty/cln", "/orcl", "missed", "3sd in/all", "checks");
     int failed = 0;
     const int64 t0 = cv::getTickCount();
     for (const Cell& cell : cells)
     {
-        double ours = 0, best = 0, worst = 0, worstClean = 0, worstOracle = 0;
+        double ours = 0, best = 0, worst = 0, worstClean = 0, worstOracle = 0, coveredInside = 1, coveredAll = 1;
         int nodes = 0, unreliable = 0, moved = 0, missed = 0;
         std::map<std::string, int> bestNames;
         for (int k = 0; k < o.seeds; k++)
@@ -289,9 +329,12 @@ int runStress(const StressOptions& o)
             }
             moved += r.moved;
             missed += r.missed;
+            coveredInside = std::min(coveredInside, r.coveredInside);
+            coveredAll = std::min(coveredAll, r.coveredAll);
             csv << cell.family << ",\"" << cell.label << "\"," << k << "," << r.nodes << "," << r.ours << ","
                 << r.bestName << "," << r.best << "," << r.ours / r.best << "," << (int)r.reliable << "," << r.clean << ","
-                << r.oracle << "," << r.moved << "," << r.missed << ",\"" << r.summary << "\"\n" << std::flush;
+                << r.oracle << "," << r.moved << "," << r.missed << "," << r.coveredInside << "," << r.coveredAll << ",\""
+                << r.summary << "\"\n" << std::flush;
         }
         const std::string bestName = std::max_element(bestNames.begin(), bestNames.end(),
             [](const std::pair<const std::string, int>& a, const std::pair<const std::string, int>& b) {
@@ -303,15 +346,16 @@ int runStress(const StressOptions& o)
         };
         check(worst <= 1.25, "worst<=1.25");
         check(ours <= best, "mean<=1");
+        check(coveredInside >= 0.95 && coveredAll >= 0.95, "3sd>=95%");
         std::string outl = "-";
         if (worstClean > 0)
         {
             check(worstClean <= 1.25 && missed == 0, "<=1.25xclean, all found");
             outl = cv::format("%.2f  %.2f %6s", worstClean, worstOracle, cv::format("%d/%d", missed, moved).c_str());
         }
-        std::printf("%-10s %-26s %6d %8.4f %-9s %8.4f %6.2f %6.2f %5d %22s  %s\n", cell.family.c_str(),
+        std::printf("%-10s %-26s %6d %8.4f %-9s %8.4f %6.2f %6.2f %5d %22s %5.3f/%5.3f  %s\n", cell.family.c_str(),
                     cell.label.c_str(), nodes, ours, bestName.c_str(), best, ours / best, worst, unreliable,
-                    outl.c_str(), checks.c_str());
+                    outl.c_str(), coveredInside, coveredAll, checks.c_str());
         std::fflush(stdout);
     }
     std::printf("stress: %d check(s) failed, %.0f s; wrote %s\n", failed,
