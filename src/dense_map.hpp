@@ -88,12 +88,14 @@ CV_EXPORTS void computeUndistortMaps(const DistortionModel& model, Size size, co
 
 
 /** Per output pixel, the standard deviation (px) of the ideal position D^-1(d) propagated from the
-    covariance of the linear parameters: sqrt(trace(J^-1 B Sigma B^T J^-T)). CV_32FC1. Exact on a grid
+    covariance of the linear parameters, sqrt(trace(J^-1 B Sigma B^T J^-T)), and from the COD's
+    standard deviation centerStdDev (CenterVariance; (0, 0) = none). CV_32FC1. Exact on a grid
     of UNCERTAINTY_GRID_STEP px (last row and column included), bilinear in between (measured ~1e-3 of
     the value for a full covariance; near a zero of a rank-deficient one, e.g. a single parameter, up
     to a quarter of the change over one step); NaN where J is singular or the pixel has no ideal
     point. Throws when model.covariance is empty. */
-CV_EXPORTS void computeUncertainty(const DistortionModel& model, Size size, const Matx33d& Pinv, OutputArray stddev);
+CV_EXPORTS void computeUncertainty(const DistortionModel& model, Size size, const Matx33d& Pinv, OutputArray stddev,
+                                  Point2d centerStdDev = Point2d());
 
 /** Homography P (ideal frame -> output image) in the sense of cv::getOptimalNewCameraMatrix:
     alpha = 0 keeps only valid pixels, alpha = 1 keeps every source pixel. The image border (and an

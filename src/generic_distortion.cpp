@@ -258,7 +258,7 @@ public:
     {
         checkFitted();
         checkImageSize(size, "the map size");
-        computeUncertainty(state_.model, size, projectionInverse(newProjection), stddev);
+        computeUncertainty(state_.model, size, projectionInverse(newProjection), stddev, state_.centerStdDev);
     }
 
     Params getParams() const CV_OVERRIDE { return state_.params; }

@@ -4,6 +4,7 @@
 
 #include "precomp.hpp"
 #include "dense_map.hpp"
+#include "center_variance.hpp"
 
 namespace cv {
 namespace microdistort {
@@ -27,15 +28,16 @@ Mat covarianceFactor(const Mat& cov)
     return F;
 }
 
-/** sqrt(trace(J^-1 B Sigma B^T J^-T)) at ideal point u; bx, by are scratch of length P. */
-double pointStddev(const DistortionModel& model, const Mat& F, Point2d u, double* bx, double* by)
+/** trace(J^-1 B Sigma B^T J^-T) at ideal point u, NaN where J is singular; leaves J^-1 in Ji and
+    the basis at u in bx, by (scratch of length P). */
+double pointVariance(const DistortionModel& model, const Mat& F, Point2d u, double* bx, double* by, Matx22d& Ji)
 {
     Matx22d J;
     model.forward(u, J);
     const double det = J(0, 0) * J(1, 1) - J(0, 1) * J(1, 0);
     if (det == 0)
         return std::numeric_limits<double>::quiet_NaN();
-    const Matx22d Ji(J(1, 1) / det, -J(0, 1) / det, -J(1, 0) / det, J(0, 0) / det);
+    Ji = Matx22d(J(1, 1) / det, -J(0, 1) / det, -J(1, 0) / det, J(0, 0) / det);
     model.basis(u, bx, by);
     // With B Sigma B^T = sum_k (a_k, c_k)(a_k, c_k)^T the trace is sum_k |Ji (a_k, c_k)|^2.
     double tr = 0;
@@ -51,7 +53,24 @@ double pointStddev(const DistortionModel& model, const Mat& F, Point2d u, double
         const double gx = Ji(0, 0) * a + Ji(0, 1) * c, gy = Ji(1, 0) * a + Ji(1, 1) * c;
         tr += gx * gx + gy * gy;
     }
-    return std::sqrt(tr);
+    return tr;
+}
+
+/** Ideal points of every step-th grid node in each direction, step chosen for at most about
+    maxPoints of them: where the COD's share re-fits the weights. */
+std::vector<Point2d> samplePoints(const std::vector<int>& gx, const std::vector<int>& gy, const Matx33d& Pinv,
+                                  int maxPoints)
+{
+    const int step = std::max(1, cvCeil(std::sqrt(gx.size() * (double)gy.size() / maxPoints)));
+    std::vector<Point2d> samples;
+    for (size_t j = 0; j < gy.size(); j += step)
+        for (size_t i = 0; i < gx.size(); i += step)
+        {
+            Point2d u;
+            if (outputToIdeal(Pinv, gx[i], gy[j], u))
+                samples.push_back(u);
+        }
+    return samples;
 }
 
 /** Grid coordinates 0, step, 2 step, ... and n - 1 (always included). */
@@ -81,7 +100,8 @@ void cellWeights(const std::vector<int>& g, int n, std::vector<int>& cell, std::
 
 } // namespace
 
-void computeUncertainty(const DistortionModel& model, Size size, const Matx33d& Pinv, OutputArray _stddev)
+void computeUncertainty(const DistortionModel& model, Size size, const Matx33d& Pinv, OutputArray _stddev,
+                        Point2d centerStdDev)
 {
     CV_INSTRUMENT_REGION();
     CV_Assert(!model.empty());
@@ -100,6 +120,8 @@ void computeUncertainty(const DistortionModel& model, Size size, const Matx33d& 
     const int nx = (int)gx.size(), ny = (int)gy.size();
     const int P = std::max(model.numLinear(), 1);
 
+    // 2048 points: the re-fit of the COD's share then costs about as much as the exact grid.
+    const CenterVariance center(model, centerStdDev, samplePoints(gx, gy, Pinv, 2048));
     Mat nodes(ny, nx, CV_64FC1);
     parallel_for_(Range(0, ny), [&](const Range& rows) {
         std::vector<double> b(2 * (size_t)P);
@@ -109,8 +131,13 @@ void computeUncertainty(const DistortionModel& model, Size size, const Matx33d& 
             for (int i = 0; i < nx; i++)
             {
                 Point2d u;
-                out[i] = outputToIdeal(Pinv, gx[i], gy[j], u) ? pointStddev(model, F, u, b.data(), b.data() + P)
-                                                               : std::numeric_limits<double>::quiet_NaN();
+                Matx22d Ji;
+                double var = std::numeric_limits<double>::quiet_NaN();
+                if (outputToIdeal(Pinv, gx[i], gy[j], u))
+                    var = pointVariance(model, F, u, b.data(), b.data() + P, Ji);
+                if (std::isfinite(var))
+                    var += center.at(u, Ji, b.data(), b.data() + P);
+                out[i] = std::sqrt(var);
             }
         }
     }, nx * (double)ny * P / 65536.0);

@@ -5,6 +5,7 @@
 #include "test_precomp.hpp"
 #include "test_models.hpp"
 #include "test_truths.hpp"
+#include "test_frame_free_error.hpp"
 #include "../src/dense_map.hpp"
 
 namespace opencv_test { namespace {
@@ -219,6 +220,44 @@ TEST(Microdistort_Uncertainty, grows_outside_the_nodes)
     EXPECT_GT(meanInside, 0.0);
     // Extrapolation over half the node extent: the polynomial/RBF terms grow at least ~(2x)^2.
     EXPECT_GT(corners, 3 * meanInside);
+}
+
+// The map is a standard deviation a user can take at its word: over noise seeds, the frame-free error
+// of the correction lies within 3 of them at nearly every point inside the node hull. Conditional on
+// the COD it did not: it vanishes at the COD, where every radial basis function does, and about 40 %
+// of the points were outside 3 standard deviations.
+TEST(Microdistort_Uncertainty, three_standard_deviations_cover_the_error)
+{
+    const Size sz(1224, 1024);
+    const Ptr<DistortionTruth> truth = makeBrownConradyTruth(sz);
+    int inside = 0, covered = 0;
+    for (int seed = 0; seed < 8; seed++)
+    {
+        RNG rng(0x3c0 + seed);
+        const SyntheticView v = makeGridView(*truth, sz, 60, 0.05, rng);
+        Ptr<cv::microdistort::GenericDistortion> model = cv::microdistort::GenericDistortion::create();
+        model->fit(v.objectPoints2d, v.imagePoints, sz);
+        ASSERT_GT(model->getNumControlRadii(), 0);
+        ASSERT_EQ(0, model->getControlLattice().area());
+        const DenseTestPoints pts = makeDenseTestPoints(*truth, sz, v.imagePoints, 24);
+        const FrameFreeError e = frameFreeError(model, pts);
+        std::vector<Point2d> corrected;
+        model->undistortPoints(pts.distorted, corrected);
+        Mat sd;
+        model->computeUncertaintyMap(sz, sd);
+        for (size_t i = 0; i < corrected.size(); i++)
+        {
+            const int x = cvRound(corrected[i].x), y = cvRound(corrected[i].y);
+            if (!pts.insideHull[i] || x < 0 || y < 0 || x >= sz.width || y >= sz.height)
+                continue;
+            const Vec3d h = e.homography * Vec3d(corrected[i].x, corrected[i].y, 1.0);
+            const double err = cv::norm(Point2d(h[0] / h[2], h[1] / h[2]) - pts.ideal[i]);
+            inside++;
+            covered += err <= 3 * sd.at<float>(y, x);
+        }
+    }
+    ASSERT_GT(inside, 1000);
+    EXPECT_GE(covered, 0.95 * inside) << covered << " of " << inside << " points within 3 sd";
 }
 
 }} // namespace

@@ -270,8 +270,11 @@ public:
     */
     CV_WRAP virtual Mat getOptimalNewProjection(double alpha, Size newSize = Size()) const = 0;
 
-    /** @brief Per-pixel standard deviation (px) of the correction, propagated from the fit.
-    Large values mark where the model extrapolates (outside the convex hull of the nodes).
+    /** @brief Per-pixel standard deviation (px) of the correction, propagated from the fit: from the
+    covariance of the model's weights and from the centre of distortion's (getCenterStdDev()). It
+    describes the noise of the fit, not a model that cannot follow the lens, and leaves out what a
+    homography of the corrected image would absorb. Large values mark where the model extrapolates
+    (outside the convex hull of the nodes).
     @param size size of the output map.
     @param stddev output CV_32FC1 map.
     @param newProjection optional 3 x 3 homography from the ideal frame to the output image.
