@@ -15,6 +15,15 @@ namespace {
 
 const double kCenterStepPx = 1e-3;   // central differences of D in the COD
 
+// The 8 infinitesimal homographies at normalised point p, x and y rows.
+void homographyRows(Point2d p, double* hx, double* hy)
+{
+    const double rx[8] = { 1, 0, p.x, p.y, 0, 0, -p.x * p.x, -p.x * p.y };
+    const double ry[8] = { 0, 1, 0, 0, p.x, p.y, -p.x * p.y, -p.y * p.y };
+    std::copy(rx, rx + 8, hx);
+    std::copy(ry, ry + 8, hy);
+}
+
 } // namespace
 
 CenterVariance::CenterVariance(const DistortionModel& model, Point2d centerStdDev, const std::vector<Point2d>& samples)
@@ -22,6 +31,12 @@ CenterVariance::CenterVariance(const DistortionModel& model, Point2d centerStdDe
 {
     if (!(sd_.x > 0 || sd_.y > 0) || samples.empty())
         return;
+    for (int d = 0; d < 2; d++)
+        for (int sign = 0; sign < 2; sign++)
+        {
+            shifted_[d][sign] = model;
+            (d == 0 ? shifted_[d][sign].center.x : shifted_[d][sign].center.y) += sign ? -kCenterStepPx : kCenterStepPx;
+        }
     const int P = model.numLinear(), cols = P + 8, n = (int)samples.size();
     Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> A(2 * n, cols);
     Eigen::MatrixXd V(2 * n, 2);
@@ -31,25 +46,29 @@ CenterVariance::CenterVariance(const DistortionModel& model, Point2d centerStdDe
         Matx22d J;
         model.forward(samples[q], J);
         const double det = J(0, 0) * J(1, 1) - J(0, 1) * J(1, 0);
-        Matx22d v;
-        if (det != 0 && P > 0)
-            model.basis(samples[q], bx.data(), by.data());
-        if (det != 0)
-            rows(samples[q], J.inv(), bx.data(), by.data(), A.row(2 * q).data(), A.row(2 * q + 1).data(), v);
-        else
+        if (det == 0)
+        {
             A.middleRows(2 * q, 2).setZero();   // a fold point takes no part in the re-fit
+            V.middleRows(2 * q, 2).setZero();
+            continue;
+        }
+        if (P > 0)
+            model.basis(samples[q], bx.data(), by.data());
+        const Matx22d Ji = J.inv();
+        refitRows(samples[q], Ji, bx.data(), by.data(), A.row(2 * q).data(), A.row(2 * q + 1).data());
+        const Matx22d v = centerShift(samples[q], Ji);
         for (int d = 0; d < 2; d++)
         {
-            V(2 * q, d) = det != 0 ? v(d, 0) : 0.0;
-            V(2 * q + 1, d) = det != 0 ? v(d, 1) : 0.0;
+            V(2 * q, d) = v(d, 0);
+            V(2 * q + 1, d) = v(d, 1);
         }
     }
     // Rank-revealing: the tail and the homographies' quadratic terms can be nearly collinear.
     X_ = A.colPivHouseholderQr().solve(V);
 }
 
-void CenterVariance::rows(Point2d u, const Matx22d& Ji, const double* bx, const double* by, double* ax, double* ay,
-                          Matx22d& v) const
+void CenterVariance::refitRows(Point2d u, const Matx22d& Ji, const double* bx, const double* by, double* ax,
+                               double* ay) const
 {
     const int P = model_.numLinear();
     for (int c = 0; c < P; c++)
@@ -57,43 +76,47 @@ void CenterVariance::rows(Point2d u, const Matx22d& Ji, const double* bx, const 
         ax[c] = Ji(0, 0) * bx[c] + Ji(0, 1) * by[c];
         ay[c] = Ji(1, 0) * bx[c] + Ji(1, 1) * by[c];
     }
-    const Point2d p = (u - model_.origin) * (1.0 / model_.scale);
-    const double hx[8] = { 1, 0, p.x, p.y, 0, 0, -p.x * p.x, -p.x * p.y };
-    const double hy[8] = { 0, 1, 0, 0, p.x, p.y, -p.x * p.y, -p.y * p.y };
-    for (int k = 0; k < 8; k++)
-    {
-        ax[P + k] = hx[k];
-        ay[P + k] = hy[k];
-    }
+    homographyRows((u - model_.origin) * (1.0 / model_.scale), ax + P, ay + P);
+}
+
+Matx22d CenterVariance::centerShift(Point2d u, const Matx22d& Ji) const
+{
+    Matx22d v;
     for (int d = 0; d < 2; d++)
     {
-        DistortionModel plus = model_, minus = model_;
-        (d == 0 ? plus.center.x : plus.center.y) += kCenterStepPx;
-        (d == 0 ? minus.center.x : minus.center.y) -= kCenterStepPx;
-        const Point2d dD = (plus.forward(u) - minus.forward(u)) * (0.5 / kCenterStepPx);
+        const Point2d dD = (shifted_[d][0].forward(u) - shifted_[d][1].forward(u)) * (0.5 / kCenterStepPx);
         const Point2d du = -(Ji * dD);
         v(d, 0) = du.x;
         v(d, 1) = du.y;
     }
+    return v;
 }
 
 double CenterVariance::at(Point2d u, const Matx22d& Ji, const double* bx, const double* by) const
 {
     if (empty())
         return 0.0;
-    const int cols = (int)X_.rows();
-    std::vector<double> ax(cols), ay(cols);
-    Matx22d v;
-    rows(u, Ji, bx, by, ax.data(), ay.data(), v);
+    const int P = model_.numLinear();
+    double hx[8], hy[8];
+    homographyRows((u - model_.origin) * (1.0 / model_.scale), hx, hy);
+    const Matx22d v = centerShift(u, Ji);
     double var = 0;
     for (int d = 0; d < 2; d++)
     {
-        double rx = v(d, 0), ry = v(d, 1);
-        for (int c = 0; c < cols; c++)
+        // [J^-1 B | h] X without forming the rows: J^-1 (B_x X, B_y X) + h X.
+        double sx = 0, sy = 0, hxX = 0, hyX = 0;
+        for (int c = 0; c < P; c++)
         {
-            rx -= ax[c] * X_(c, d);
-            ry -= ay[c] * X_(c, d);
+            sx += bx[c] * X_(c, d);
+            sy += by[c] * X_(c, d);
         }
+        for (int k = 0; k < 8; k++)
+        {
+            hxX += hx[k] * X_(P + k, d);
+            hyX += hy[k] * X_(P + k, d);
+        }
+        const double rx = v(d, 0) - (Ji(0, 0) * sx + Ji(0, 1) * sy + hxX);
+        const double ry = v(d, 1) - (Ji(1, 0) * sx + Ji(1, 1) * sy + hyX);
         const double s = d == 0 ? sd_.x : sd_.y;
         var += s * s * (rx * rx + ry * ry);
     }

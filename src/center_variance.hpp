@@ -34,13 +34,14 @@ public:
     double at(Point2d u, const Matx22d& Ji, const double* bx, const double* by) const;
 
 private:
-    /** Rows of the re-fit at u: [J^-1 B | homographies] in ax, ay (P + 8 each), the fixed-weight
-        shift of the ideal point per px of COD in x (v(0, *)) and y (v(1, *)). */
-    void rows(Point2d u, const Matx22d& Ji, const double* bx, const double* by, double* ax, double* ay,
-              Matx22d& v) const;
+    /** Rows of the re-fit at u: [J^-1 B | homographies] in ax, ay (P + 8 each). */
+    void refitRows(Point2d u, const Matx22d& Ji, const double* bx, const double* by, double* ax, double* ay) const;
+    /** The fixed-weight shift of the ideal point at u per px of COD in x (row 0) and y (row 1). */
+    Matx22d centerShift(Point2d u, const Matx22d& Ji) const;
 
     const DistortionModel& model_;
     Point2d sd_;
+    DistortionModel shifted_[2][2];   // the model with its COD moved by +h and -h, in x and in y
     Eigen::MatrixXd X_;   // (P + 8) x 2 re-fit coefficients of the two COD directions
 };
 
