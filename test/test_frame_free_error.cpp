@@ -180,6 +180,34 @@ FrameFreeError frameFreeError(const cv::Ptr<cv::microdistort::GenericDistortion>
     return frameFreeError(corrected, pts.ideal, pts.insideHull);
 }
 
+UncertaintyCoverage uncertaintyCoverage(const cv::Ptr<cv::microdistort::GenericDistortion>& model,
+                                        const DenseTestPoints& pts, const cv::Matx33d& homography, cv::Size imageSize)
+{
+    CV_Assert(!model.empty());
+    std::vector<cv::Point2d> corrected;
+    model->undistortPoints(pts.distorted, corrected);
+    cv::Mat sd;
+    model->computeUncertaintyMap(imageSize, sd);
+    UncertaintyCoverage c;
+    for (size_t i = 0; i < corrected.size(); i++)
+    {
+        const int x = cvRound(corrected[i].x), y = cvRound(corrected[i].y);
+        if (!(x >= 0 && y >= 0 && x < imageSize.width && y < imageSize.height))
+            continue;
+        const cv::Vec3d h = homography * cv::Vec3d(corrected[i].x, corrected[i].y, 1.0);
+        const double err = cv::norm(cv::Point2d(h[0] / h[2], h[1] / h[2]) - pts.ideal[i]);
+        const bool ok = std::isfinite(err) && err <= 3.0 * sd.at<float>(y, x);
+        c.all++;
+        c.coveredAll += ok;
+        if (pts.insideHull[i])
+        {
+            c.inside++;
+            c.coveredInside += ok;
+        }
+    }
+    return c;
+}
+
 std::string describe(const FrameFreeError& e)
 {
     return cv::format("inside hull: rms %.4g max %.4g px (%d pts); all: rms %.4g max %.4g px (%d pts); non-finite %d",

@@ -52,6 +52,19 @@ FrameFreeError frameFreeError(const std::vector<cv::Point2d>& corrected, const s
 //! Runs model->undistortPoints() over pts.distorted, then frameFreeError() against pts.ideal.
 FrameFreeError frameFreeError(const cv::Ptr<cv::microdistort::GenericDistortion>& model, const DenseTestPoints& pts);
 
+/** @brief How many test points have their frame-free error within 3 standard deviations of
+model->computeUncertaintyMap() at their corrected position. Points corrected outside the image,
+where the map says nothing, are left out. */
+struct UncertaintyCoverage
+{
+    int inside = 0, coveredInside = 0;   //!< points inside the node hull, and those covered
+    int all = 0, coveredAll = 0;         //!< every point mapped into the image, and those covered
+};
+
+/** @param homography the frame-free homography of the same correction (FrameFreeError::homography). */
+UncertaintyCoverage uncertaintyCoverage(const cv::Ptr<cv::microdistort::GenericDistortion>& model,
+                                        const DenseTestPoints& pts, const cv::Matx33d& homography, cv::Size imageSize);
+
 //! One-line summary for failure messages, e.g. "inside hull: rms 0.0061 max 0.021 px (4000 pts); all: ...".
 std::string describe(const FrameFreeError& e);
 

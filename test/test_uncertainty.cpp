@@ -240,21 +240,9 @@ TEST(Microdistort_Uncertainty, three_standard_deviations_cover_the_error)
         ASSERT_GT(model->getNumControlRadii(), 0);
         ASSERT_EQ(0, model->getControlLattice().area());
         const DenseTestPoints pts = makeDenseTestPoints(*truth, sz, v.imagePoints, 24);
-        const FrameFreeError e = frameFreeError(model, pts);
-        std::vector<Point2d> corrected;
-        model->undistortPoints(pts.distorted, corrected);
-        Mat sd;
-        model->computeUncertaintyMap(sz, sd);
-        for (size_t i = 0; i < corrected.size(); i++)
-        {
-            const int x = cvRound(corrected[i].x), y = cvRound(corrected[i].y);
-            if (!pts.insideHull[i] || x < 0 || y < 0 || x >= sz.width || y >= sz.height)
-                continue;
-            const Vec3d h = e.homography * Vec3d(corrected[i].x, corrected[i].y, 1.0);
-            const double err = cv::norm(Point2d(h[0] / h[2], h[1] / h[2]) - pts.ideal[i]);
-            inside++;
-            covered += err <= 3 * sd.at<float>(y, x);
-        }
+        const UncertaintyCoverage c = uncertaintyCoverage(model, pts, frameFreeError(model, pts).homography, sz);
+        inside += c.inside;
+        covered += c.coveredInside;
     }
     ASSERT_GT(inside, 1000);
     EXPECT_GE(covered, 0.95 * inside) << covered << " of " << inside << " points within 3 sd";

@@ -182,38 +182,6 @@ struct SeedResult
     double coveredInside = 0, coveredAll = 0;
 };
 
-// The true error of each test point (after the frame-free homography of the score) against 3 times
-// the uncertainty map at its corrected position; points corrected outside the image, where the map
-// says nothing, are left out.
-void uncertaintyCoverage(const GenericDistortion& model, const DenseTestPoints& pts, const cv::Matx33d& H,
-                         cv::Size size, double& inside, double& all)
-{
-    std::vector<cv::Point2d> corrected;
-    model.undistortPoints(pts.distorted, corrected);
-    cv::Mat sd;
-    model.computeUncertaintyMap(size, sd);
-    int nInside = 0, nAll = 0, okInside = 0, okAll = 0;
-    for (size_t i = 0; i < corrected.size(); i++)
-    {
-        const cv::Point2d c = corrected[i];
-        const cv::Vec3d h = H * cv::Vec3d(c.x, c.y, 1.0);
-        const double err = cv::norm(cv::Point2d(h[0] / h[2], h[1] / h[2]) - pts.ideal[i]);
-        const int x = cvRound(c.x), y = cvRound(c.y);
-        if (!(x >= 0 && y >= 0 && x < size.width && y < size.height))
-            continue;
-        const bool ok = std::isfinite(err) && err <= 3.0 * sd.at<float>(y, x);
-        nAll++;
-        okAll += ok;
-        if (pts.insideHull[i])
-        {
-            nInside++;
-            okInside += ok;
-        }
-    }
-    inside = nInside ? (double)okInside / nInside : 1.0;
-    all = nAll ? (double)okAll / nAll : 1.0;
-}
-
 SeedResult runSeed(const Cell& cell, cv::Size size, uint64 seed)
 {
     cv::RNG rng(seed);
@@ -255,7 +223,9 @@ SeedResult runSeed(const Cell& cell, cv::Size size, uint64 seed)
     r.ours = ours.error.rmsInside;
     r.summary = ours.summary;
     r.reliable = model->isReliable();
-    uncertaintyCoverage(*model, pts, ours.error.homography, size, r.coveredInside, r.coveredAll);
+    const UncertaintyCoverage covered = uncertaintyCoverage(model, pts, ours.error.homography, size);
+    r.coveredInside = covered.inside ? (double)covered.coveredInside / covered.inside : 1.0;
+    r.coveredAll = covered.all ? (double)covered.coveredAll / covered.all : 1.0;
     const std::vector<ModelScore> anchors = scoreAnchors(view.objectPoints2d, view.imagePoints, size, pts, ANCHOR_FAMILY_ANY);
     const int b = bestScore(anchors, ANCHOR_FAMILY_ANY);
     r.best = anchors[b].error.rmsInside;
