@@ -28,6 +28,13 @@ double gcvScore(double rss, double parameters, double n)
     return std::sqrt(2 * rss / n) / denom;
 }
 
+// Pivot ratio of the weights' solve without a held-out view below which its weakest directions
+// are taken as undetermined (solveNormalTruncated()): far above the rounding of the downdate
+// N - Bf^T Bf. Without the view the system can be singular (on OpenCV's left*.jpg, a 12-view fold
+// whose one view alone spans two control radii: pivot ratio 3e-15), and the plain solve fitted the
+// direction left undetermined as a weight of the size 1e1: a 2 px error on that view.
+const double kMinFoldRcond = 1e-9;
+
 } // namespace
 
 CrossValidation::CrossValidation(const Eigen::MatrixXd& regulariser, int numNonlinear,
@@ -150,7 +157,7 @@ double CrossValidation::viewFoldError(const LinearSystem& sys, double smoothing)
         {
             const Eigen::MatrixXd Nf = sys.N - Bf.transpose() * Bf;
             const Eigen::VectorXd gf = sys.g - Bf.transpose() * e;
-            e -= Bf * solveNormalRegularized(Nf, gf, smoothing, R_);
+            e -= Bf * solveNormalTruncated(Nf, gf, smoothing, R_, kMinFoldRcond);
         }
         const Eigen::HouseholderQR<Eigen::MatrixXd> qr(J);
         const Eigen::MatrixXd Q = qr.householderQ() * Eigen::MatrixXd::Identity(2 * n, 8);

@@ -53,6 +53,18 @@ Eigen::MatrixXd addRegularization(const Eigen::MatrixXd& N, double lambda, const
     return M;
 }
 
+/** The scales 1 / sqrt(M_ii) (1 where M_ii <= 0), with M scaled by them on both sides. */
+Eigen::VectorXd equilibrate(Eigen::MatrixXd& M)
+{
+    const Eigen::Index n = M.rows();
+    Eigen::VectorXd s(n);
+    for (Eigen::Index i = 0; i < n; i++)
+        s(i) = M(i, i) > 0 ? 1.0 / std::sqrt(M(i, i)) : 1.0;
+    M.array().colwise() *= s.array();
+    M.array().rowwise() *= s.transpose().array();
+    return s;
+}
+
 /** LDLT of the Jacobi-equilibrated matrix (unit diagonal, which makes the pivot ratio independent
     of the column units), factored in the caller's matrix: a normal matrix is most of the memory a
     solve touches, and a fit solves hundreds of them. */
@@ -89,18 +101,6 @@ public:
     }
 
 private:
-    /** The scales 1 / sqrt(M_ii) (1 where M_ii <= 0), with M scaled by them on both sides. */
-    static Eigen::VectorXd equilibrate(Eigen::MatrixXd& M)
-    {
-        const Eigen::Index n = M.rows();
-        Eigen::VectorXd s(n);
-        for (Eigen::Index i = 0; i < n; i++)
-            s(i) = M(i, i) > 0 ? 1.0 / std::sqrt(M(i, i)) : 1.0;
-        M.array().colwise() *= s.array();
-        M.array().rowwise() *= s.transpose().array();
-        return s;
-    }
-
     Eigen::VectorXd s_;
     PivotedLdlt ldlt_;
 };
@@ -133,6 +133,19 @@ Eigen::MatrixXd solveNormalRegularized(const Eigen::MatrixXd& N, const Eigen::Ma
             return x;
     }
     return solveMinimumNorm(addRegularization(N, lambda, R), rhs, inf);
+}
+
+Eigen::MatrixXd solveNormalTruncated(const Eigen::MatrixXd& N, const Eigen::MatrixXd& rhs, double lambda,
+                                     const Eigen::MatrixXd& R, double minRcond)
+{
+    LinearSolveInfo info;
+    const Eigen::MatrixXd x = solveNormalRegularized(N, rhs, lambda, R, &info);
+    if (!info.usedFallback && info.rcond >= minRcond)
+        return x;
+    Eigen::MatrixXd M = addRegularization(N, lambda, R);
+    const Eigen::VectorXd s = equilibrate(M);
+    int rank = 0;
+    return s.asDiagonal() * solveMinimumNormLeastSquares(M, s.asDiagonal() * rhs, minRcond, rank);
 }
 
 Eigen::MatrixXd solveRegularized(const Eigen::MatrixXd& A, const Eigen::MatrixXd& b, double lambda,

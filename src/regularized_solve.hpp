@@ -42,6 +42,13 @@ CV_EXPORTS Eigen::MatrixXd solveRegularized(const Eigen::MatrixXd& A, const Eige
 CV_EXPORTS Eigen::MatrixXd solveNormalRegularized(const Eigen::MatrixXd& N, const Eigen::MatrixXd& rhs, double lambda,
                                        const Eigen::MatrixXd& R, LinearSolveInfo* info = nullptr);
 
+/** Same, with the directions the system leaves undetermined given no weight: when the pivot ratio
+    of the Jacobi-equilibrated N + lambda R is below minRcond, the minimum-norm solution in
+    equilibrated units with that rank threshold. For downdated systems (N less the rows of held-out
+    data), which may be singular while their rounding puts the pivots above 1e-12. */
+CV_EXPORTS Eigen::MatrixXd solveNormalTruncated(const Eigen::MatrixXd& N, const Eigen::MatrixXd& rhs, double lambda,
+                                                const Eigen::MatrixXd& R, double minRcond);
+
 }}} // namespace cv::microdistort::detail
 
 #endif

@@ -11,6 +11,7 @@ namespace opencv_test { namespace {
 
 using cv::microdistort::detail::LinearSolveInfo;
 using cv::microdistort::detail::solveNormalRegularized;
+using cv::microdistort::detail::solveNormalTruncated;
 using cv::microdistort::detail::solveRegularized;
 
 Eigen::MatrixXd randomMatrix(RNG& rng, int rows, int cols)
@@ -95,6 +96,35 @@ TEST(Microdistort_RegularizedSolve, rank_deficient_gives_minimum_norm)
     EXPECT_EQ(5, infoN.rank);
     // From the normal matrix the error is ~eps * cond(A)^2 (cond ~ 10 here).
     EXPECT_LE(relErr(xN, ref), 1e-9);
+}
+
+TEST(Microdistort_RegularizedSolve, downdated_system_gives_no_weight_to_a_direction_it_lost)
+{
+    // Columns 1 and 4 differ by 1e-6 of their size on 35 rows and by their size on the other 5;
+    // without those (a held-out view) the direction x1 = -x4 is determined to about 1e-12 of the
+    // others, which the plain solve still accepts and fits to the noise.
+    RNG rng(0x5eed07);
+    Eigen::MatrixXd A = randomMatrix(rng, 40, 5);
+    A.col(4) = A.col(1) + 1e-6 * randomMatrix(rng, 40, 1);
+    A.block(0, 4, 5, 1) += randomMatrix(rng, 5, 1);
+    const Eigen::MatrixXd b = randomMatrix(rng, 40, 1);
+    const Eigen::MatrixXd held = A.topRows(5), kept = A.bottomRows(35);
+    const Eigen::MatrixXd Nf = A.transpose() * A - held.transpose() * held;
+    const Eigen::MatrixXd gf = A.transpose() * b - held.transpose() * b.topRows(5);
+
+    const Eigen::MatrixXd plain = solveNormalRegularized(Nf, gf, 0, Eigen::MatrixXd());
+    ASSERT_GT(std::abs(plain(1, 0) - plain(4, 0)), 1e3) << "the case no longer shows the plain solve's weight";
+    const Eigen::MatrixXd x = solveNormalTruncated(Nf, gf, 0, Eigen::MatrixXd(), 1e-9);
+    // The two columns share their weight, and the kept rows are fitted as well as the least
+    // squares fit them up to what the lost direction explained: one of 30 degrees of freedom of
+    // noise, 1.7 % of the residual norm.
+    EXPECT_LE(std::abs(x(1, 0) - x(4, 0)), 1e-3 * x.norm());
+    const double best = (kept * plain - b.bottomRows(35)).norm();
+    EXPECT_LE((kept * x - b.bottomRows(35)).norm(), 1.05 * best);
+    // A well-posed system is solved as solveNormalRegularized() solves it.
+    const Eigen::MatrixXd N = A.transpose() * A, g = A.transpose() * b;
+    EXPECT_EQ(0, (solveNormalTruncated(N, g, 0, Eigen::MatrixXd(), 1e-9) -
+                  solveNormalRegularized(N, g, 0, Eigen::MatrixXd())).norm());
 }
 
 TEST(Microdistort_RegularizedSolve, partial_ridge_rank_deficient_in_unpenalised_part)
