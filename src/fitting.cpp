@@ -22,6 +22,15 @@ namespace {
 // 100 px of drift costs as much as one node off by 0.1 px.
 const double kFallbackCenterPrior = 1e-3;
 
+// Step of the central differences of the map from the target to the image, relative to the
+// target's extent: a thousandth of a pitch of a 100 x 100 lattice.
+const double kTargetStep = 1e-5;
+// Rounds of estimating the target's offsets and fitting again (correctTarget()). The first must
+// predict held-out nodes' residuals clearly better than none, by this share of their square: below
+// it the misplacement does not matter. Later rounds only take up what the refitted model gave back.
+const int kMaxTargetRounds = 4;
+const double kMinTargetGain = 0.1;
+
 /** The view and node of pooled node k (views' nodes in order). */
 Point viewAndNode(const std::vector<ViewData>& views, size_t k)
 {
@@ -426,6 +435,82 @@ void poolResiduals(const std::vector<ViewData>& views, const ModelState& state, 
         }
 }
 
+/** The image residuals of every node (pooled in view order) as displacements of its target point
+    (target units): through the inverse Jacobian of the map from the target to the image under
+    `state` (its homography, then the model's forward map), by central differences. */
+std::vector<Vec2d> targetResiduals(const std::vector<ViewData>& views, const ModelState& state,
+                                   const std::vector<Vec2d>& residuals)
+{
+    std::vector<Vec2d> out;
+    out.reserve(residuals.size());
+    size_t k = 0;
+    for (size_t v = 0; v < views.size(); v++)
+    {
+        const Matx33d& H = state.homographies[v];
+        const auto image = [&](const Point2d& a) {
+            const double w = H(2, 0) * a.x + H(2, 1) * a.y + H(2, 2);
+            return state.model.forward(Point2d((H(0, 0) * a.x + H(0, 1) * a.y + H(0, 2)) / w,
+                                               (H(1, 0) * a.x + H(1, 1) * a.y + H(1, 2)) / w));
+        };
+        double lo = DBL_MAX, hi = -DBL_MAX;
+        for (const Point2d& a : views[v].target)
+        {
+            lo = std::min(lo, std::min(a.x, a.y));
+            hi = std::max(hi, std::max(a.x, a.y));
+        }
+        const double h = kTargetStep * std::max(hi - lo, DBL_MIN);
+        for (const Point2d& a : views[v].target)
+        {
+            const Point2d dx = (image(a + Point2d(h, 0)) - image(a - Point2d(h, 0))) * (0.5 / h);
+            const Point2d dy = (image(a + Point2d(0, h)) - image(a - Point2d(0, h))) * (0.5 / h);
+            const Matx22d J(dx.x, dy.x, dx.y, dy.y);
+            out.push_back(J.inv() * residuals[k++]);
+        }
+    }
+    return out;
+}
+
+/** With Params::estimateTargetOffsets: the offsets of the target's rows and columns that the
+    residuals show (estimateTargetOffsets()) into `offsets`, the target points of `fitted` (the
+    views, on entry) so moved, and the model fitted again to them; `pass` when they show none. The
+    model fitted to the nominal target has taken up part of the misplacement, which the next
+    residuals may show again: rounds go on while they show more, up to kMaxTargetRounds. */
+FitPass correctTarget(const std::vector<ViewData>& views, const DistortionModel& base,
+                      const GenericDistortion::Params& params, const std::vector<uchar>& outlier, FitPass pass,
+                      std::vector<ViewData>& fitted, TargetOffsets& offsets, std::string& passes)
+{
+    std::vector<Point2d> nominal;
+    for (const ViewData& v : views)
+        nominal.insert(nominal.end(), v.target.begin(), v.target.end());
+    int rounds = 0;
+    for (; rounds < kMaxTargetRounds; rounds++)
+    {
+        std::vector<Point2d> positions;
+        std::vector<Vec2d> residuals;
+        poolResiduals(fitted, pass.state, positions, residuals);
+        const TargetOffsets more = estimateTargetOffsets(views, targetResiduals(fitted, pass.state, residuals), outlier,
+                                                         rounds == 0 ? kMinTargetGain : 0.0);
+        if (more.empty())
+            break;
+        offsets.add(more);
+        size_t k = 0;
+        for (ViewData& v : fitted)
+            for (Point2d& p : v.target)
+                p = offsets.apply(nominal[k++]);
+        // A choice without a radial part where one was allowed may be the lattice taking up the
+        // misplacement in its stead: then the whole selection runs again (measured: a misplaced
+        // Brown-Conrady target chose radii 0 and a 19 x 16 lattice), else the choice is refitted.
+        const bool reselect = pass.chosen.config.numRadii == 0 && params.numControlRadii >= 0;
+        pass = reselect ? fitOnce(keepNodes(fitted, outlier), base, params)
+                        : refitChosen(keepNodes(fitted, outlier), base, params, pass);
+    }
+    if (rounds > 0)
+        passes += cv::format("Target rows and columns: %d row and %d column offsets estimated in %d round(s), %.4g "
+                             "target units RMS over the nodes; the model fitted again on the target so corrected\n",
+                             (int)offsets.rowY.size(), (int)offsets.columnX.size(), rounds, offsets.rms(nominal));
+    return pass;
+}
+
 // Outlier passes after the first fit: each refits the chosen configuration without the nodes
 // found. The whole selection runs again, once, only when the nodes left out since it ran are more
 // than kReselectShare of all: fewer barely move the choice, and a selection costs as much as the
@@ -592,13 +677,18 @@ ModelState fitGenericDistortion(const std::vector<ViewData>& views, Size imageSi
         }
     }
     FitPass pass = fitOnce(keepNodes(views, outlier), base, params);
+    // The target as the fit holds it: with its misplaced rows and columns corrected.
+    std::vector<ViewData> fitted = views;
+    TargetOffsets offsets;
+    if (params.estimateTargetOffsets)
+        pass = correctTarget(views, base, params, outlier, pass, fitted, offsets, passes);
     const std::vector<uchar> selectedWithout = outlier;
     std::vector<Point2d> positions;
     std::vector<Vec2d> residuals;
     OutlierScan scan;
     // The residuals of every node under the current pass, and the outlier check of them.
     const auto rescan = [&]() {
-        poolResiduals(views, pass.state, positions, residuals);
+        poolResiduals(fitted, pass.state, positions, residuals);
         scan = scanOutliers(positions, residuals, outlier);
     };
     rescan();
@@ -612,7 +702,7 @@ ModelState fitGenericDistortion(const std::vector<ViewData>& views, Size imageSi
         outlier = scan.outlier;
         passes += cv::format("Outlier pass %d: refitting the chosen configuration without %d node(s)\n", round,
                              (int)std::count(outlier.begin(), outlier.end(), (uchar)1));
-        pass = refitChosen(keepNodes(views, outlier), base, params, pass);
+        pass = refitChosen(keepNodes(fitted, outlier), base, params, pass);
         rescan();
     }
     size_t sinceSelection = 0;
@@ -621,7 +711,7 @@ ModelState fitGenericDistortion(const std::vector<ViewData>& views, Size imageSi
     if (!refused && sinceSelection > kReselectShare * outlier.size())
     {
         passes += cv::format("Selection run again without the %d node(s) rejected since it ran\n", (int)sinceSelection);
-        pass = fitOnce(keepNodes(views, outlier), base, params);
+        pass = fitOnce(keepNodes(fitted, outlier), base, params);
         rescan();
     }
 
@@ -635,7 +725,7 @@ ModelState fitGenericDistortion(const std::vector<ViewData>& views, Size imageSi
     {
         for (size_t i = 0; i < outlier.size(); i++)
             outlier[i] = outlier[i] && !agreeing[i];
-        pass = refitChosen(keepNodes(views, outlier), base, params, pass);
+        pass = refitChosen(keepNodes(fitted, outlier), base, params, pass);
         rescan();
         passes += cv::format("Taken back after the fit: %d node(s) left out that agree with the model\n",
                              (int)std::count(agreeing.begin(), agreeing.end(), (uchar)1));
@@ -645,6 +735,7 @@ ModelState fitGenericDistortion(const std::vector<ViewData>& views, Size imageSi
     rescan();
 
     ModelState state = pass.state;
+    state.targetOffsets = offsets;
     state.report = passes + leftOver + state.report;
     size_t k = 0;
     for (const ViewData& v : views)

@@ -22,7 +22,11 @@ const int kMinNodesPerView = 12;
     nodes whose residuals depart from their neighbours' (scanOutliers()) are left out and the chosen
     configuration is refitted without them, up to twice (the whole selection once more when over
     1 % of the nodes went since it ran), unless more than a fifth of the nodes would go or a view
-    would keep too few; ModelState::inlierMasks says which nodes the model used.
+    would keep too few; ModelState::inlierMasks says which nodes the model used. With
+    Params::estimateTargetOffsets, after the first selection, the offsets of the target's rows and
+    columns that its residuals show (estimateTargetOffsets()) move the target points, and the
+    chosen configuration is refitted to them (the whole selection when it chose no radial part);
+    every later pass and the residuals use the target so corrected (ModelState::targetOffsets).
     ModelState::reliable is false when the model folds over the image, when its cross-validated
     error is beyond three times that of a model at the nodes' noise, or when the outliers were too
     many to reject; the report says which. */

@@ -15,7 +15,8 @@ namespace microdistort {
 GenericDistortion::Params::Params()
     : radialKernel(RBF_CUBIC), numControlRadii(0), asymmetricKernel(RBF_AUTOMATIC), controlLattice(),
       polynomialDegree(-1), smoothing(-1), useAsymmetric(true), estimateCenter(true), fixedCenter(-1, -1),
-      numCentralNodes(25), cvFolds(0), rejectOutliers(true), criteria(TermCriteria::COUNT + TermCriteria::EPS, 50, 1e-10),
+      numCentralNodes(25), cvFolds(0), rejectOutliers(true), estimateTargetOffsets(true),
+      criteria(TermCriteria::COUNT + TermCriteria::EPS, 50, 1e-10),
       inverseCriteria(TermCriteria::COUNT + TermCriteria::EPS, 20, 1e-9)
 {}
 
@@ -24,6 +25,18 @@ GenericDistortion::~GenericDistortion() {}
 namespace {
 
 using namespace detail;
+
+/** n interleaved target points moved by `offsets`, src and dst possibly the same memory. */
+template <typename T>
+void moveTargetPoints(const TargetOffsets& offsets, const T* src, T* dst, int n)
+{
+    for (int i = 0; i < n; i++)
+    {
+        const Point2d p = offsets.apply(Point2d(src[2 * i], src[2 * i + 1]));
+        dst[2 * i] = saturate_cast<T>(p.x);
+        dst[2 * i + 1] = saturate_cast<T>(p.y);
+    }
+}
 
 // Bounds of the knobs: beyond them a fit takes unbounded time, or the inversion cannot meet its
 // tolerance anywhere and returns NaN for every point.
@@ -292,6 +305,23 @@ public:
         CV_CheckGE(view, 0, "view index out of range");
         CV_CheckLT(view, (int)state_.inlierMasks.size(), "view index out of range");
         state_.inlierMasks[view].copyTo(mask);
+    }
+    void correctTargetPoints(InputArray src, OutputArray dst) const CV_OVERRIDE
+    {
+        checkFitted();
+        if (src.empty())
+        {
+            dst.release();
+            return;
+        }
+        const Mat s = pointPairs(src, "src");
+        const int n = s.checkVector(2);
+        PointsOutput out(s, dst);
+        if (s.depth() == CV_32F)
+            moveTargetPoints(state_.targetOffsets, s.ptr<float>(), (float*)out.points(), n);
+        else
+            moveTargetPoints(state_.targetOffsets, s.ptr<double>(), (double*)out.points(), n);
+        out.finish();
     }
     void computeRadialProfile(InputArray radii, OutputArray displacement) const CV_OVERRIDE
     {

@@ -9,6 +9,7 @@
 
 #include "opencv2/microdistort/generic_distortion.hpp"
 #include "distortion_model.hpp"
+#include "target_offsets.hpp"
 
 namespace cv {
 namespace microdistort {
@@ -26,8 +27,9 @@ struct ModelState
 {
     GenericDistortion::Params params;
     DistortionModel model;
-    std::vector<Matx33d> homographies;   //!< target -> ideal frame (px), one per view
-    std::vector<Mat> residuals;          //!< per view, N x 1 CV_64FC2, observed - predicted (px)
+    TargetOffsets targetOffsets;         //!< the target's misplaced rows and columns, as estimated
+    std::vector<Matx33d> homographies;   //!< target -> ideal frame (px), one per view (of the corrected target)
+    std::vector<Mat> residuals;          //!< per view, N x 1 CV_64FC2, observed - predicted from the corrected target (px)
     std::vector<Mat> inlierMasks;        //!< per view, N x 1 CV_8U, 1 for a node the model was fitted to
     bool reliable = true;                //!< the fit passed its checks (the report says which failed)
     double rms = 0;

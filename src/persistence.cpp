@@ -280,6 +280,45 @@ DistortionModel readModel(const FileNode& fn, int version)
     return m;
 }
 
+/** Coordinates and their offsets as an N x 3 CV_64FC1 table (coordinate, dx, dy). */
+Mat offsetTable(const std::vector<double>& coords, const std::vector<Vec2d>& offsets)
+{
+    Mat t((int)coords.size(), 3, CV_64FC1);
+    for (int i = 0; i < t.rows; i++)
+    {
+        t.at<double>(i, 0) = coords[i];
+        t.at<double>(i, 1) = offsets[i][0];
+        t.at<double>(i, 2) = offsets[i][1];
+    }
+    return t;
+}
+
+/** One table of offsetTable(): coordinates increasing, every number finite. */
+void readOffsetTable(const FileNode& n, const char* what, std::vector<double>& coords, std::vector<Vec2d>& offsets)
+{
+    const Mat t = readMatrix(required(n, what), CV_64FC1, what);
+    parseCheck(t.empty() || (t.type() == CV_64FC1 && t.cols == 3), "a target offset table is not N x 3 CV_64FC1");
+    for (int i = 0; i < t.rows; i++)
+    {
+        const double c = t.at<double>(i, 0);
+        const Vec2d d(t.at<double>(i, 1), t.at<double>(i, 2));
+        parseCheck(std::isfinite(c) && finite(d), "a target offset is not finite");
+        parseCheck(coords.empty() || c > coords.back(), "the target offsets' coordinates do not increase");
+        coords.push_back(c);
+        offsets.push_back(d);
+    }
+}
+
+void readTargetOffsets(const FileNode& n, TargetOffsets& out)
+{
+    TargetOffsets t;
+    t.tolerance = readValue<double>(n, "tolerance");
+    parseCheck(std::isfinite(t.tolerance) && t.tolerance >= 0, "the target offsets' tolerance is not a finite non-negative number");
+    readOffsetTable(n, "rowOffsets", t.rowY, t.rowOffset);
+    readOffsetTable(n, "columnOffsets", t.columnX, t.columnOffset);
+    out = t;
+}
+
 } // namespace
 
 void writeParams(FileStorage& fs, const GenericDistortion::Params& p)
@@ -291,7 +330,7 @@ void writeParams(FileStorage& fs, const GenericDistortion::Params& p)
     fs << "smoothing" << p.smoothing << "useAsymmetric" << (int)p.useAsymmetric;
     fs << "estimateCenter" << (int)p.estimateCenter << "fixedCenter" << p.fixedCenter;
     fs << "numCentralNodes" << p.numCentralNodes << "cvFolds" << p.cvFolds;
-    fs << "rejectOutliers" << (int)p.rejectOutliers;
+    fs << "rejectOutliers" << (int)p.rejectOutliers << "estimateTargetOffsets" << (int)p.estimateTargetOffsets;
     writeCriteria(fs, "criteria", p.criteria);
     writeCriteria(fs, "inverseCriteria", p.inverseCriteria);
     fs << "}";
@@ -314,6 +353,7 @@ void readParams(const FileNode& fn, GenericDistortion::Params& out)
     p.numCentralNodes = readValue<int>(n, "numCentralNodes");
     p.cvFolds = readValue<int>(n, "cvFolds");
     p.rejectOutliers = version >= 5 ? readBool(n, "rejectOutliers") : false;   // older fits used every node
+    p.estimateTargetOffsets = version >= 6 ? readBool(n, "estimateTargetOffsets") : false;   // nor moved the target
     p.criteria = readCriteria(n, "criteria");
     p.inverseCriteria = readCriteria(n, "inverseCriteria");
     out = p;
@@ -334,6 +374,11 @@ void writeState(FileStorage& fs, const ModelState& s)
     for (const Mat& m : s.inlierMasks)
         fs << m;
     fs << "]";
+    const TargetOffsets& t = s.targetOffsets;
+    fs << "targetOffsets" << "{";
+    fs << "tolerance" << t.tolerance;
+    fs << "rowOffsets" << offsetTable(t.rowY, t.rowOffset) << "columnOffsets" << offsetTable(t.columnX, t.columnOffset);
+    fs << "}";
     fs << "fit" << "{";
     fs << "rms" << s.rms << "cvError" << s.cvError << "smoothing" << s.smoothing;
     fs << "centerFallback" << (int)s.centerFallback << "centerStdDev" << s.centerStdDev;
@@ -384,6 +429,8 @@ void readState(const FileNode& fn, ModelState& out)
         for (const Mat& r : s.residuals)
             s.inlierMasks.push_back(Mat::ones(r.rows, 1, CV_8U));
 
+    if (version >= 6)
+        readTargetOffsets(required(fn, "targetOffsets"), s.targetOffsets);
     const FileNode f = required(fn, "fit");
     s.rms = readValue<double>(f, "rms");
     s.cvError = readValue<double>(f, "cvError");

@@ -22,6 +22,10 @@ const int kSweeps = 20;
 // What varies smoothly from row to row (or column to column) may be the lens's, or a target that
 // is not flat: only the offsets' departure from a cubic in the row's (column's) place counts.
 const int kTrendDegree = 3;
+// Nominal coordinates closer than this share of the target's extent are one row (column).
+const double kGroupTolerance = 1e-6;
+// Folds of the check that estimated offsets predict held-out nodes.
+const int kOffsetFolds = 5;
 
 /** Group index of every node of one view by equal coordinates `axis` (0: x, a column; 1: y, a
     row), equal within a millionth of the target's extent, numbered from firstGroup in increasing
@@ -34,7 +38,7 @@ void groupView(const std::vector<Point2d>& target, int axis, int firstGroup, std
     std::iota(order.begin(), order.end(), 0);
     std::sort(order.begin(), order.end(), [&](int a, int b) { return coord(a) < coord(b); });
     const double extent = order.empty() ? 0 : coord(order.back()) - coord(order.front());
-    const double tol = 1e-6 * extent;
+    const double tol = kGroupTolerance * extent;
     group.assign(target.size(), -1);
     int g = firstGroup;
     for (size_t s = 0; s < order.size(); g++)
@@ -59,17 +63,28 @@ struct Groups
     int size() const { return (int)view.size(); }
 };
 
-Groups groupNodes(const std::vector<ViewData>& views, const std::vector<uchar>& outlier, int axis)
+/** Groups of every node by `axis` with at least kMinGroupNodes used nodes: of each view apart
+    (perView), or of all views pooled, as one target seen several times (view 0 for every group). */
+Groups groupNodes(const std::vector<ViewData>& views, const std::vector<uchar>& outlier, int axis, bool perView)
 {
     std::vector<int> all;
     std::vector<double> coords;
     std::vector<int> viewOf;
-    for (size_t v = 0; v < views.size(); v++)
+    if (perView)
+        for (size_t v = 0; v < views.size(); v++)
+        {
+            std::vector<int> g;
+            groupView(views[v].target, axis, (int)coords.size(), g, coords);
+            all.insert(all.end(), g.begin(), g.end());
+            viewOf.resize(coords.size(), (int)v);
+        }
+    else
     {
-        std::vector<int> g;
-        groupView(views[v].target, axis, (int)coords.size(), g, coords);
-        all.insert(all.end(), g.begin(), g.end());
-        viewOf.resize(coords.size(), (int)v);
+        std::vector<Point2d> pooled;
+        for (const ViewData& v : views)
+            pooled.insert(pooled.end(), v.target.begin(), v.target.end());
+        groupView(pooled, axis, 0, all, coords);
+        viewOf.resize(coords.size(), 0);
     }
     std::vector<int> count(coords.size(), 0), renumber(coords.size(), -1);
     for (size_t k = 0; k < all.size(); k++)
@@ -144,6 +159,48 @@ void groupMeans(const std::vector<Vec2d>& value, const std::vector<int>& group, 
             mean[g] *= 1.0 / count[g];
 }
 
+/** The rows and columns of the nodes, and the additive two-way layout fitted to some of them. */
+struct TwoWay
+{
+    Groups rows, cols;
+    std::vector<Vec2d> rowOffset, colOffset;
+
+    /** Fits the offsets to value over the nodes in `used` (all in a row and a column). */
+    void fit(const std::vector<Vec2d>& value, const std::vector<int>& used)
+    {
+        rowOffset.assign(rows.size(), Vec2d());
+        colOffset.assign(cols.size(), Vec2d());
+        for (int sweep = 0; sweep < kSweeps; sweep++)
+        {
+            groupMeans(value, rows.ofNode, rows.size(), colOffset, cols.ofNode, used, rowOffset);
+            groupMeans(value, cols.ofNode, cols.size(), rowOffset, rows.ofNode, used, colOffset);
+        }
+    }
+    /** Removes the smooth trends from the offsets (weighted by the nodes in `used`); returns the
+        degrees of freedom left. */
+    int removeSmoothTrends(const std::vector<int>& used, int numViews)
+    {
+        std::vector<int> rowCount(rows.size(), 0), colCount(cols.size(), 0);
+        for (int k : used)
+        {
+            rowCount[rows.ofNode[k]]++;
+            colCount[cols.ofNode[k]]++;
+        }
+        return removeTrends(rows, numViews, rowCount, rowOffset) + removeTrends(cols, numViews, colCount, colOffset);
+    }
+    Vec2d at(int k) const { return rowOffset[rows.ofNode[k]] + colOffset[cols.ofNode[k]]; }
+};
+
+/** The used nodes (outlier 0) that lie in a row and a column of `layout`. */
+std::vector<int> usedNodes(const TwoWay& layout, const std::vector<uchar>& outlier)
+{
+    std::vector<int> used;
+    for (size_t k = 0; k < outlier.size(); k++)
+        if (!outlier[k] && layout.rows.ofNode[k] >= 0 && layout.cols.ofNode[k] >= 0)
+            used.push_back((int)k);
+    return used;
+}
+
 } // namespace
 
 TargetStructure measureTargetStructure(const std::vector<ViewData>& views, const std::vector<Vec2d>& residuals,
@@ -151,53 +208,87 @@ TargetStructure measureTargetStructure(const std::vector<ViewData>& views, const
 {
     CV_CheckEQ(residuals.size(), outlier.size(), "one outlier flag per residual");
     TargetStructure out;
-    const Groups rows = groupNodes(views, outlier, 1), cols = groupNodes(views, outlier, 0);
-    CV_CheckEQ(rows.ofNode.size(), residuals.size(), "one residual per node of the views");
-    const std::vector<int>& row = rows.ofNode;
-    const std::vector<int>& col = cols.ofNode;
-    std::vector<int> used, rowCount(rows.size(), 0), colCount(cols.size(), 0);
-    for (size_t k = 0; k < residuals.size(); k++)
-        if (!outlier[k] && row[k] >= 0 && col[k] >= 0)
-        {
-            used.push_back((int)k);
-            rowCount[row[k]]++;
-            colCount[col[k]]++;
-        }
-    if (rows.size() < kMinGroups || cols.size() < kMinGroups || (int)used.size() <= 2 * (rows.size() + cols.size()))
+    TwoWay layout;
+    layout.rows = groupNodes(views, outlier, 1, true);
+    layout.cols = groupNodes(views, outlier, 0, true);
+    CV_CheckEQ(layout.rows.ofNode.size(), residuals.size(), "one residual per node of the views");
+    const std::vector<int> used = usedNodes(layout, outlier);
+    const int numRows = layout.rows.size(), numCols = layout.cols.size();
+    if (numRows < kMinGroups || numCols < kMinGroups || (int)used.size() <= 2 * (numRows + numCols))
         return out;
 
-    std::vector<Vec2d> rowOffset(rows.size()), colOffset(cols.size());
-    for (int sweep = 0; sweep < kSweeps; sweep++)
-    {
-        groupMeans(residuals, row, rows.size(), colOffset, col, used, rowOffset);
-        groupMeans(residuals, col, cols.size(), rowOffset, row, used, colOffset);
-    }
+    layout.fit(residuals, used);
     double scatter = 0;
     for (int k : used)
     {
-        const Vec2d e = residuals[k] - rowOffset[row[k]] - colOffset[col[k]];
+        const Vec2d e = residuals[k] - layout.at(k);
         scatter += e.dot(e);
     }
     // Each view's rows and columns share one free offset; the trends take kTrendDegree + 1 more each.
     const int n = (int)used.size();
-    const int free = rows.size() + cols.size() - (int)views.size();
+    const int free = numRows + numCols - (int)views.size();
     if (n <= free)
         return out;
     const double s2 = scatter / (2.0 * (n - free));
-    const int dof = removeTrends(rows, (int)views.size(), rowCount, rowOffset) +
-                      removeTrends(cols, (int)views.size(), colCount, colOffset);
+    const int dof = layout.removeSmoothTrends(used, (int)views.size());
     double explained = 0;
     for (int k : used)
     {
-        const Vec2d offset = rowOffset[row[k]] + colOffset[col[k]];
+        const Vec2d offset = layout.at(k);
         explained += offset.dot(offset);
         out.offsetMax = std::max(out.offsetMax, cv::norm(offset));
     }
-    out.rows = rows.size();
-    out.columns = cols.size();
+    out.rows = numRows;
+    out.columns = numCols;
     out.nodes = n;
     out.offsetRms = std::sqrt(std::max(0.0, explained - 2.0 * dof * s2) / n);
     out.scatter = std::sqrt(2 * s2);
+    return out;
+}
+
+TargetOffsets estimateTargetOffsets(const std::vector<ViewData>& views, const std::vector<Vec2d>& residuals,
+                                    const std::vector<uchar>& outlier, double minGain)
+{
+    CV_CheckEQ(residuals.size(), outlier.size(), "one outlier flag per residual");
+    TwoWay layout;
+    layout.rows = groupNodes(views, outlier, 1, false);
+    layout.cols = groupNodes(views, outlier, 0, false);
+    CV_CheckEQ(layout.rows.ofNode.size(), residuals.size(), "one residual per node of the views");
+    const std::vector<int> used = usedNodes(layout, outlier);
+    const int numRows = layout.rows.size(), numCols = layout.cols.size();
+    if (numRows < kMinGroups || numCols < kMinGroups || (int)used.size() <= 2 * (numRows + numCols))
+        return TargetOffsets();
+
+    // Offsets fitted without a fold must predict its nodes' residuals, by a clear margin over
+    // predicting none: noise alone makes them predict worse.
+    double with = 0, without = 0;
+    for (int fold = 0; fold < kOffsetFolds; fold++)
+    {
+        std::vector<int> train, test;
+        for (size_t i = 0; i < used.size(); i++)
+            ((int)(i % kOffsetFolds) == fold ? test : train).push_back(used[i]);
+        layout.fit(residuals, train);
+        layout.removeSmoothTrends(train, 1);
+        for (int k : test)
+        {
+            const Vec2d e = residuals[k] - layout.at(k);
+            with += e.dot(e);
+            without += residuals[k].dot(residuals[k]);
+        }
+    }
+    if (!(with < (1 - minGain) * without))
+        return TargetOffsets();
+
+    layout.fit(residuals, used);
+    layout.removeSmoothTrends(used, 1);
+    TargetOffsets out;
+    out.rowY = layout.rows.coord;
+    out.rowOffset = layout.rowOffset;
+    out.columnX = layout.cols.coord;
+    out.columnOffset = layout.colOffset;
+    const double lo = std::min(out.rowY.front(), out.columnX.front());
+    const double hi = std::max(out.rowY.back(), out.columnX.back());
+    out.tolerance = kGroupTolerance * (hi - lo);
     return out;
 }
 

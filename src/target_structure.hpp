@@ -9,6 +9,7 @@
 #define OPENCV_MICRODISTORT_TARGET_STRUCTURE_HPP
 
 #include "model_state.hpp"
+#include "target_offsets.hpp"
 
 namespace cv {
 namespace microdistort {
@@ -39,6 +40,16 @@ struct TargetStructure
     zero. */
 CV_EXPORTS TargetStructure measureTargetStructure(const std::vector<ViewData>& views, const std::vector<Vec2d>& residuals,
                                                   const std::vector<uchar>& outlier);
+
+/** Estimates how the target's rows and columns are misplaced from the residuals of the used nodes
+    (outlier 0), expressed on the target (target units): one 2-D offset per target row and per
+    target column, shared by every view (the same target seen several times), each the departure
+    from a cubic in the row's (column's) place, for the reasons measureTargetStructure() gives.
+    Rows and columns of fewer than 5 used nodes get none. Empty unless offsets fitted on four
+    fifths of the nodes remove more than the share minGain of the squared residual of the fifth,
+    pooled over the five folds: noise alone makes them predict worse than none. */
+CV_EXPORTS TargetOffsets estimateTargetOffsets(const std::vector<ViewData>& views, const std::vector<Vec2d>& residuals,
+                                               const std::vector<uchar>& outlier, double minGain);
 
 }}} // namespace cv::microdistort::detail
 

@@ -61,34 +61,107 @@ TEST(Microdistort_FitTrust, a_target_folded_inside_the_image_is_not_reliable)
     EXPECT_NE(std::string::npos, report.find("Reliable: NO\n")) << report;
 }
 
-TEST(Microdistort_FitTrust, a_target_whose_rows_and_columns_are_misplaced_is_not_reliable)
+//! Subtracts from the offsets their least-squares cubic in the key.
+void removeCubicTrend(std::map<int, Point2d>& offsets)
+{
+    Mat A((int)offsets.size(), 4, CV_64F), b((int)offsets.size(), 2, CV_64F), c;
+    int r = 0;
+    for (const auto& o : offsets)
+    {
+        for (int d = 0; d < 4; d++)
+            A.at<double>(r, d) = std::pow(0.1 * o.first, d);
+        b.at<double>(r, 0) = o.second.x;
+        b.at<double>(r++, 1) = o.second.y;
+    }
+    cv::solve(A, b, c, DECOMP_SVD);
+    const Mat fit = A * c;
+    r = 0;
+    for (auto& o : offsets)
+    {
+        o.second -= Point2d(fit.at<double>(r, 0), fit.at<double>(r, 1));
+        r++;
+    }
+}
+
+TEST(Microdistort_FitTrust, a_target_whose_rows_and_columns_are_misplaced_is_corrected)
 {
     // A printed target whose rows and columns each sit up to a few tenths of a pixel off their
     // nominal place (random from one to the next, as a printer's quantisation leaves them): the
     // fit is given the nominal target. The same view without the misplacement is the control.
+    // Estimated, the misplacement must be found and the fit trustworthy; taken as listed, the fit
+    // must say it cannot be trusted.
     const Ptr<DistortionTruth> truth = makeTruth(TRUTH_BROWN_CONRADY);
     const Size size = defaultTruthImageSize();
     RNG rng(7);
     const SyntheticView view = makeGridView(*truth, size, 100, 0.05, rng);
+    const DenseTestPoints pts = makeDenseTestPoints(*truth, size, view.imagePoints);
+    // Offsets in target units: 0.15 px at the view's 100 px per pitch.
+    const double unitsPerPx = view.targetPitch / 100.0;
     std::map<int, Point2d> rowOffset, colOffset;
+    for (const Point& g : view.gridIndex)
+    {
+        if (!rowOffset.count(g.y))
+            rowOffset[g.y] = Point2d(rng.gaussian(0.15), rng.gaussian(0.15)) * unitsPerPx;
+        if (!colOffset.count(g.x))
+            colOffset[g.x] = Point2d(rng.gaussian(0.15), rng.gaussian(0.15)) * unitsPerPx;
+    }
+    // What varies smoothly over the rows of one view is the lens's as much as the target's: only
+    // the offsets' departure from a cubic in the row (column) can be told apart.
+    removeCubicTrend(rowOffset);
+    removeCubicTrend(colOffset);
+    // The misplaced dots imaged through the same truth, with the same noise.
     std::vector<Point2d> misplaced = view.imagePoints;
     for (size_t i = 0; i < misplaced.size(); i++)
     {
-        const Point g = view.gridIndex[i];
-        if (!rowOffset.count(g.y))
-            rowOffset[g.y] = Point2d(rng.gaussian(0.15), rng.gaussian(0.15));
-        if (!colOffset.count(g.x))
-            colOffset[g.x] = Point2d(rng.gaussian(0.15), rng.gaussian(0.15));
-        misplaced[i] += rowOffset[g.y] + colOffset[g.x];
+        const Point2d a = view.objectPoints2d[i] + rowOffset[view.gridIndex[i].y] + colOffset[view.gridIndex[i].x];
+        const Matx33d& H = view.homography;
+        const double w = H(2, 0) * a.x + H(2, 1) * a.y + H(2, 2);
+        const Point2d ideal((H(0, 0) * a.x + H(0, 1) * a.y + H(0, 2)) / w, (H(1, 0) * a.x + H(1, 1) * a.y + H(1, 2)) / w);
+        misplaced[i] += truth->distort(ideal) - truth->distort(view.idealPoints[i]);
     }
-    Ptr<GenericDistortion> clean = GenericDistortion::create();
-    clean->fit(view.objectPoints, view.imagePoints, size);
+    Ptr<GenericDistortion> clean;
+    const ModelScore control = scoreGenericDistortion(GenericDistortion::Params(), view.objectPoints,
+                                                      view.imagePoints, size, pts, &clean);
     EXPECT_TRUE(clean->isReliable()) << clean->getFitReport();
-    Ptr<GenericDistortion> model = GenericDistortion::create();
-    model->fit(view.objectPoints, misplaced, size);
-    const std::string report = model->getFitReport();
-    EXPECT_FALSE(model->isReliable()) << report;
-    EXPECT_NE(std::string::npos, report.find("the nodes of each target row and column are displaced together")) << report;
+    std::vector<Point2d> unmoved;
+    clean->correctTargetPoints(view.objectPoints2d, unmoved);
+    EXPECT_EQ(0, cvtest::norm(Mat(unmoved).reshape(1), Mat(view.objectPoints2d).reshape(1), NORM_INF))
+        << "offsets estimated on a target placed as listed\n" << clean->getFitReport();
+
+    Ptr<GenericDistortion> model;
+    const ModelScore corrected = scoreGenericDistortion(GenericDistortion::Params(), view.objectPoints, misplaced,
+                                                        size, pts, &model);
+    GenericDistortion::Params nominal;
+    nominal.estimateTargetOffsets = false;
+    Ptr<GenericDistortion> uncorrected;
+    const ModelScore asListed = scoreGenericDistortion(nominal, view.objectPoints, misplaced, size, pts, &uncorrected);
+    SCOPED_TRACE(cv::format("inside the hull: control %.4f px, misplaced target corrected %.4f px, taken as listed "
+                            "%.4f px\n", control.error.rmsInside, corrected.error.rmsInside, asListed.error.rmsInside) +
+                 model->getFitReport());
+    EXPECT_TRUE(model->isReliable());
+    // The nodes are explained as well as the control's; the correction keeps the configuration
+    // chosen on the target as listed (here radii 2, where the control's has 3), refitted, and is
+    // no worse for the misplacement taken out of its data.
+    EXPECT_LE(model->getRMS(), 1.1 * clean->getRMS());
+    EXPECT_GT(uncorrected->getRMS(), 2 * clean->getRMS());
+    EXPECT_LE(corrected.error.rmsInside, asListed.error.rmsInside);
+    // The estimated offsets follow the applied ones.
+    std::vector<Point2d> moved;
+    model->correctTargetPoints(view.objectPoints2d, moved);
+    double applied = 0, missed = 0;
+    for (size_t i = 0; i < moved.size(); i++)
+    {
+        const Point g = view.gridIndex[i];
+        const Point2d truthOffset = rowOffset[g.y] + colOffset[g.x];
+        applied += truthOffset.dot(truthOffset);
+        const Point2d e = moved[i] - view.objectPoints2d[i] - truthOffset;
+        missed += e.dot(e);
+    }
+    EXPECT_LE(std::sqrt(missed), 0.5 * std::sqrt(applied));
+
+    EXPECT_FALSE(uncorrected->isReliable()) << uncorrected->getFitReport();
+    EXPECT_NE(std::string::npos, uncorrected->getFitReport().find("the nodes of each target row and column are displaced together"))
+        << uncorrected->getFitReport();
 }
 
 /** Moves a share of the nodes by 2-20 px in random directions (within the image); returns their indices. */

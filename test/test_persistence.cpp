@@ -13,6 +13,7 @@ namespace opencv_test { namespace {
 using cv::microdistort::GenericDistortion;
 using cv::microdistort::detail::DistortionModel;
 using cv::microdistort::detail::ModelState;
+using cv::microdistort::detail::TargetOffsets;
 using cv::microdistort::detail::readParams;
 using cv::microdistort::detail::readState;
 using cv::microdistort::detail::writeParams;
@@ -36,6 +37,7 @@ GenericDistortion::Params makeParams()
     p.numCentralNodes = 31;
     p.cvFolds = 3;
     p.rejectOutliers = false;
+    p.estimateTargetOffsets = false;
     p.criteria = TermCriteria(TermCriteria::COUNT, 17, 0.7);
     p.inverseCriteria = TermCriteria(TermCriteria::EPS, 5, std::nextafter(1e-11, 1.0));
     return p;
@@ -75,6 +77,19 @@ ModelState makeState(RNG& rng, int numViews = 2)
         rng.fill(mask, RNG::UNIFORM, 0, 2);
         s.inlierMasks.push_back(view == 1 ? Mat() : mask);
     }
+    // Rows at y = 0, 1, 2 (target units), columns at x = -1, 0.5; one table may be empty.
+    s.targetOffsets.tolerance = 1e-6 * rng.uniform(1., 2.);
+    for (int r = 0; r < 3; r++)
+    {
+        s.targetOffsets.rowY.push_back(r);
+        s.targetOffsets.rowOffset.push_back(Vec2d(rng.gaussian(1e-3), rng.gaussian(1e-3)));
+    }
+    if (numViews != 2)
+        for (double x : { -1.0, 0.5 })
+        {
+            s.targetOffsets.columnX.push_back(x);
+            s.targetOffsets.columnOffset.push_back(Vec2d(rng.gaussian(1e-3), rng.gaussian(1e-3)));
+        }
     s.reliable = false;
     s.rms = rng.uniform(0., 1.);
     s.cvError = rng.uniform(0., 1.);
@@ -125,6 +140,7 @@ void expectSameParams(const GenericDistortion::Params& a, const GenericDistortio
     EXPECT_EQ(a.numCentralNodes, b.numCentralNodes);
     EXPECT_EQ(a.cvFolds, b.cvFolds);
     EXPECT_EQ(a.rejectOutliers, b.rejectOutliers);
+    EXPECT_EQ(a.estimateTargetOffsets, b.estimateTargetOffsets);
     for (const auto& c : {std::make_pair(a.criteria, b.criteria), std::make_pair(a.inverseCriteria, b.inverseCriteria)})
     {
         EXPECT_EQ(c.first.type, c.second.type);
@@ -184,6 +200,13 @@ TEST(Microdistort_Persistence, state_round_trip_is_exact)
             ASSERT_EQ(s0.inlierMasks.size(), s.inlierMasks.size());
             for (size_t i = 0; i < s.inlierMasks.size(); i++)
                 expectSameMat(s0.inlierMasks[i], s.inlierMasks[i]);
+            const TargetOffsets& t0 = s0.targetOffsets;
+            const TargetOffsets& t = s.targetOffsets;
+            EXPECT_EQ(t0.tolerance, t.tolerance);
+            EXPECT_EQ(t0.rowY, t.rowY);
+            EXPECT_EQ(t0.rowOffset, t.rowOffset);
+            EXPECT_EQ(t0.columnX, t.columnX);
+            EXPECT_EQ(t0.columnOffset, t.columnOffset);
             EXPECT_EQ(s0.reliable, s.reliable);
             EXPECT_EQ(s0.rms, s.rms);
             EXPECT_EQ(s0.cvError, s.cvError);
@@ -318,18 +341,48 @@ TEST(Microdistort_Persistence, version4_used_every_node_and_reads_as_reliable)
     CV_TEST_EXPECT_EXCEPTION_MESSAGE(readFromString(broken, p, s), "'rejectOutliers'");
 }
 
+TEST(Microdistort_Persistence, version5_took_the_target_as_listed)
+{
+    RNG rng(0x51aa);
+    const ModelState s0 = makeState(rng, 3);
+    ASSERT_FALSE(s0.targetOffsets.empty());
+    FileStorage fs(".yml", FileStorage::WRITE | FileStorage::MEMORY);
+    fs << "state" << "{" << "version" << 5;
+    GenericDistortion::Params p0 = makeParams();
+    p0.estimateTargetOffsets = true;
+    writeParams(fs, p0);
+    writeState(fs, s0);
+    fs << "}";
+    const std::string v5 = std::regex_replace(
+        std::regex_replace(fs.releaseAndGetString(), std::regex("\n *estimateTargetOffsets:[^\n]*"), ""),
+        std::regex("\n *targetOffsets:[\\s\\S]*?\n( *)fit:"), "\n$1fit:");
+    ASSERT_EQ(std::string::npos, v5.find("estimateTargetOffsets"));
+    ASSERT_EQ(std::string::npos, v5.find("targetOffsets"));
+
+    ModelState s;
+    GenericDistortion::Params p;
+    ASSERT_NO_THROW(readFromString(v5, p, s));
+    EXPECT_FALSE(p.estimateTargetOffsets);   // refitting with its params takes the target as listed again
+    EXPECT_TRUE(s.targetOffsets.empty());
+    EXPECT_EQ(Point2d(3, -2), s.targetOffsets.apply(Point2d(3, -2)));
+    // As version 6 the same text lacks the new keys.
+    const std::string broken = std::regex_replace(v5, std::regex("version: 5\n"), "version: 6\n");
+    CV_TEST_EXPECT_EXCEPTION_MESSAGE(readFromString(broken, p, s), "'estimateTargetOffsets'");
+}
+
 TEST(Microdistort_Persistence, missing_key_throws_and_names_it)
 {
     RNG rng(0x9e53);
     const std::string yml = writeToString(".yml", makeParams(), makeState(rng));
     const std::vector<std::string> keys = {
         "params", "radialKernel", "numControlRadii", "asymmetricKernel", "controlLattice", "smoothing",
-        "polynomialDegree", "useAsymmetric", "estimateCenter", "fixedCenter", "numCentralNodes", "cvFolds", "rejectOutliers", "criteria",
+        "polynomialDegree", "useAsymmetric", "estimateCenter", "fixedCenter", "numCentralNodes", "cvFolds", "rejectOutliers",
+        "estimateTargetOffsets", "criteria",
         "inverseCriteria", "type", "maxCount", "epsilon", "model", "imageSize", "origin", "scale", "center",
         "radialShape", "radii", "radialWeights", "asymKernel", "asymShape", "lattice", "controlPoints",
         "controlWeights", "useQuadratic", "quadratic", "useQuartic", "quartic", "polyDegree", "polyCoeffs", "covariance",
         "homographies",
-        "residuals", "inlierMasks",
+        "residuals", "inlierMasks", "targetOffsets", "tolerance", "rowOffsets", "columnOffsets",
         "fit", "rms", "cvError", "centerFallback", "centerStdDev", "reliable", "report"};
     // Every occurrence of every key we write, renamed one at a time.
     const std::regex keyLine("\n( *)([A-Za-z]+):");
@@ -358,9 +411,9 @@ TEST(Microdistort_Persistence, missing_key_throws_and_names_it)
         EXPECT_EQ(42, s.rms);   // a failed read leaves the state alone
         tested++;
     }
-    // params: 12 keys + 2 criteria maps of 3 + the map itself; state: model map + 20, three
-    // sequences, fit map + 7.
-    EXPECT_EQ(21 + 32, tested);
+    // params: 13 keys + 2 criteria maps of 3 + the map itself; state: model map + 20, three
+    // sequences, targetOffsets map + 3, fit map + 7.
+    EXPECT_EQ(22 + 36, tested);
 }
 
 TEST(Microdistort_Persistence, inconsistent_content_throws)
@@ -368,7 +421,7 @@ TEST(Microdistort_Persistence, inconsistent_content_throws)
     RNG rng(0x9e54);
     const ModelState good = makeState(rng);
     const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
-    std::vector<ModelState> bad(18, good);
+    std::vector<ModelState> bad(22, good);
     bad[0].model.radialWeights.pop_back();
     bad[1].model.controlPoints.pop_back();
     bad[2].model.covariance = Mat::eye(3, 3, CV_64F);
@@ -389,6 +442,12 @@ TEST(Microdistort_Persistence, inconsistent_content_throws)
     bad[15].model.polyCoeffs[0] = nan;
     bad[16].model.covariance.at<double>(1, 1) = nan;
     bad[17].model.radialShape = nan;
+    // Target offsets that would move points by NaN, or rows that are not in order (the lookup
+    // would miss them).
+    bad[18].targetOffsets.rowOffset[1][0] = nan;
+    bad[19].targetOffsets.rowY[2] = inf;
+    std::swap(bad[20].targetOffsets.rowY[0], bad[20].targetOffsets.rowY[1]);
+    bad[21].targetOffsets.tolerance = -1;
     for (size_t i = 0; i < bad.size(); i++)
     {
         SCOPED_TRACE(cv::format("case %d", (int)i));

@@ -90,9 +90,10 @@ INSTANTIATE_TEST_CASE_P(/**/, Microdistort_RealDotGrid, testing::Values("01", "0
 
 // The dusty grid's dots sit in rows and columns displaced by up to about a pixel from one to the
 // next (0.43 px RMS against 0.20 px of scatter about them): the target's error, which no lens
-// makes and which the fit must not pass off as a trustworthy correction. The clean grid's rows
-// and columns share nothing beyond its noise.
-TEST(Microdistort_RealDotGrid_Fit, a_target_with_misplaced_rows_and_columns_is_reported)
+// makes. Estimated, it leaves the fit's residuals at a third of what they are without, and the fit
+// trustworthy; taken as listed, the fit must say it cannot be trusted. The clean grid's rows and
+// columns share nothing beyond its noise: no offsets.
+TEST(Microdistort_RealDotGrid_Fit, a_target_with_misplaced_rows_and_columns_is_corrected)
 {
 #ifdef MD_SANITIZED_BUILD
     MD_TEST_SKIP("default fits of 4 400-4 900 dots take minutes under the sanitizers: run in the Release build");
@@ -105,22 +106,32 @@ TEST(Microdistort_RealDotGrid_Fit, a_target_with_misplaced_rows_and_columns_is_r
         ASSERT_FALSE(image.empty());
         Mat points, indices;
         ASSERT_GT(cv::microdistort::findDotGrid(image, points, indices), 1000);
-        Mat object;
+        Mat object, moved;
         indices.reshape(1).convertTo(object, CV_64F);
         Ptr<GenericDistortion> model = GenericDistortion::create();
         model->fit(object, points, image.size());
         const std::string report = model->getFitReport();
-        const bool flagged = report.find("the nodes of each target row and column are displaced together") != std::string::npos;
-        if (std::string(name) == "03")
+        SCOPED_TRACE(std::string("dot_pattern_") + name + "\n" + report);
+        EXPECT_TRUE(model->isReliable());
+        EXPECT_EQ(std::string::npos, report.find("the nodes of each target row and column are displaced together"));
+        model->correctTargetPoints(object, moved);
+        const double movedRms = cvtest::norm(moved, object, NORM_L2) / std::sqrt((double)object.rows);
+        if (std::string(name) == "05")
         {
-            EXPECT_FALSE(model->isReliable()) << report;
-            EXPECT_TRUE(flagged) << report;
+            EXPECT_EQ(0, movedRms);
+            continue;
         }
-        else
-        {
-            EXPECT_TRUE(model->isReliable()) << report;
-            EXPECT_FALSE(flagged) << report;
-        }
+        // Target units are pitches of about 45 px: 0.005 of them is about 0.2 px.
+        EXPECT_GT(movedRms, 0.005);
+        GenericDistortion::Params nominal;
+        nominal.estimateTargetOffsets = false;
+        Ptr<GenericDistortion> asListed = GenericDistortion::create(nominal);
+        asListed->fit(object, points, image.size());
+        const std::string listedReport = asListed->getFitReport();
+        EXPECT_FALSE(asListed->isReliable()) << listedReport;
+        EXPECT_NE(std::string::npos, listedReport.find("the nodes of each target row and column are displaced together"))
+            << listedReport;
+        EXPECT_LE(model->getRMS(), asListed->getRMS() / 2) << listedReport;
     }
 }
 
@@ -270,12 +281,14 @@ TEST(Microdistort_RealChessboards, leave_one_view_out_against_calibrateCamera)
         std::vector<Mat> rv, tv;
         calibrateCamera(O, I, size, K, D, rv, tv);
         const std::vector<Point2d> held(corners[h].begin(), corners[h].end());
-        std::vector<Point2d> a, b, target;
+        std::vector<Point2d> a, b, target, moved;
         for (const Point3f& p : object[h])
             target.push_back(Point2d(p.x, p.y));
         model->undistortPoints(held, a);
         undistortPoints(held, b, K, D, noArray(), K);
-        ours += homographyResidual(target, a);
+        // Ours predicts the held-out corners from the target as the fit holds it.
+        model->correctTargetPoints(target, moved);
+        ours += homographyResidual(moved, a);
         opencv += homographyResidual(target, b);
         count += (int)held.size();
     }

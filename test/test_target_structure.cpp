@@ -10,6 +10,8 @@ namespace opencv_test { namespace {
 using cv::microdistort::detail::TargetStructure;
 using cv::microdistort::detail::ViewData;
 using cv::microdistort::detail::measureTargetStructure;
+using cv::microdistort::detail::TargetOffsets;
+using cv::microdistort::detail::estimateTargetOffsets;
 
 /** A cols x rows lattice of pitch 2.5 target units, rotated in the image; residuals of noise sigma
     per coordinate plus, when `offset` > 0, a random 2-D offset of that spread per row and per column.
@@ -105,6 +107,61 @@ TEST(Microdistort_TargetStructure, scattered_targets_have_no_rows)
     const TargetStructure t = measureTargetStructure({ v }, residuals, std::vector<uchar>(500, 0));
     EXPECT_EQ(0, t.nodes);
     EXPECT_EQ(0, t.offsetRms);
+}
+
+TEST(Microdistort_TargetOffsets, estimated_offsets_leave_nothing_shared_by_rows_and_columns)
+{
+    // Two views of one target: the same misplaced rows and columns in both.
+    RNG rng(21);
+    std::vector<Vec2d> first, second;
+    const ViewData a = lattice(40, 30, 0.05, 0.1, rng, first);
+    RNG again(21);
+    ViewData b = lattice(40, 30, 0.05, 0.1, again, second);
+    for (size_t k = 0; k < second.size(); k++)   // the same offsets, other noise
+    {
+        b.image[k] = Point2d(1500, 900) - b.image[k];
+        second[k] += Vec2d(rng.gaussian(0.05), rng.gaussian(0.05)) - (second[k] - first[k]);
+    }
+    std::vector<Vec2d> residuals = first;
+    residuals.insert(residuals.end(), second.begin(), second.end());
+    const std::vector<ViewData> views{ a, b };
+    const std::vector<uchar> none(residuals.size(), 0);
+    const TargetStructure before = measureTargetStructure(views, residuals, none);
+    const TargetOffsets t = estimateTargetOffsets(views, residuals, none, 0.1);
+    ASSERT_EQ(30u, t.rowY.size());
+    ASSERT_EQ(40u, t.columnX.size());
+    std::vector<Vec2d> left = residuals;
+    size_t k = 0;
+    for (const ViewData& v : views)
+        for (const Point2d& p : v.target)
+        {
+            const Point2d d = t.apply(p) - p;
+            left[k++] -= Vec2d(d.x, d.y);
+        }
+    const TargetStructure after = measureTargetStructure(views, left, none);
+    SCOPED_TRACE(cv::format("row and column offsets %.4f -> %.4f, scatter %.4f", before.offsetRms, after.offsetRms,
+                            after.scatter));
+    EXPECT_GT(before.offsetRms, after.scatter);
+    EXPECT_LT(after.offsetRms, 0.2 * after.scatter);
+    // A nominal point of no listed row or column stays.
+    EXPECT_EQ(Point2d(1.25, 1.25), t.apply(Point2d(1.25, 1.25)));
+}
+
+TEST(Microdistort_TargetOffsets, noise_or_a_smooth_field_gives_none)
+{
+    RNG rng(23);
+    std::vector<Vec2d> residuals;
+    const std::vector<ViewData> views{ lattice(40, 30, 0.05, 0, rng, residuals) };
+    const std::vector<uchar> none(residuals.size(), 0);
+    EXPECT_TRUE(estimateTargetOffsets(views, residuals, none, 0.1).empty());
+    EXPECT_TRUE(estimateTargetOffsets(views, residuals, none, 0.0).empty());
+    // A smooth field over the whole target (the lens's misfit) is no target's error.
+    for (size_t k = 0; k < residuals.size(); k++)
+    {
+        const double t = views[0].target[k].y / 72.5 - 0.5, u = views[0].target[k].x / 97.5 - 0.5;
+        residuals[k] += Vec2d(0.4 * t * t - 0.3 * u * u * u, 0.2 * t * t * t + 0.5 * u);
+    }
+    EXPECT_TRUE(estimateTargetOffsets(views, residuals, none, 0.1).empty());
 }
 
 }} // namespace

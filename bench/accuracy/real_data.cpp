@@ -97,10 +97,16 @@ Row crossValidate(const Folds& f, cv::Size size)
         cv::Ptr<GenericDistortion> ours = GenericDistortion::create();
         ours->fit(f.trainTarget[fold], f.trainImage[fold], size);
         t.stop();
-        std::vector<cv::Point2d> corrected;
+        // Ours predicts a held-out node from its target point as the fit holds it (misplaced rows
+        // and columns corrected); "ours-nominal" scores the same correction against the nominal
+        // target, which is what the lens alone explains.
+        std::vector<cv::Point2d> corrected, moved;
         ours->undistortPoints(f.testImage[fold], corrected);
-        squares["ours"] += homographySquares(f.testTarget[fold], corrected, f.testImage[fold]);
+        ours->correctTargetPoints(f.testTarget[fold], moved);
+        squares["ours"] += homographySquares(moved, corrected, f.testImage[fold]);
+        squares["ours-nominal"] += homographySquares(f.testTarget[fold], corrected, f.testImage[fold]);
         row.seconds["ours"] += t.getTimeSec() / kFolds;
+        row.seconds["ours-nominal"] = row.seconds["ours"];
         for (const cv::Ptr<opencv_test::Anchor>& a : opencv_test::makeAllAnchors())
         {
             if (a->family() & opencv_test::ANCHOR_FAMILY_OPENCV_DEFAULT_UNDISTORT)
@@ -136,8 +142,8 @@ int runRealData(const RealDataOptions& o)
     std::ofstream csv(cv::utils::fs::join(o.out, "real.csv").c_str());
     csv << "image,nodes,model,cv_rms,fit_seconds\n";
     std::printf("\n=== real dot grids: 5-fold cross-validation, RMS px of the held-out nodes after the best homography ===\n");
-    std::printf("%-18s %6s %8s %8s %-8s %8s %6s  %s\n", "image", "nodes", "ours", "ours s", "best", "best rms", "ratio",
-                "others");
+    std::printf("%-18s %6s %8s %8s %8s %-8s %8s %6s  %s\n", "image", "nodes", "ours", "nominal", "ours s", "best",
+                "best rms", "ratio", "others");
     int above = 0;
     for (const std::string& file : files)
     {
@@ -159,7 +165,7 @@ int runRealData(const RealDataOptions& o)
         for (const auto& r : row.rms)
         {
             csv << name << "," << n << "," << r.first << "," << r.second << "," << row.seconds.at(r.first) << "\n";
-            if (r.first == "ours")
+            if (r.first == "ours" || r.first == "ours-nominal")
                 continue;
             others += cv::format("%s %.4f  ", r.first.c_str(), r.second);
             if (best.empty() || r.second < row.rms.at(best))
@@ -167,8 +173,9 @@ int runRealData(const RealDataOptions& o)
         }
         const double ratio = row.rms.at("ours") / row.rms.at(best);
         above += ratio > 1;
-        std::printf("%-18s %6d %8.4f %8.1f %-8s %8.4f %6.3f  %s\n", name.c_str(), n, row.rms.at("ours"),
-                    row.seconds.at("ours"), best.c_str(), row.rms.at(best), ratio, others.c_str());
+        std::printf("%-18s %6d %8.4f %8.4f %8.1f %-8s %8.4f %6.3f  %s\n", name.c_str(), n, row.rms.at("ours"),
+                    row.rms.at("ours-nominal"), row.seconds.at("ours"), best.c_str(), row.rms.at(best), ratio,
+                    others.c_str());
         std::fflush(stdout);
     }
     return above;

@@ -22,7 +22,8 @@ struct RealDataOptions
 /** For every dot-grid image: the module's detection, then 5-fold cross-validation over the nodes
     (the same folds for every model): each model is fitted on four folds and corrects the fifth,
     whose residual after the best homography from the target is pooled over the folds. Ours
-    (default parameters) against every anchor (OpenCV 5/8/12/14 coefficients, polynomial warps of
+    (default parameters; a held-out node's target point as correctTargetPoints() moves it, and in
+    the column "nominal" as the target lists it) against every anchor (OpenCV 5/8/12/14 coefficients, polynomial warps of
     order 3/5/7, thin-plate splines). Prints one row per image with the fit times; skips, saying
     so, when the folder is absent.
     @return the number of images where ours is above the best anchor. */

@@ -72,7 +72,7 @@ refused). Saving a model neither fitted nor loaded, or to a file that cannot be 
 cv::Exception. The const methods are
 thread-safe. On a model neither fitted nor loaded, the corrections, the maps, getOptimalNewProjection(),
 computeUncertaintyMap(), computeRadialProfile(), getCenter(), getHomography(), getNodeResiduals(),
-getInlierMask() and isReliable() throw cv::Exception; the other getters return empty values.
+correctTargetPoints(), getInlierMask() and isReliable() throw cv::Exception; the other getters return empty values.
 */
 class CV_EXPORTS_W GenericDistortion : public Algorithm
 {
@@ -121,6 +121,13 @@ public:
         /** Leave out mis-detected nodes (default true): the model is fitted again without the nodes
         whose residual departs from their neighbours' far beyond the noise. */
         CV_PROP_RW bool rejectOutliers;
+        /** Estimate how the target's rows and columns are misplaced (default true), as printed,
+        plotted or lithographically written targets misplace them: when the residuals of the nodes
+        of each target row (equal target y) and column (equal target x) share an offset that
+        predicts held-out nodes, one 2-D offset per row and per column is estimated beyond a smooth
+        trend, and the lens is fitted to the target so corrected rather than taking the target's
+        error into the correction. correctTargetPoints() applies the offsets. */
+        CV_PROP_RW bool estimateTargetOffsets;
         /** Termination of the refinement of the chosen model (default 50 iterations, 1e-10 relative
         decrease of the cost). The candidates compared while choosing it stop at a relative decrease
         of 1e-6, or of this epsilon if it is larger. Every refinement also stops once a step lowers
@@ -162,11 +169,12 @@ public:
 
     Chooses the model's configuration (control radii, lattice or polynomial field, kernel,
     smoothing) by cross-validation unless Params fixes it, refines the COD and the homographies
-    jointly with the linear weights, and with Params::rejectOutliers fits again without the nodes
-    it finds mis-detected. A model that cannot be trusted (it folds or collapses the image where no
-    node constrains it, its cross-validated error is far above the nodes' noise, the target's rows
-    and columns are misplaced, or too many nodes look mis-detected) is still returned, with isReliable() false and the reasons in
-    getFitReport(). A previous fit is replaced; the result does not depend on it or on the number
+    jointly with the linear weights, with Params::rejectOutliers fits again without the nodes it
+    finds mis-detected, and with Params::estimateTargetOffsets fits again to the target with its
+    misplaced rows and columns corrected. A model that cannot be trusted (it folds or collapses the
+    image where no node constrains it, its cross-validated error is far above the nodes' noise, the
+    target's rows and columns stay misplaced, or too many nodes look mis-detected) is still
+    returned, with isReliable() false and the reasons in getFitReport(). A previous fit is replaced; the result does not depend on it or on the number
     of threads.
 
     @param objectPoints target nodes in target units: for one view an N x 2 or N x 3 array (z = 0),
@@ -312,7 +320,8 @@ public:
     /** @return the cross-validation error of the chosen model: RMS over held-out nodes, px (see
     Params::cvFolds). */
     CV_WRAP virtual double getCrossValidationError() const = 0;
-    /** @brief Residuals (observed minus predicted, px) of the nodes of one view.
+    /** @brief Residuals (observed minus predicted, px) of the nodes of one view, predicted from
+    their target points as correctTargetPoints() moves them.
     @param view view index.
     @param residuals output N x 1 CV_64FC2, rejected nodes included.
     @throws cv::Exception on an unfitted model or a view out of range.
@@ -327,6 +336,19 @@ public:
     @sa getNodeResiduals, isReliable
     */
     CV_WRAP virtual void getInlierMask(int view, OutputArray mask) const = 0;
+    /** @brief Where the fit holds given target points to be: each moved by the offsets estimated for
+    its target row and column (Params::estimateTargetOffsets).
+
+    Target points in rows and columns without an estimate, and all points when none was estimated,
+    are returned unchanged. To predict where a node is imaged, map its corrected target point by
+    getHomography() and then distortPoints().
+    @param src target points (N x 2 or N x 1 two-channel, CV_32F or CV_64F, or a vector of Point2f /
+    Point2d), in the units of fit()'s objectPoints.
+    @param dst output, the same shape and type as src.
+    @throws cv::Exception on an unfitted model or points of another type.
+    @sa fit, getNodeResiduals
+    */
+    CV_WRAP virtual void correctTargetPoints(InputArray src, OutputArray dst) const = 0;
     /** @brief The radially symmetric part of the fitted distortion: its displacement along the
     radius at given distances from the centre of distortion.
 
@@ -354,8 +376,9 @@ public:
     False when the model folds or compresses the image far beyond what its nodes show, when its
     cross-validated error is more than three times that of a model at the noise of the nodes (no
     candidate follows the distortion: a target that is not flat, a wrong image size, an optic
-    beyond the model), when the nodes of each target row and column are displaced together by more
-    than they scatter about that (a target whose dots are misplaced: no lens does this), or when
+    beyond the model), when the nodes of each target row and column are still displaced together by
+    more than they scatter about that (a target whose dots are misplaced, and which
+    Params::estimateTargetOffsets did not correct: no lens does this), or when
     more than a fifth of the nodes (or nearly all of a view's) look mis-detected. A model that is
     not reliable still corrects points and images; check this before using it for measurement.
     @return true when none of these holds; the reasons otherwise follow "Reliable: NO" in

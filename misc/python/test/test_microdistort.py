@@ -18,13 +18,15 @@ TRUE_COD = (700.0, 560.0)          # off the image centre (640, 512) by 77 px
 NOISE_PX = 0.005                   # std-dev of the node detection noise
 
 
-def make_target():
+def make_target(misplacement=None):
     """25x21 nodes of a planar target seen through a homography and a radial distortion.
 
-    Returns (obj, img): N x 2 float64 target coordinates (pitch 1) and distorted pixels.
+    misplacement: optional N x 2 displacement (target units) of the dots from their listed place.
+    Returns (obj, img): N x 2 float64 target coordinates as listed (pitch 1) and distorted pixels.
     """
     gx, gy = np.meshgrid(np.arange(25, dtype=np.float64), np.arange(21, dtype=np.float64))
     obj = np.stack([gx.ravel(), gy.ravel()], axis=1)
+    placed = obj if misplacement is None else obj + misplacement
     # Target -> ideal frame: 44 px per unit, 3 degrees of rotation, mild perspective, centred.
     a = np.deg2rad(3.0)
     s = 44.0
@@ -35,7 +37,7 @@ def make_target():
     c = H.dot(centre)
     H[0, 2] = 640.0 - c[0] / c[2]
     H[1, 2] = 512.0 - c[1] / c[2]
-    uh = np.hstack([obj, np.ones((len(obj), 1))]).dot(H.T)
+    uh = np.hstack([placed, np.ones((len(obj), 1))]).dot(H.T)
     ideal = uh[:, :2] / uh[:, 2:]
     # Radial distortion about the COD, delta(rho) ~ rho^3 (odd, delta'(0) = 0): ~10 px in corners.
     v = ideal - np.array(TRUE_COD)
@@ -91,6 +93,7 @@ class microdistort_test(NewOpenCVTests):
         self.assertEqual(p.numCentralNodes, 25)
         self.assertEqual(p.cvFolds, 0)  # GCV, or leave one view out from 3 views
         self.assertTrue(p.rejectOutliers)
+        self.assertTrue(p.estimateTargetOffsets)
         self.assertEqual(p.criteria[1], 50)
         self.assertEqual(p.inverseCriteria[1], 20)
 
@@ -205,6 +208,29 @@ class microdistort_test(NewOpenCVTests):
         # Undistorted, the nodes other than the bad one are a homography of the target.
         keep = np.arange(len(obj)) != 100
         self.assertLess(homography_rms(obj[keep], model.undistortPoints(bad)[keep]), 0.05)
+
+    def test_fit_corrects_misplaced_target_rows(self):
+        # Rows written 0.01 pitch (0.44 px) off their place in x, alternately left and right.
+        gy = np.repeat(np.arange(21), 25)
+        shift = np.zeros((len(gy), 2))
+        shift[:, 0] = 0.01 * np.where(gy % 2 == 0, 1.0, -1.0)
+        obj, img = make_target(shift)
+        model = cv.microdistort.GenericDistortion_create()
+        model.fit([obj], [img], IMAGE_SIZE)
+        self.assertTrue(model.getParams().estimateTargetOffsets)
+        self.assertTrue(model.isReliable(), model.getFitReport())
+        moved = model.correctTargetPoints(obj)
+        self.assertEqual(moved.shape, obj.shape)
+        # The estimate follows the misplacement to a few per cent of it (the alternation has
+        # almost no smooth part), and explains the nodes down to their noise.
+        self.assertLess(np.sqrt(np.mean((moved - obj - shift) ** 2)), 0.1 * np.sqrt(np.mean(shift ** 2)))
+        self.assertLess(model.getRMS(), 0.05)
+        p = cv.microdistort.GenericDistortion.Params()
+        p.estimateTargetOffsets = False
+        listed = cv.microdistort.GenericDistortion_create(p)
+        listed.fit([obj], [img], IMAGE_SIZE)
+        self.assertFalse(listed.isReliable())
+        self.assertTrue(np.array_equal(listed.correctTargetPoints(obj), obj))
 
     def test_fit_bad_input(self):
         obj, img = make_target()
