@@ -191,14 +191,22 @@ struct TwoWay
     Vec2d at(int k) const { return rowOffset[rows.ofNode[k]] + colOffset[cols.ofNode[k]]; }
 };
 
-/** The used nodes (outlier 0) that lie in a row and a column of `layout`. */
-std::vector<int> usedNodes(const TwoWay& layout, const std::vector<uchar>& outlier)
+/** The rows and columns of the views' nodes (of each view apart, or pooled: groupNodes()) into
+    layout, and the used nodes (outlier 0) that lie in one of each into used; false when they are
+    too few to fit the layout to. */
+bool makeLayout(const std::vector<ViewData>& views, const std::vector<Vec2d>& residuals,
+                const std::vector<uchar>& outlier, bool perView, TwoWay& layout, std::vector<int>& used)
 {
-    std::vector<int> used;
+    CV_CheckEQ(residuals.size(), outlier.size(), "one outlier flag per residual");
+    layout.rows = groupNodes(views, outlier, 1, perView);
+    layout.cols = groupNodes(views, outlier, 0, perView);
+    CV_CheckEQ(layout.rows.ofNode.size(), residuals.size(), "one residual per node of the views");
+    used.clear();
     for (size_t k = 0; k < outlier.size(); k++)
         if (!outlier[k] && layout.rows.ofNode[k] >= 0 && layout.cols.ofNode[k] >= 0)
             used.push_back((int)k);
-    return used;
+    const int groups = layout.rows.size() + layout.cols.size();
+    return layout.rows.size() >= kMinGroups && layout.cols.size() >= kMinGroups && (int)used.size() > 2 * groups;
 }
 
 } // namespace
@@ -206,16 +214,12 @@ std::vector<int> usedNodes(const TwoWay& layout, const std::vector<uchar>& outli
 TargetStructure measureTargetStructure(const std::vector<ViewData>& views, const std::vector<Vec2d>& residuals,
                                        const std::vector<uchar>& outlier)
 {
-    CV_CheckEQ(residuals.size(), outlier.size(), "one outlier flag per residual");
     TargetStructure out;
     TwoWay layout;
-    layout.rows = groupNodes(views, outlier, 1, true);
-    layout.cols = groupNodes(views, outlier, 0, true);
-    CV_CheckEQ(layout.rows.ofNode.size(), residuals.size(), "one residual per node of the views");
-    const std::vector<int> used = usedNodes(layout, outlier);
-    const int numRows = layout.rows.size(), numCols = layout.cols.size();
-    if (numRows < kMinGroups || numCols < kMinGroups || (int)used.size() <= 2 * (numRows + numCols))
+    std::vector<int> used;
+    if (!makeLayout(views, residuals, outlier, true, layout, used))
         return out;
+    const int numRows = layout.rows.size(), numCols = layout.cols.size();
 
     layout.fit(residuals, used);
     double scatter = 0;
@@ -249,14 +253,9 @@ TargetStructure measureTargetStructure(const std::vector<ViewData>& views, const
 TargetOffsets estimateTargetOffsets(const std::vector<ViewData>& views, const std::vector<Vec2d>& residuals,
                                     const std::vector<uchar>& outlier, double minGain)
 {
-    CV_CheckEQ(residuals.size(), outlier.size(), "one outlier flag per residual");
     TwoWay layout;
-    layout.rows = groupNodes(views, outlier, 1, false);
-    layout.cols = groupNodes(views, outlier, 0, false);
-    CV_CheckEQ(layout.rows.ofNode.size(), residuals.size(), "one residual per node of the views");
-    const std::vector<int> used = usedNodes(layout, outlier);
-    const int numRows = layout.rows.size(), numCols = layout.cols.size();
-    if (numRows < kMinGroups || numCols < kMinGroups || (int)used.size() <= 2 * (numRows + numCols))
+    std::vector<int> used;
+    if (!makeLayout(views, residuals, outlier, false, layout, used))
         return TargetOffsets();
 
     // Offsets fitted without a fold must predict its nodes' residuals, by a clear margin over

@@ -307,20 +307,27 @@ TEST(Microdistort_Persistence, version3_has_no_polynomial_field)
     CV_TEST_EXPECT_EXCEPTION_MESSAGE(readFromString(broken, p, s), "'polynomialDegree'");
 }
 
+/** p and s written as YAML of format `version`, without the lines of the keys matched by `keys`
+    (an alternation) and without what is written from the node `block` up to the map `fit`. */
+std::string olderText(int version, const GenericDistortion::Params& p, const ModelState& s, const std::string& keys,
+                      const std::string& block)
+{
+    FileStorage fs(".yml", FileStorage::WRITE | FileStorage::MEMORY);
+    fs << "state" << "{" << "version" << version;
+    writeParams(fs, p);
+    writeState(fs, s);
+    fs << "}";
+    return std::regex_replace(std::regex_replace(fs.releaseAndGetString(), std::regex("\n *(" + keys + "):[^\n]*"), ""),
+                              std::regex("\n *" + block + ":[\\s\\S]*?\n( *)fit:"), "\n$1fit:");
+}
+
 TEST(Microdistort_Persistence, version4_used_every_node_and_reads_as_reliable)
 {
     RNG rng(0x51a9);
     const ModelState s0 = makeState(rng);
-    FileStorage fs(".yml", FileStorage::WRITE | FileStorage::MEMORY);
-    fs << "state" << "{" << "version" << 4;
     GenericDistortion::Params p0 = makeParams();
     p0.rejectOutliers = true;
-    writeParams(fs, p0);
-    writeState(fs, s0);
-    fs << "}";
-    const std::string v4 = std::regex_replace(
-        std::regex_replace(fs.releaseAndGetString(), std::regex("\n *(rejectOutliers|reliable):[^\n]*"), ""),
-        std::regex("\n *inlierMasks:[\\s\\S]*?\n( *)fit:"), "\n$1fit:");
+    const std::string v4 = olderText(4, p0, s0, "rejectOutliers|reliable", "inlierMasks");
     ASSERT_EQ(std::string::npos, v4.find("reliable"));
     ASSERT_EQ(std::string::npos, v4.find("inlierMasks"));
     ASSERT_EQ(std::string::npos, v4.find("rejectOutliers"));
@@ -346,16 +353,9 @@ TEST(Microdistort_Persistence, version5_took_the_target_as_listed)
     RNG rng(0x51aa);
     const ModelState s0 = makeState(rng, 3);
     ASSERT_FALSE(s0.targetOffsets.empty());
-    FileStorage fs(".yml", FileStorage::WRITE | FileStorage::MEMORY);
-    fs << "state" << "{" << "version" << 5;
     GenericDistortion::Params p0 = makeParams();
     p0.estimateTargetOffsets = true;
-    writeParams(fs, p0);
-    writeState(fs, s0);
-    fs << "}";
-    const std::string v5 = std::regex_replace(
-        std::regex_replace(fs.releaseAndGetString(), std::regex("\n *estimateTargetOffsets:[^\n]*"), ""),
-        std::regex("\n *targetOffsets:[\\s\\S]*?\n( *)fit:"), "\n$1fit:");
+    const std::string v5 = olderText(5, p0, s0, "estimateTargetOffsets", "targetOffsets");
     ASSERT_EQ(std::string::npos, v5.find("estimateTargetOffsets"));
     ASSERT_EQ(std::string::npos, v5.find("targetOffsets"));
 
