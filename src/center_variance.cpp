@@ -4,6 +4,7 @@
 
 #include "precomp.hpp"
 #include "center_variance.hpp"
+#include "homography_rows.hpp"
 
 #include <Eigen/Dense>
 
@@ -14,15 +15,6 @@ namespace detail {
 namespace {
 
 const double kCenterStepPx = 1e-3;   // central differences of D in the COD
-
-// The 8 infinitesimal homographies at normalised point p, x and y rows.
-void homographyRows(Point2d p, double* hx, double* hy)
-{
-    const double rx[8] = { 1, 0, p.x, p.y, 0, 0, -p.x * p.x, -p.x * p.y };
-    const double ry[8] = { 0, 1, 0, 0, p.x, p.y, -p.x * p.y, -p.y * p.y };
-    std::copy(rx, rx + 8, hx);
-    std::copy(ry, ry + 8, hy);
-}
 
 } // namespace
 

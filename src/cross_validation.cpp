@@ -4,6 +4,7 @@
 
 #include "precomp.hpp"
 #include "cross_validation.hpp"
+#include "homography_rows.hpp"
 #include "dense_products.hpp"
 
 #include <Eigen/Dense>
@@ -149,9 +150,10 @@ double CrossValidation::viewFoldError(const LinearSystem& sys, double smoothing)
             }
             e[i] = sys.t[rx];
             e[n + i] = sys.t[ry];
-            const Point2d u = (view.image[i] - Point2d(sys.t[rx], sys.t[ry]) - c) * (1.0 / spread);
-            J.row(i) << 1, 0, u.x, u.y, 0, 0, -u.x * u.x, -u.x * u.y;
-            J.row(n + i) << 0, 1, 0, 0, u.x, u.y, -u.x * u.y, -u.y * u.y;
+            double hx[8], hy[8];
+            homographyRows((view.image[i] - Point2d(sys.t[rx], sys.t[ry]) - c) * (1.0 / spread), hx, hy);
+            J.row(i) = Eigen::Map<const Eigen::RowVectorXd>(hx, 8);
+            J.row(n + i) = Eigen::Map<const Eigen::RowVectorXd>(hy, 8);
         }
         if (P > 0)
         {

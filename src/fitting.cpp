@@ -400,6 +400,16 @@ FitPass refitChosen(const std::vector<ViewData>& views, const DistortionModel& b
     return provisionalFit(views, *previous.views, base, params, previous.chosen, previous.prior, previous.state);
 }
 
+/** Convex hull of the points (px), as doubles. */
+std::vector<Point2d> nodeHull(const std::vector<Point2d>& points)
+{
+    const std::vector<Point2f> p(points.begin(), points.end());
+    std::vector<Point2f> hull;
+    if (!p.empty())
+        convexHull(p, hull);
+    return std::vector<Point2d>(hull.begin(), hull.end());
+}
+
 /** The views without the nodes marked in `outlier` (all views' nodes in order). */
 std::vector<ViewData> keepNodes(const std::vector<ViewData>& views, const std::vector<uchar>& outlier)
 {
@@ -736,6 +746,7 @@ ModelState fitGenericDistortion(const std::vector<ViewData>& views, Size imageSi
 
     ModelState state = pass.state;
     state.targetOffsets = offsets;
+    state.nodeHull = nodeHull(pass.problem->idealNodes(pass.theta));
     state.report = passes + leftOver + state.report;
     size_t k = 0;
     for (const ViewData& v : views)

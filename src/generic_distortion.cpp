@@ -271,7 +271,8 @@ public:
     {
         checkFitted();
         checkImageSize(size, "the map size");
-        computeUncertainty(state_.model, size, projectionInverse(newProjection), stddev, state_.centerStdDev);
+        computeUncertainty(state_.model, size, projectionInverse(newProjection), stddev, state_.centerStdDev,
+                           state_.nodeHull);
     }
 
     Params getParams() const CV_OVERRIDE { return state_.params; }

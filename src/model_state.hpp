@@ -37,6 +37,7 @@ struct ModelState
     double smoothing = 0;                //!< chosen ridge weight
     bool centerFallback = false;
     Point2d centerStdDev;                //!< standard deviation of the COD (px), 0 when it was not refined
+    std::vector<Point2d> nodeHull;       //!< convex hull of the used nodes in the ideal frame (px)
     std::string report;
 
     bool empty() const { return model.empty(); }

@@ -379,6 +379,7 @@ void writeState(FileStorage& fs, const ModelState& s)
     fs << "tolerance" << t.tolerance;
     fs << "rowOffsets" << offsetTable(t.rowY, t.rowOffset) << "columnOffsets" << offsetTable(t.columnX, t.columnOffset);
     fs << "}";
+    fs << "nodeHull" << Mat(s.nodeHull, false).reshape(1, (int)s.nodeHull.size());
     fs << "fit" << "{";
     fs << "rms" << s.rms << "cvError" << s.cvError << "smoothing" << s.smoothing;
     fs << "centerFallback" << (int)s.centerFallback << "centerStdDev" << s.centerStdDev;
@@ -430,7 +431,17 @@ void readState(const FileNode& fn, ModelState& out)
             s.inlierMasks.push_back(Mat::ones(r.rows, 1, CV_8U));
 
     if (version >= 6)
+    {
         readTargetOffsets(required(fn, "targetOffsets"), s.targetOffsets);
+        const Mat hull = readMatrix(required(fn, "nodeHull"), CV_64FC1, "the node hull");
+        parseCheck(hull.empty() || (hull.type() == CV_64FC1 && hull.cols == 2), "the node hull is not N x 2 CV_64FC1");
+        for (int i = 0; i < hull.rows; i++)
+        {
+            const Point2d p(hull.at<double>(i, 0), hull.at<double>(i, 1));
+            parseCheck(finite(p), "a node hull point is not finite");
+            s.nodeHull.push_back(p);
+        }
+    }
     const FileNode f = required(fn, "fit");
     s.rms = readValue<double>(f, "rms");
     s.cvError = readValue<double>(f, "cvError");

@@ -20,13 +20,14 @@ namespace detail {
     have no field, and their params read as polynomialDegree 0, which refits them as they were fitted.
     5: Params::rejectOutliers, the fit's `inlierMasks` and `reliable`; older fits used every node
     (their params read as rejectOutliers false) and read as reliable.
-    6: Params::estimateTargetOffsets and the fit's `targetOffsets`; older fits took the target as
-    nominal (their params read as estimateTargetOffsets false). */
+    6: Params::estimateTargetOffsets, the fit's `targetOffsets` and `nodeHull`; older fits took the
+    target as nominal (their params read as estimateTargetOffsets false), and their uncertainty maps
+    take the gauge over the output image. */
 enum { MODEL_FORMAT_VERSION = 6 };
 
 /** Write params + model + fit statistics into the open map of the caller (after its writeFormat /
     name / version keys): writeParams writes the map `params`; writeState writes the maps `model`
-    `fit` and `targetOffsets` and the sequences `homographies`, `residuals` and `inlierMasks`. Doubles are written with 17
+    `fit` and `targetOffsets`, the matrix `nodeHull` and the sequences `homographies`, `residuals` and `inlierMasks`. Doubles are written with 17
     significant digits, so every value reads back bit-exactly (except the sign of a zero). */
 CV_EXPORTS void writeParams(FileStorage& fs, const GenericDistortion::Params& p);
 CV_EXPORTS void writeState(FileStorage& fs, const ModelState& s);

@@ -328,18 +328,14 @@ void VarProProblem::evaluate(const Theta& theta, Evaluation& ev) const
 // Variable projection with Kaufman's Jacobian: at fixed weights the data residual of node i moves
 // by -J_D(u_i) du_i/dtheta - dD/dc dc/dtheta; projecting that onto the orthogonal complement of the
 // (ridge-augmented) design accounts for the weights re-solving.
-Eigen::MatrixXd VarProProblem::jacobian(const Theta& theta, const Evaluation& ev) const
+Eigen::MatrixXd VarProProblem::dataJacobian(const Theta& theta, const Eigen::VectorXd& beta) const
 {
-    const int n2 = (int)ev.sys().t.size(), P = (int)ev.beta.size();
-    const int nx = numNonlinear();
-    const bool prior = estimateCenter_ && centerPrior_ > 0;
-    Eigen::MatrixXd J = Eigen::MatrixXd::Zero(ev.r.size(), nx);
-
+    Eigen::MatrixXd J = Eigen::MatrixXd::Zero(2 * numNodes_, numNonlinear());
     DistortionModel m = structureAt(theta);
-    if (P > 0)
+    if (beta.size() > 0)
     {
         const Eigen::MatrixXd T = reducedToFull(m);
-        const Eigen::VectorXd full = T * ev.beta;
+        const Eigen::VectorXd full = T * beta;
         m.setLinear(full.data());
     }
     // D and its Jacobian at every node in one batched (SIMD) evaluation.
@@ -401,7 +397,15 @@ Eigen::MatrixXd VarProProblem::jacobian(const Theta& theta, const Evaluation& ev
             }
         }
     }
+    return J;
+}
 
+Eigen::MatrixXd VarProProblem::jacobian(const Theta& theta, const Evaluation& ev) const
+{
+    const int n2 = (int)ev.sys().t.size(), P = (int)ev.beta.size();
+    const bool prior = estimateCenter_ && centerPrior_ > 0;
+    Eigen::MatrixXd J = Eigen::MatrixXd::Zero(ev.r.size(), numNonlinear());
+    J.topRows(n2) = dataJacobian(theta, ev.beta);
     if (P > 0)
     {
         // (I - Baug A^-1 Baug^T) on the [data | ridge] rows; the ridge rows of J are zero.
@@ -557,10 +561,17 @@ DistortionModel VarProProblem::makeModel(const Theta& theta, const LinearSystem&
     if (!withCovariance)
         return m;
     const Eigen::MatrixXd T = reducedToFull(m);
-    // Sandwich covariance of the ridge estimate: A^-1 N A^-1 sigma^2.
-    // A is inverted by Cholesky when the weights' solve found it well conditioned, and by the
-    // pseudo-inverse (several times the cost) when that solve had to fall back.
-    Eigen::MatrixXd A = sys.N + smoothing * R_;
+    // Sandwich covariance of the ridge estimate: A^-1 Nh A^-1 sigma^2, A = Nh + lambda R, with Nh
+    // the weights' normal matrix with the homographies free (Schur complement of their block):
+    // the ideal frame moves with the weights (a barrel's scale and perspective trade against the
+    // homography's), and a covariance at fixed homographies left that out (measured on a 30 %
+    // barrel: errors 1.9 times the standard deviation between the centre and the corners).
+    const Eigen::MatrixXd Jh = dataJacobian(theta, beta).rightCols(8 * (int)views_.size());
+    const Eigen::MatrixXd BtJ = sys.designTransposeTimes(Jh);
+    const Eigen::MatrixXd Nh = sys.N - BtJ * (Jh.transpose() * Jh).completeOrthogonalDecomposition().solve(BtJ.transpose());
+    // A is inverted by Cholesky when it is positive definite, and by the pseudo-inverse (several
+    // times the cost) otherwise.
+    Eigen::MatrixXd A = Nh + smoothing * R_;
     Eigen::MatrixXd Ainv;
     if (!solveInfo.usedFallback && choleskyInPlace(A))
     {
@@ -568,8 +579,8 @@ DistortionModel VarProProblem::makeModel(const Theta& theta, const LinearSystem&
         choleskySolveInPlace(A, Ainv);
     }
     else
-        Ainv = (sys.N + smoothing * R_).completeOrthogonalDecomposition().pseudoInverse();
-    const Eigen::MatrixXd AinvN = product(Ainv, sys.N);
+        Ainv = (Nh + smoothing * R_).completeOrthogonalDecomposition().pseudoInverse();
+    const Eigen::MatrixXd AinvN = product(Ainv, Nh);
     const double df = AinvN.trace();
     const double sigma2 = r2 / std::max(n - df - numNonlinear(), 1.0);
     const Eigen::MatrixXd TC = product(T, product(AinvN, Ainv));

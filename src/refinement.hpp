@@ -108,6 +108,9 @@ private:
     struct Evaluation;
     void evaluate(const Theta& theta, Evaluation& ev) const;   // residual augmented with the ridge and prior terms
     Eigen::MatrixXd jacobian(const Theta& theta, const Evaluation& ev) const;
+    /** d(data residuals) / d(nonlinear parameters) at theta and the weights beta, without the
+        projection of the weights' re-solve (2N x numNonlinear()). */
+    Eigen::MatrixXd dataJacobian(const Theta& theta, const Eigen::VectorXd& beta) const;
     Theta unpack(const Eigen::VectorXd& x) const;
     Eigen::VectorXd pack(const Theta& theta) const;
     DistortionModel structureAt(const Theta& theta) const;

@@ -5,6 +5,7 @@
 #include "precomp.hpp"
 #include "dense_map.hpp"
 #include "center_variance.hpp"
+#include "homography_rows.hpp"
 
 namespace cv {
 namespace microdistort {
@@ -28,19 +29,19 @@ Mat covarianceFactor(const Mat& cov)
     return F;
 }
 
-/** trace(J^-1 B Sigma B^T J^-T) at ideal point u, NaN where J is singular; leaves J^-1 in Ji and
-    the basis at u in bx, by (scratch of length P). */
-double pointVariance(const DistortionModel& model, const Mat& F, Point2d u, double* bx, double* by, Matx22d& Ji)
+/** The correction's first-order change at ideal point u for each covariance factor f_k (rows of
+    F): J^-1 B f_k into (gx[k], gy[k]); false where J is singular. Leaves J^-1 in Ji and the basis
+    at u in bx, by (scratch of length P). */
+bool factorFields(const DistortionModel& model, const Mat& F, Point2d u, double* bx, double* by, Matx22d& Ji,
+                  double* gx, double* gy)
 {
     Matx22d J;
     model.forward(u, J);
     const double det = J(0, 0) * J(1, 1) - J(0, 1) * J(1, 0);
     if (det == 0)
-        return std::numeric_limits<double>::quiet_NaN();
+        return false;
     Ji = Matx22d(J(1, 1) / det, -J(0, 1) / det, -J(1, 0) / det, J(0, 0) / det);
     model.basis(u, bx, by);
-    // With B Sigma B^T = sum_k (a_k, c_k)(a_k, c_k)^T the trace is sum_k |Ji (a_k, c_k)|^2.
-    double tr = 0;
     for (int k = 0; k < F.rows; k++)
     {
         const double* f = F.ptr<double>(k);
@@ -50,11 +51,80 @@ double pointVariance(const DistortionModel& model, const Mat& F, Point2d u, doub
             a += f[i] * bx[i];
             c += f[i] * by[i];
         }
-        const double gx = Ji(0, 0) * a + Ji(0, 1) * c, gy = Ji(1, 0) * a + Ji(1, 1) * c;
-        tr += gx * gx + gy * gy;
+        gx[k] = Ji(0, 0) * a + Ji(0, 1) * c;
+        gy[k] = Ji(1, 0) * a + Ji(1, 1) * c;
     }
-    return tr;
+    return true;
 }
+
+/** The weights' share of the variance, modulo the ideal frame's gauge: the fields of the covariance
+    factors less their least-squares homography over sample points of the map. The correction is
+    defined up to a homography; a change of the weights that a homography takes up moves no
+    measurement, and the rest, not the change in the fit's own frame, is what the nodes leave
+    uncertain (measured on a 30 % barrel: in the fit's frame the fields all but vanished half-way
+    to the corners, where the error did not). */
+class WeightVariance
+{
+public:
+    WeightVariance(const DistortionModel& model, const Mat& F, const std::vector<Point2d>& samples)
+        : model_(model), F_(F), C_(8, std::max(F.rows, 1), CV_64F, Scalar(0))
+    {
+        const int r = F.rows, P = std::max(model.numLinear(), 1);
+        if (r == 0)
+            return;
+        Mat HtH(8, 8, CV_64F, Scalar(0)), HtG(8, r, CV_64F, Scalar(0));
+        std::vector<double> b(2 * (size_t)P), g(2 * (size_t)r);
+        for (const Point2d& u : samples)
+        {
+            Matx22d Ji;
+            if (!factorFields(model, F, u, b.data(), b.data() + P, Ji, g.data(), g.data() + r))
+                continue;
+            double hx[8], hy[8];
+            homographyRows(normalised(u), hx, hy);
+            for (int a = 0; a < 8; a++)
+            {
+                for (int c = 0; c < 8; c++)
+                    HtH.at<double>(a, c) += hx[a] * hx[c] + hy[a] * hy[c];
+                double* row = HtG.ptr<double>(a);
+                for (int k = 0; k < r; k++)
+                    row[k] += hx[a] * g[k] + hy[a] * g[r + k];
+            }
+        }
+        // Rank-revealing: the samples may cover a narrow part of the frame.
+        solve(HtH, HtG, C_, DECOMP_SVD);
+    }
+
+    /** Variance (px^2, x and y summed) at ideal point u, NaN where J is singular; leaves J^-1 in
+        Ji and the basis at u in bx, by, and uses g (2 r) as scratch. */
+    double at(Point2d u, double* bx, double* by, Matx22d& Ji, double* g) const
+    {
+        const int r = F_.rows;
+        if (!factorFields(model_, F_, u, bx, by, Ji, g, g + r))
+            return std::numeric_limits<double>::quiet_NaN();
+        double hx[8], hy[8];
+        homographyRows(normalised(u), hx, hy);
+        double var = 0;
+        for (int k = 0; k < r; k++)
+        {
+            double px = g[k], py = g[r + k];
+            for (int a = 0; a < 8; a++)
+            {
+                const double c = C_.at<double>(a, k);
+                px -= hx[a] * c;
+                py -= hy[a] * c;
+            }
+            var += px * px + py * py;
+        }
+        return var;
+    }
+
+private:
+    Point2d normalised(Point2d u) const { return (u - model_.origin) * (1.0 / model_.scale); }
+
+    const DistortionModel& model_;
+    const Mat& F_;
+    Mat C_;   // 8 x r: each factor's field's homography
+};
 
 /** Ideal points of every step-th grid node in each direction, step chosen for at most about
     maxPoints of them: where the COD's share re-fits the weights. */
@@ -70,6 +140,21 @@ std::vector<Point2d> samplePoints(const std::vector<int>& gx, const std::vector<
             if (outputToIdeal(Pinv, gx[i], gy[j], u))
                 samples.push_back(u);
         }
+    return samples;
+}
+
+/** Points of a regular grid over the polygon `hull` (ideal px) that lie in it, about maxPoints. */
+std::vector<Point2d> hullPoints(const std::vector<Point2d>& hull, int maxPoints)
+{
+    std::vector<Point2f> poly(hull.begin(), hull.end());
+    const Rect2f box = boundingRect(poly);
+    const double area = std::max(std::abs(contourArea(poly)), 1.0);
+    const double step = std::max(std::sqrt(area / maxPoints), 1e-3);
+    std::vector<Point2d> samples;
+    for (double y = box.y + 0.5 * step; y < box.y + box.height; y += step)
+        for (double x = box.x + 0.5 * step; x < box.x + box.width; x += step)
+            if (pointPolygonTest(poly, Point2f((float)x, (float)y), false) >= 0)
+                samples.push_back(Point2d(x, y));
     return samples;
 }
 
@@ -101,7 +186,7 @@ void cellWeights(const std::vector<int>& g, int n, std::vector<int>& cell, std::
 } // namespace
 
 void computeUncertainty(const DistortionModel& model, Size size, const Matx33d& Pinv, OutputArray _stddev,
-                        Point2d centerStdDev)
+                        Point2d centerStdDev, const std::vector<Point2d>& hull)
 {
     CV_INSTRUMENT_REGION();
     CV_Assert(!model.empty());
@@ -121,10 +206,16 @@ void computeUncertainty(const DistortionModel& model, Size size, const Matx33d& 
     const int P = std::max(model.numLinear(), 1);
 
     // 2048 points: the re-fit of the COD's share then costs about as much as the exact grid.
-    const CenterVariance center(model, centerStdDev, samplePoints(gx, gy, Pinv, 2048));
+    std::vector<Point2d> samples;
+    if (hull.size() >= 3)
+        samples = hullPoints(hull, 2048);
+    if (samples.size() < 16)
+        samples = samplePoints(gx, gy, Pinv, 2048);
+    const CenterVariance center(model, centerStdDev, samples);
+    const WeightVariance weights(model, F, samples);
     Mat nodes(ny, nx, CV_64FC1);
     parallel_for_(Range(0, ny), [&](const Range& rows) {
-        std::vector<double> b(2 * (size_t)P);
+        std::vector<double> b(2 * (size_t)P), g(2 * (size_t)std::max(F.rows, 1));
         for (int j = rows.start; j < rows.end; j++)
         {
             double* out = nodes.ptr<double>(j);
@@ -134,7 +225,7 @@ void computeUncertainty(const DistortionModel& model, Size size, const Matx33d& 
                 Matx22d Ji;
                 double var = std::numeric_limits<double>::quiet_NaN();
                 if (outputToIdeal(Pinv, gx[i], gy[j], u))
-                    var = pointVariance(model, F, u, b.data(), b.data() + P, Ji);
+                    var = weights.at(u, b.data(), b.data() + P, Ji, g.data());
                 if (std::isfinite(var))
                     var += center.at(u, Ji, b.data(), b.data() + P);
                 out[i] = std::sqrt(var);

@@ -90,6 +90,8 @@ ModelState makeState(RNG& rng, int numViews = 2)
             s.targetOffsets.columnX.push_back(x);
             s.targetOffsets.columnOffset.push_back(Vec2d(rng.gaussian(1e-3), rng.gaussian(1e-3)));
         }
+    for (int k = 0; k < 4 + numViews; k++)
+        s.nodeHull.push_back(Point2d(rng.uniform(-10., 1000.), rng.uniform(-10., 800.)));
     s.reliable = false;
     s.rms = rng.uniform(0., 1.);
     s.cvError = rng.uniform(0., 1.);
@@ -207,6 +209,7 @@ TEST(Microdistort_Persistence, state_round_trip_is_exact)
             EXPECT_EQ(t0.rowOffset, t.rowOffset);
             EXPECT_EQ(t0.columnX, t.columnX);
             EXPECT_EQ(t0.columnOffset, t.columnOffset);
+            EXPECT_EQ(s0.nodeHull, s.nodeHull);
             EXPECT_EQ(s0.reliable, s.reliable);
             EXPECT_EQ(s0.rms, s.rms);
             EXPECT_EQ(s0.cvError, s.cvError);
@@ -358,12 +361,14 @@ TEST(Microdistort_Persistence, version5_took_the_target_as_listed)
     const std::string v5 = olderText(5, p0, s0, "estimateTargetOffsets", "targetOffsets");
     ASSERT_EQ(std::string::npos, v5.find("estimateTargetOffsets"));
     ASSERT_EQ(std::string::npos, v5.find("targetOffsets"));
+    ASSERT_EQ(std::string::npos, v5.find("nodeHull"));
 
     ModelState s;
     GenericDistortion::Params p;
     ASSERT_NO_THROW(readFromString(v5, p, s));
     EXPECT_FALSE(p.estimateTargetOffsets);   // refitting with its params takes the target as listed again
     EXPECT_TRUE(s.targetOffsets.empty());
+    EXPECT_TRUE(s.nodeHull.empty());   // its uncertainty map takes the gauge over the output image
     EXPECT_EQ(Point2d(3, -2), s.targetOffsets.apply(Point2d(3, -2)));
     // As version 6 the same text lacks the new keys.
     const std::string broken = std::regex_replace(v5, std::regex("version: 5\n"), "version: 6\n");
@@ -382,7 +387,7 @@ TEST(Microdistort_Persistence, missing_key_throws_and_names_it)
         "radialShape", "radii", "radialWeights", "asymKernel", "asymShape", "lattice", "controlPoints",
         "controlWeights", "useQuadratic", "quadratic", "useQuartic", "quartic", "polyDegree", "polyCoeffs", "covariance",
         "homographies",
-        "residuals", "inlierMasks", "targetOffsets", "tolerance", "rowOffsets", "columnOffsets",
+        "residuals", "inlierMasks", "targetOffsets", "tolerance", "rowOffsets", "columnOffsets", "nodeHull",
         "fit", "rms", "cvError", "centerFallback", "centerStdDev", "reliable", "report"};
     // Every occurrence of every key we write, renamed one at a time.
     const std::regex keyLine("\n( *)([A-Za-z]+):");
@@ -412,8 +417,8 @@ TEST(Microdistort_Persistence, missing_key_throws_and_names_it)
         tested++;
     }
     // params: 13 keys + 2 criteria maps of 3 + the map itself; state: model map + 20, three
-    // sequences, targetOffsets map + 3, fit map + 7.
-    EXPECT_EQ(22 + 36, tested);
+    // sequences, targetOffsets map + 3, nodeHull, fit map + 7.
+    EXPECT_EQ(22 + 37, tested);
 }
 
 TEST(Microdistort_Persistence, inconsistent_content_throws)
@@ -421,7 +426,7 @@ TEST(Microdistort_Persistence, inconsistent_content_throws)
     RNG rng(0x9e54);
     const ModelState good = makeState(rng);
     const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
-    std::vector<ModelState> bad(22, good);
+    std::vector<ModelState> bad(23, good);
     bad[0].model.radialWeights.pop_back();
     bad[1].model.controlPoints.pop_back();
     bad[2].model.covariance = Mat::eye(3, 3, CV_64F);
@@ -448,6 +453,7 @@ TEST(Microdistort_Persistence, inconsistent_content_throws)
     bad[19].targetOffsets.rowY[2] = inf;
     std::swap(bad[20].targetOffsets.rowY[0], bad[20].targetOffsets.rowY[1]);
     bad[21].targetOffsets.tolerance = -1;
+    bad[22].nodeHull[1].y = nan;
     for (size_t i = 0; i < bad.size(); i++)
     {
         SCOPED_TRACE(cv::format("case %d", (int)i));

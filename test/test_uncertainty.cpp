@@ -30,9 +30,20 @@ Matx33d perspectivePinv()
                    2e-4, 1e-4, 1.0);
 }
 
-/** Independent reference at one output pixel: J by central differences of forward(), dD/dp by
-    perturbing the linear parameters (D is linear in them), then sqrt(trace(J^-1 B S B^T J^-T)). */
-double referenceStddev(const DistortionModel& model, const Matx33d& Pinv, Point2d q)
+/** The grid coordinates 0, step, 2 step, ... and n - 1 on which computeUncertainty() is exact. */
+std::vector<int> exactNodes(int n)
+{
+    std::vector<int> v;
+    for (int x = 0; x < n - 1; x += UNCERTAINTY_GRID_STEP)
+        v.push_back(x);
+    v.push_back(n - 1);
+    return v;
+}
+
+/** Independent reference of the correction's first-order change per linear parameter at output
+    pixel q (2 x P): J by central differences of forward(), dD/dp by perturbing the parameters (D
+    is linear in them), then J^-1 dD/dp. */
+Mat referenceFields(const DistortionModel& model, const Matx33d& Pinv, Point2d q)
 {
     const Vec3d h = Pinv * Vec3d(q.x, q.y, 1);
     const Point2d u(h[0] / h[2], h[1] / h[2]);
@@ -57,7 +68,42 @@ double referenceStddev(const DistortionModel& model, const Matx33d& Pinv, Point2
         B.at<double>(0, k) = b.x;
         B.at<double>(1, k) = b.y;
     }
-    const Mat S = Mat(Ji) * B * model.covariance * B.t() * Mat(Ji).t();
+    return Mat(Ji) * B;
+}
+
+/** The 2 x 8 first-order fields of a homography at ideal point u (pixel coordinates about the
+    image's middle, in units of its size: any affine choice spans the same fields). */
+Mat homographyFields(Point2d u, Size size)
+{
+    const double x = (u.x - 0.5 * size.width) / size.width, y = (u.y - 0.5 * size.height) / size.width;
+    return (Mat_<double>(2, 8) << 1, 0, x, y, 0, 0, -x * x, -x * y,
+                                  0, 1, 0, 0, x, y, -x * y, -y * y);
+}
+
+/** The reference's gauge: per parameter, the least-squares homography field over every exact grid
+    node of a map of `size` (8 x P), which computeUncertainty() takes out of the weights' share. */
+Mat referenceGauge(const DistortionModel& model, const Matx33d& Pinv, Size size)
+{
+    Mat G, Hs;
+    for (int y : exactNodes(size.height))
+        for (int x : exactNodes(size.width))
+        {
+            const Vec3d h = Pinv * Vec3d(x, y, 1);
+            G.push_back(referenceFields(model, Pinv, Point2d(x, y)));
+            Hs.push_back(homographyFields(Point2d(h[0] / h[2], h[1] / h[2]), size));
+        }
+    Mat C;
+    cv::solve(Hs, G, C, DECOMP_SVD);
+    return C;
+}
+
+/** Reference standard deviation at output pixel q: sqrt(trace(g S g^T)) with g the fields less
+    their gauge C. */
+double referenceStddev(const DistortionModel& model, const Matx33d& Pinv, Point2d q, const Mat& C, Size size)
+{
+    const Vec3d h = Pinv * Vec3d(q.x, q.y, 1);
+    const Mat g = referenceFields(model, Pinv, q) - homographyFields(Point2d(h[0] / h[2], h[1] / h[2]), size) * C;
+    const Mat S = g * model.covariance * g.t();
     return std::sqrt(S.at<double>(0, 0) + S.at<double>(1, 1));
 }
 
@@ -85,10 +131,11 @@ TEST(Microdistort_Uncertainty, bad_covariance_throws)
     EXPECT_THROW(computeUncertainty(model, kImageSize, Matx33d::eye(), sd), cv::Exception);
 }
 
-TEST(Microdistort_Uncertainty, one_parameter_analytic)
+TEST(Microdistort_Uncertainty, one_parameter_modulo_its_best_homography)
 {
     // Identity field (all weights 0, so J = I) and variance only on the P1 tail direction
-    // (x^2 + y^2, 0) about the COD: stddev = sigma * scale * rho_n^2 = sigma |u - c|^2 / scale.
+    // (x^2 + y^2, 0) about the COD: the map is sigma times the distance of the field
+    // (|u - c|^2 / scale, 0) from its least-squares homography field over the exact grid.
     RNG rng(0x0c2);
     DistortionModel model = makeUncertaintyTestModel(rng, true);
     const int P = model.numLinear(), kP1 = P - 2;
@@ -97,15 +144,30 @@ TEST(Microdistort_Uncertainty, one_parameter_analytic)
     model.covariance.at<double>(kP1, kP1) = sigma * sigma;
     Mat sd;
     computeUncertainty(model, kImageSize, Matx33d::eye(), sd);
-    double maxRelErr = 0;
-    for (int y = 0; y < kImageSize.height; y += UNCERTAINTY_GRID_STEP)
-        for (int x = 0; x < kImageSize.width; x += UNCERTAINTY_GRID_STEP)
+    Mat field, Hs;
+    for (int y : exactNodes(kImageSize.height))
+        for (int x : exactNodes(kImageSize.width))
         {
             const Point2d v = Point2d(x, y) - model.center;
-            const double expected = sigma * v.dot(v) / model.scale;
-            maxRelErr = std::max(maxRelErr, std::abs(sd.at<float>(y, x) - expected) / std::max(expected, 1e-3));
+            field.push_back(v.dot(v) / model.scale);
+            field.push_back(0.0);
+            Hs.push_back(homographyFields(Point2d(x, y), kImageSize));
         }
-    EXPECT_LE(maxRelErr, 1e-6);   // float output: 6e-8 relative
+    Mat c;
+    cv::solve(Hs, field, c, DECOMP_SVD);
+    const Mat left = field - Hs * c;
+    double maxRelErr = 0, maxVal = 0;
+    int k = 0;
+    for (int y : exactNodes(kImageSize.height))
+        for (int x : exactNodes(kImageSize.width))
+        {
+            const double expected = sigma * std::hypot(left.at<double>(2 * k), left.at<double>(2 * k + 1));
+            k++;
+            maxVal = std::max(maxVal, expected);
+            maxRelErr = std::max(maxRelErr, std::abs(sd.at<float>(y, x) - expected));
+        }
+    ASSERT_GT(maxVal, 0.01);
+    EXPECT_LE(maxRelErr, 1e-6 * maxVal);   // float output: 6e-8 relative
 }
 
 typedef testing::TestWithParam<bool> Microdistort_UncertaintyMap;
@@ -153,31 +215,27 @@ TEST_P(Microdistort_UncertaintyMap, matches_reference)
             ASSERT_GT(maxVal, 1e-4);
 
             // Grid nodes are exact (up to the reference's finite differences, ~1e-7 relative).
+            const Mat C = referenceGauge(model, Pinv, size);
             double nodeErr = 0;
-            std::vector<int> xs, ys;
-            for (int x = 0; x < size.width - 1; x += UNCERTAINTY_GRID_STEP)
-                xs.push_back(x);
-            xs.push_back(size.width - 1);
-            for (int y = 0; y < size.height - 1; y += UNCERTAINTY_GRID_STEP)
-                ys.push_back(y);
-            ys.push_back(size.height - 1);
-            for (int y : ys)
-                for (int x : xs)
-                    nodeErr = std::max(nodeErr,
-                                       std::abs(sd.at<float>(y, x) - referenceStddev(model, Pinv, Point2d(x, y))));
+            for (int y : exactNodes(size.height))
+                for (int x : exactNodes(size.width))
+                    nodeErr = std::max(nodeErr, std::abs(sd.at<float>(y, x) -
+                                                         referenceStddev(model, Pinv, Point2d(x, y), C, size)));
             EXPECT_LE(nodeErr, 1e-5 * maxVal);
 
-            // In between, bilinear: for the full covariance the stddev is smooth and varies over the
-            // ~100 px lattice spacing, so the error is ~(8 / 100)^2 / 8 ~ 1e-3 of the value. (A single
-            // parameter gives |linear function|, whose kinks at its zeros bilinear cannot follow.)
+            // In between, bilinear: for the full covariance the stddev varies over the ~100 px
+            // lattice spacing, but taken modulo its gauge it dips where the fields cross their best
+            // homography, which bilinear follows less well than (8 / 100)^2 / 8 ~ 1e-3 of the value:
+            // measured 0.6-1.3 % of the largest. (A single parameter gives |linear function|, whose
+            // kinks at its zeros bilinear cannot follow.)
             if (c + 1 == covs.size())
             {
                 double cellErr = 0;
                 for (int y = 3; y < size.height; y += 11)
                     for (int x = 5; x < size.width; x += 13)
-                        cellErr = std::max(cellErr,
-                                           std::abs(sd.at<float>(y, x) - referenceStddev(model, Pinv, Point2d(x, y))));
-                EXPECT_LE(cellErr, 5e-3 * maxVal);
+                        cellErr = std::max(cellErr, std::abs(sd.at<float>(y, x) -
+                                                             referenceStddev(model, Pinv, Point2d(x, y), C, size)));
+                EXPECT_LE(cellErr, 2e-2 * maxVal);
             }
         }
     }
