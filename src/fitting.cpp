@@ -474,7 +474,11 @@ std::vector<Vec2d> targetResiduals(const std::vector<ViewData>& views, const Mod
             const Point2d dx = (image(a + Point2d(h, 0)) - image(a - Point2d(h, 0))) * (0.5 / h);
             const Point2d dy = (image(a + Point2d(0, h)) - image(a - Point2d(0, h))) * (0.5 / h);
             const Matx22d J(dx.x, dy.x, dx.y, dy.y);
-            out.push_back(J.inv() * residuals[k++]);
+            const double det = J(0, 0) * J(1, 1) - J(0, 1) * J(1, 0);
+            // Where the model folds the node has no target displacement; it then counts as placed.
+            const Vec2d d = std::isfinite(det) && det != 0 ? J.inv() * residuals[k] : Vec2d();
+            out.push_back(std::isfinite(d[0]) && std::isfinite(d[1]) ? d : Vec2d());
+            k++;
         }
     }
     return out;

@@ -325,9 +325,7 @@ void VarProProblem::evaluate(const Theta& theta, Evaluation& ev) const
     ev.cost = ev.r.squaredNorm();
 }
 
-// Variable projection with Kaufman's Jacobian: at fixed weights the data residual of node i moves
-// by -J_D(u_i) du_i/dtheta - dD/dc dc/dtheta; projecting that onto the orthogonal complement of the
-// (ridge-augmented) design accounts for the weights re-solving.
+// At fixed weights the data residual of node i moves by -J_D(u_i) du_i/dtheta - dD/dc dc/dtheta.
 Eigen::MatrixXd VarProProblem::dataJacobian(const Theta& theta, const Eigen::VectorXd& beta) const
 {
     Eigen::MatrixXd J = Eigen::MatrixXd::Zero(2 * numNodes_, numNonlinear());
@@ -400,6 +398,8 @@ Eigen::MatrixXd VarProProblem::dataJacobian(const Theta& theta, const Eigen::Vec
     return J;
 }
 
+// Variable projection with Kaufman's Jacobian: dataJacobian() projected onto the orthogonal
+// complement of the (ridge-augmented) design accounts for the weights re-solving.
 Eigen::MatrixXd VarProProblem::jacobian(const Theta& theta, const Evaluation& ev) const
 {
     const int n2 = (int)ev.sys().t.size(), P = (int)ev.beta.size();
@@ -564,7 +564,7 @@ DistortionModel VarProProblem::makeModel(const Theta& theta, const LinearSystem&
     // Sandwich covariance of the ridge estimate: A^-1 Nh A^-1 sigma^2, A = Nh + lambda R, with Nh
     // the weights' normal matrix with the homographies free (Schur complement of their block):
     // the ideal frame moves with the weights (a barrel's scale and perspective trade against the
-    // homography's), and a covariance at fixed homographies left that out (measured on a 30 %
+    // homography's), which a covariance at fixed homographies leaves out (measured on a 30 %
     // barrel: errors 1.9 times the standard deviation between the centre and the corners).
     const Eigen::MatrixXd Jh = dataJacobian(theta, beta).rightCols(8 * (int)views_.size());
     const Eigen::MatrixXd BtJ = sys.designTransposeTimes(Jh);
