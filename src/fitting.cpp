@@ -512,9 +512,13 @@ FitPass correctTarget(const std::vector<ViewData>& views, const DistortionModel&
             for (Point2d& p : v.target)
                 p = offsets.apply(nominal[k++]);
         // A choice without a radial part where one was allowed may be the lattice taking up the
-        // misplacement in its stead: then the whole selection runs again (measured: a misplaced
-        // Brown-Conrady target chose radii 0 and a 19 x 16 lattice), else the choice is refitted.
-        const bool reselect = pass.chosen.config.numRadii == 0 && params.numControlRadii >= 0;
+        // misplacement in its stead (measured: a misplaced Brown-Conrady target chose radii 0 and
+        // a 19 x 16 lattice), and a Hartley-Kang estimate that found no COD may have been defeated
+        // by it (rows alternately 0.44 px off: the COD then held 19 px from the truth by the
+        // fallback's prior, 5 times the noise left): then the whole selection runs again, else
+        // the choice is refitted.
+        const bool reselect = (pass.chosen.config.numRadii == 0 && params.numControlRadii >= 0) ||
+                              pass.state.centerFallback;
         pass = reselect ? fitOnce(keepNodes(fitted, outlier), base, params)
                         : refitChosen(keepNodes(fitted, outlier), base, params, pass);
     }

@@ -221,9 +221,15 @@ class microdistort_test(NewOpenCVTests):
         self.assertTrue(model.isReliable(), model.getFitReport())
         moved = model.correctTargetPoints(obj)
         self.assertEqual(moved.shape, obj.shape)
-        # The estimate follows the misplacement to a few per cent of it (the alternation has
-        # almost no smooth part), and explains the nodes down to their noise.
-        self.assertLess(np.sqrt(np.mean((moved - obj - shift) ** 2)), 0.1 * np.sqrt(np.mean(shift ** 2)))
+        # The estimate follows the misplacement beyond its cubic trend over the rows (which one
+        # view cannot tell from the lens's) to a few per cent, and explains the nodes down to
+        # their noise.
+        rows = np.arange(21, dtype=np.float64)
+        row_shift = 0.01 * np.where(rows % 2 == 0, 1.0, -1.0)
+        trend = np.polyval(np.polyfit(rows, row_shift, 3), rows)
+        rough = shift.copy()
+        rough[:, 0] -= trend[gy]
+        self.assertLess(np.sqrt(np.mean((moved - obj - rough) ** 2)), 0.05 * np.sqrt(np.mean(rough ** 2)))
         self.assertLess(model.getRMS(), 0.05)
         p = cv.microdistort.GenericDistortion.Params()
         p.estimateTargetOffsets = False
