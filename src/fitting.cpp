@@ -484,6 +484,37 @@ std::vector<Vec2d> targetResiduals(const std::vector<ViewData>& views, const Mod
     return out;
 }
 
+// Outlier passes after the first fit: each refits the chosen configuration without the nodes
+// found. The whole selection runs again, once, only when the nodes left out since it ran are more
+// than kReselectShare of all: fewer barely move the choice, and a selection costs as much as the
+// rest of the fit.
+const int kMaxRefits = 2;
+const double kReselectShare = 0.01;
+// A refit is worth it for a node departing by this many times the threshold, or when more than
+// this share of the nodes are new outliers (worthRefit()).
+const double kGrossDepartures = 4, kFewChanges = 5e-3;
+// More than this share of the nodes departing from their neighbours is not a detector's stray
+// mistake but a failed detection or a non-planar target: they are not rejected.
+const double kMaxRejectedShare = 0.2;
+// A cross-validated error beyond this multiple of sqrt(2) sigma (the error of a perfect model at
+// the noise of the nodes) means the model does not follow the distortion; below kFloorPx it does
+// not matter (noise-free nodes have sigma near 0).
+const double kMaxNoiseRatio = 3, kFloorPx = 0.01;
+// Residual offsets of the target's rows and columns (measureTargetStructure()) larger than the
+// scatter about them are the target's or the detector's error, and dominate what the fit says.
+const double kMaxTargetOffsetRatio = 1;
+
+/** Whether the residuals of `pass` on `views` are far above the nodes' noise: RMS beyond
+    kMaxNoiseRatio times that of a model at the noise (and kFloorPx). */
+bool farAboveNoise(const std::vector<ViewData>& views, const FitPass& pass, const std::vector<uchar>& outlier)
+{
+    std::vector<Point2d> positions;
+    std::vector<Vec2d> residuals;
+    poolResiduals(views, pass.state, positions, residuals);
+    const OutlierScan scan = scanOutliers(positions, residuals, outlier);
+    return pass.state.rms > std::max(kMaxNoiseRatio * std::sqrt(2.0) * scan.sigma, kFloorPx);
+}
+
 /** With Params::estimateTargetOffsets: the offsets of the target's rows and columns that the
     residuals show (estimateTargetOffsets()) into `offsets`, the target points of `fitted` (the
     views, on entry) so moved, and the model fitted again to them; `pass` when they show none. The
@@ -513,14 +544,15 @@ FitPass correctTarget(const std::vector<ViewData>& views, const DistortionModel&
                 p = offsets.apply(nominal[k++]);
         // A choice without a radial part where one was allowed may be the lattice taking up the
         // misplacement in its stead (measured: a misplaced Brown-Conrady target chose radii 0 and
-        // a 19 x 16 lattice), and a Hartley-Kang estimate that found no COD may have been defeated
-        // by it (rows alternately 0.44 px off: the COD then held 19 px from the truth by the
-        // fallback's prior, 5 times the noise left): then the whole selection runs again, else
-        // the choice is refitted.
-        const bool reselect = (pass.chosen.config.numRadii == 0 && params.numControlRadii >= 0) ||
-                              pass.state.centerFallback;
-        pass = reselect ? fitOnce(keepNodes(fitted, outlier), base, params)
+        // a 19 x 16 lattice): then the whole selection runs again. So it does when the refitted
+        // choice still leaves the nodes far above their noise: a COD or a configuration bent to
+        // the misplacement (rows alternately 0.44 px off defeated Hartley-Kang, and the fallback's
+        // prior held the COD 19 px from the truth: 5 times the noise left).
+        const bool noRadial = pass.chosen.config.numRadii == 0 && params.numControlRadii >= 0;
+        pass = noRadial ? fitOnce(keepNodes(fitted, outlier), base, params)
                         : refitChosen(keepNodes(fitted, outlier), base, params, pass);
+        if (!noRadial && farAboveNoise(fitted, pass, outlier))
+            pass = fitOnce(keepNodes(fitted, outlier), base, params);
     }
     if (rounds > 0)
         passes += cv::format("Target rows and columns: %d row and %d column offsets estimated in %d round(s), %.4g "
@@ -528,26 +560,6 @@ FitPass correctTarget(const std::vector<ViewData>& views, const DistortionModel&
                              (int)offsets.rowY.size(), (int)offsets.columnX.size(), rounds, offsets.rms(nominal));
     return pass;
 }
-
-// Outlier passes after the first fit: each refits the chosen configuration without the nodes
-// found. The whole selection runs again, once, only when the nodes left out since it ran are more
-// than kReselectShare of all: fewer barely move the choice, and a selection costs as much as the
-// rest of the fit.
-const int kMaxRefits = 2;
-const double kReselectShare = 0.01;
-// A refit is worth it for a node departing by this many times the threshold, or when more than
-// this share of the nodes are new outliers (worthRefit()).
-const double kGrossDepartures = 4, kFewChanges = 5e-3;
-// More than this share of the nodes departing from their neighbours is not a detector's stray
-// mistake but a failed detection or a non-planar target: they are not rejected.
-const double kMaxRejectedShare = 0.2;
-// A cross-validated error beyond this multiple of sqrt(2) sigma (the error of a perfect model at
-// the noise of the nodes) means the model does not follow the distortion; below kFloorPx it does
-// not matter (noise-free nodes have sigma near 0).
-const double kMaxNoiseRatio = 3, kFloorPx = 0.01;
-// Residual offsets of the target's rows and columns (measureTargetStructure()) larger than the
-// scatter about them are the target's or the detector's error, and dominate what the fit says.
-const double kMaxTargetOffsetRatio = 1;
 
 // Before the fit only mistakes of this size (px) and beyond 5 sigma are rejected: a local quadratic
 // of the raw positions leaves a field's finer structure (measured: 0.08 px on noise-free bumps at a
