@@ -425,6 +425,16 @@ std::vector<ViewData> keepNodes(const std::vector<ViewData>& views, const std::v
     return kept;
 }
 
+/** Where the model of `state` images target point a of view v: its homography, then the forward
+    map. */
+Point2d predictedImage(const ModelState& state, size_t v, const Point2d& a)
+{
+    const Matx33d& H = state.homographies[v];
+    const double w = H(2, 0) * a.x + H(2, 1) * a.y + H(2, 2);
+    return state.model.forward(Point2d((H(0, 0) * a.x + H(0, 1) * a.y + H(0, 2)) / w,
+                                       (H(1, 0) * a.x + H(1, 1) * a.y + H(1, 2)) / w));
+}
+
 /** Residuals (observed - predicted, px) of every node of every view under the model of `state`,
     and the nodes' positions, pooled in view order. */
 void poolResiduals(const std::vector<ViewData>& views, const ModelState& state, std::vector<Point2d>& positions,
@@ -435,11 +445,7 @@ void poolResiduals(const std::vector<ViewData>& views, const ModelState& state, 
     for (size_t v = 0; v < views.size(); v++)
         for (size_t i = 0; i < views[v].target.size(); i++)
         {
-            const Matx33d& H = state.homographies[v];
-            const Point2d& a = views[v].target[i];
-            const double w = H(2, 0) * a.x + H(2, 1) * a.y + H(2, 2);
-            const Point2d u((H(0, 0) * a.x + H(0, 1) * a.y + H(0, 2)) / w, (H(1, 0) * a.x + H(1, 1) * a.y + H(1, 2)) / w);
-            const Point2d r = views[v].image[i] - state.model.forward(u);
+            const Point2d r = views[v].image[i] - predictedImage(state, v, views[v].target[i]);
             positions.push_back(views[v].image[i]);
             residuals.push_back(Vec2d(r.x, r.y));
         }
@@ -456,12 +462,7 @@ std::vector<Vec2d> targetResiduals(const std::vector<ViewData>& views, const Mod
     size_t k = 0;
     for (size_t v = 0; v < views.size(); v++)
     {
-        const Matx33d& H = state.homographies[v];
-        const auto image = [&](const Point2d& a) {
-            const double w = H(2, 0) * a.x + H(2, 1) * a.y + H(2, 2);
-            return state.model.forward(Point2d((H(0, 0) * a.x + H(0, 1) * a.y + H(0, 2)) / w,
-                                               (H(1, 0) * a.x + H(1, 1) * a.y + H(1, 2)) / w));
-        };
+        const auto image = [&](const Point2d& a) { return predictedImage(state, v, a); };
         double lo = DBL_MAX, hi = -DBL_MAX;
         for (const Point2d& a : views[v].target)
         {
