@@ -245,8 +245,18 @@ private:
         }
     }
     void evaluateRequested();
+    /** Requests the 4 x 4 stencils of the active cells of level s and their check points. */
+    void requestLevel(int s, const std::vector<Active>& active);
+    /** Per active cell of level s, its largest sampled error (err) and, when it fits the budget,
+        the index of the leaf appended for it (leafIndex, else -1). */
+    void checkLevel(int s, const std::vector<Active>& active, const std::vector<int>& sampleCell,
+                    std::vector<double>& err, std::vector<int>& leafIndex);
+    /** Records the leaves of level s, marks the cells of the finest level that failed as exact,
+        splits the others into their children (next) and moves the singular samples into them. */
+    void splitLevel(int s, const std::vector<Active>& active, const std::vector<double>& err,
+                    const std::vector<int>& leafIndex, std::vector<int>& sampleCell, std::vector<Active>& next);
     void cellPoly(int s, int ci, int cj, CellPoly& p) const;
-    double checkError(int s, int ci, int cj, const CellPoly& p) const;
+    double checkError(int s, int ci, int cj) const;
     void addSingularSamples(const BatchModel& bm, const DistortionModel& model, Size size);
     double threshold(double coefSum) const;
     void emit(int s, int ci, int cj, int cell, int y, RowLayout& layout) const;
@@ -352,17 +362,40 @@ void AdaptiveLattice::cellPoly(int s, int ci, int cj, CellPoly& p) const
     }
 }
 
-/** Largest error of the cell's bicubic at its centre and edge midpoints (nodes of level s - 1). */
-double AdaptiveLattice::checkError(int s, int ci, int cj, const CellPoly& p) const
+/** Largest error of the cell's bicubic at its centre and edge midpoints (nodes of level s - 1),
+    from the stencil directly: at t = 1/2 the cubic through t = -1, 0, 1, 2 weighs the nodes
+    (-1, 9, 9, -1) / 16, and at t = 0 and 1 it is the node itself. */
+double AdaptiveLattice::checkError(int s, int ci, int cj) const
 {
-    const LevelGrid& F = grid(s - 1);
+    const LevelGrid& L = grid(s), &F = grid(s - 1);
+    const double w[4] = { -1.0 / 16, 9.0 / 16, 9.0 / 16, -1.0 / 16 };
+    double row[4][2] = {}, col[2][2] = {};   // halfway along stencil rows b; down stencil columns 1, 2
+    for (int b = 0; b < 4; b++)
+        for (int a = 0; a < 4; a++)
+        {
+            const double* g = L.find(ci - 1 + a, cj - 1 + b);
+            for (int c = 0; c < 2; c++)
+            {
+                row[b][c] += w[a] * g[c];
+                if (a == 1 || a == 2)
+                    col[a - 1][c] += w[b] * g[c];
+            }
+        }
+    double interp[5][2];   // at the half-cell positions (1, 0), (0, 1), (1, 1), (2, 1), (1, 2)
+    for (int c = 0; c < 2; c++)
+    {
+        interp[0][c] = row[1][c];
+        interp[1][c] = col[0][c];
+        interp[2][c] = w[0] * row[0][c] + w[1] * row[1][c] + w[2] * row[2][c] + w[3] * row[3][c];
+        interp[3][c] = col[1][c];
+        interp[4][c] = row[2][c];
+    }
     static const int kSamples[5][2] = { { 1, 0 }, { 0, 1 }, { 1, 1 }, { 2, 1 }, { 1, 2 } };   // in half cells
     double err = 0;
     for (int k = 0; k < 5; k++)
     {
-        const double tx = 0.5 * kSamples[k][0], ty = 0.5 * kSamples[k][1];
         const double* e = F.find(2 * ci + kSamples[k][0], 2 * cj + kSamples[k][1]);
-        const double ex = p.value(0, tx, ty) - e[0], ey = p.value(1, tx, ty) - e[1];
+        const double ex = interp[k][0] - e[0], ey = interp[k][1] - e[1];
         err = std::max(err, std::sqrt(ex * ex + ey * ey));
     }
     return err;
@@ -414,6 +447,126 @@ void AdaptiveLattice::addSingularSamples(const BatchModel& bm, const DistortionM
         singularG_.push_back(Vec2d(dx[k] - bx[k], dy[k] - by[k]));
 }
 
+void AdaptiveLattice::requestLevel(int s, const std::vector<Active>& active)
+{
+    if (!grid(s).ready())
+        grid(s).init(size_, s);
+    for (const Active& c : active)
+    {
+        for (int b = -1; b <= 2; b++)
+            for (int a = -1; a <= 2; a++)
+                request(s, c.ci + a, c.cj + b);
+        for (int b = 0; b <= 2; b++)
+            for (int a = 0; a <= 2; a++)
+                if ((a & 1) || (b & 1))   // the centre and the edge midpoints
+                    request(s - 1, 2 * c.ci + a, 2 * c.cj + b);
+    }
+    evaluateRequested();
+}
+
+void AdaptiveLattice::checkLevel(int s, const std::vector<Active>& active, const std::vector<int>& sampleCell,
+                                 std::vector<double>& err, std::vector<int>& leafIndex)
+{
+    err.assign(active.size(), 0.0);   // at the singular samples, then at the check points
+    leafIndex.assign(active.size(), -1);
+    const double h = 1 << s;
+    for (size_t k = 0; k < singularQ_.size(); k++)
+    {
+        if (sampleCell[k] < 0)
+            continue;
+        const Active& c = active[sampleCell[k]];
+        CellPoly p;
+        cellPoly(s, c.ci, c.cj, p);
+        const double tx = singularQ_[k].x / h - c.ci, ty = singularQ_[k].y / h - c.cj;
+        const double ex = p.value(0, tx, ty) - singularG_[k][0], ey = p.value(1, tx, ty) - singularG_[k][1];
+        err[sampleCell[k]] = std::max(err[sampleCell[k]], std::sqrt(ex * ex + ey * ey));
+    }
+    // The cells are independent: checked in parallel, then the leaves are appended (serially) and
+    // filled (in parallel again). The bicubic is formed only for a cell the samples do not reject.
+    std::vector<uchar> fits(active.size(), 0);
+    parallel_for_(Range(0, (int)active.size()), [&](const Range& r) {
+        for (int a = r.start; a < r.end; a++)
+        {
+            const Active& c = active[a];
+            err[a] = std::max(err[a], checkError(s, c.ci, c.cj));
+            if (!(err[a] <= threshold(0)))
+                continue;   // fails whatever the rounding
+            CellPoly p;
+            cellPoly(s, c.ci, c.cj, p);
+            fits[a] = err[a] <= threshold(p.coefSum);
+        }
+    }, active.size() / 512.0);
+    const size_t firstLeaf = leaves_.size();
+    for (size_t a = 0; a < active.size(); a++)
+        if (fits[a])
+        {
+            leafIndex[a] = (int)leaves_.size();
+            leaves_.grow();
+        }
+    parallel_for_(Range(0, (int)active.size()), [&](const Range& r) {
+        for (int a = r.start; a < r.end; a++)
+        {
+            if (leafIndex[a] < 0)
+                continue;
+            CellPoly p;
+            cellPoly(s, active[a].ci, active[a].cj, p);
+            Leaf& leaf = leaves_[(size_t)leafIndex[a]];
+            for (int m = 0; m < 2; m++)
+                for (int k = 0; k < 4; k++)
+                    for (int l = 0; l < 4; l++)
+                        leaf.T[l][4 * m + k] = (float)p.A[m][k][l];
+        }
+    }, (leaves_.size() - firstLeaf) / 512.0);
+}
+
+void AdaptiveLattice::splitLevel(int s, const std::vector<Active>& active, const std::vector<double>& err,
+                                 const std::vector<int>& leafIndex, std::vector<int>& sampleCell,
+                                 std::vector<Active>& next)
+{
+    next.clear();
+    std::vector<int> childIndex(active.size(), -1);   // first index in `next` of a split cell's children
+    for (size_t a = 0; a < active.size(); a++)
+    {
+        const Active& c = active[a];
+        if (leafIndex[a] >= 0)
+        {
+            cells_[c.slot] = leafIndex[a];
+            info_.worstSampledError = std::max(info_.worstSampledError, err[a]);
+            info_.coarsestCell = std::max(info_.coarsestCell, 1 << s);
+            info_.finestCell = 1 << s;
+            continue;
+        }
+        if (s == kFinestShift)
+        {
+            cells_[c.slot] = EXACT;   // a cell of the finest size still fails
+            info_.exactCells++;
+            continue;
+        }
+        const int base = (int)cells_.size();
+        cells_.resize(cells_.size() + 4, (int)NOT_A_CELL);
+        cells_[c.slot] = SPLIT_BASE - base;
+        childIndex[a] = (int)next.size();
+        const LevelGrid& F = grid(s - 1);
+        for (int b = 0; b < 2; b++)
+            for (int i = 0; i < 2; i++)
+                if (2 * c.ci + i < F.nx && 2 * c.cj + b < F.ny)
+                    next.push_back(Active{ 2 * c.ci + i, 2 * c.cj + b, base + 2 * b + i });
+    }
+    const double hc = 0.5 * (1 << s);
+    for (size_t k = 0; k < singularQ_.size(); k++)
+    {
+        const int a = sampleCell[k];
+        sampleCell[k] = -1;
+        if (a < 0 || childIndex[a] < 0)
+            continue;
+        const int ci = std::min((int)(singularQ_[k].x / hc), grid(s - 1).nx - 1);
+        const int cj = std::min((int)(singularQ_[k].y / hc), grid(s - 1).ny - 1);
+        for (int n = childIndex[a]; n < (int)next.size() && n < childIndex[a] + 4; n++)
+            if (next[n].ci == ci && next[n].cj == cj)
+                sampleCell[k] = n;
+    }
+}
+
 bool AdaptiveLattice::build(const BatchModel& bm, const DistortionModel& model, const Geometry& geo, Size size,
                             double tolPx)
 {
@@ -447,113 +600,14 @@ bool AdaptiveLattice::build(const BatchModel& bm, const DistortionModel& model, 
         sampleCell[k] = cj * grid(top_).nx + ci;
     }
     std::vector<double> err;
-    std::vector<int> leafIndex;   // per active cell: its leaf, or -1 when it is split or exact
+    std::vector<int> leafIndex;
     for (int s = top_; !active.empty(); s--)
     {
-        if (!grid(s).ready())
-            grid(s).init(size, s);
-        for (const Active& c : active)
-        {
-            for (int b = -1; b <= 2; b++)
-                for (int a = -1; a <= 2; a++)
-                    request(s, c.ci + a, c.cj + b);
-            for (int b = 0; b <= 2; b++)
-                for (int a = 0; a <= 2; a++)
-                    if ((a & 1) || (b & 1))   // the centre and the edge midpoints
-                        request(s - 1, 2 * c.ci + a, 2 * c.cj + b);
-        }
-        evaluateRequested();
+        requestLevel(s, active);
         if (evaluations_ >= pixels)
             return false;   // exact evaluation costs no more
-        err.assign(active.size(), 0.0);   // at the singular samples, then at the check points
-        const double h = 1 << s;
-        for (size_t k = 0; k < singularQ_.size(); k++)
-        {
-            if (sampleCell[k] < 0)
-                continue;
-            const Active& c = active[sampleCell[k]];
-            CellPoly p;
-            cellPoly(s, c.ci, c.cj, p);
-            const double tx = singularQ_[k].x / h - c.ci, ty = singularQ_[k].y / h - c.cj;
-            const double ex = p.value(0, tx, ty) - singularG_[k][0], ey = p.value(1, tx, ty) - singularG_[k][1];
-            err[sampleCell[k]] = std::max(err[sampleCell[k]], std::sqrt(ex * ex + ey * ey));
-        }
-        // The checks of the cells are independent: in parallel (the tree is updated after, serially).
-        leafIndex.assign(active.size(), -1);
-        parallel_for_(Range(0, (int)active.size()), [&](const Range& r) {
-            for (int a = r.start; a < r.end; a++)
-            {
-                const Active& c = active[a];
-                CellPoly p;
-                cellPoly(s, c.ci, c.cj, p);
-                err[a] = std::max(err[a], checkError(s, c.ci, c.cj, p));
-                leafIndex[a] = err[a] <= threshold(p.coefSum) ? 0 : -1;
-            }
-        }, active.size() / 512.0);
-        const size_t firstLeaf = leaves_.size();
-        for (size_t a = 0; a < active.size(); a++)
-            if (leafIndex[a] == 0)
-            {
-                leafIndex[a] = (int)leaves_.size();
-                leaves_.grow();
-            }
-        parallel_for_(Range(0, (int)active.size()), [&](const Range& r) {
-            for (int a = r.start; a < r.end; a++)
-            {
-                if (leafIndex[a] < 0)
-                    continue;
-                CellPoly p;
-                cellPoly(s, active[a].ci, active[a].cj, p);
-                Leaf& leaf = leaves_[(size_t)leafIndex[a]];
-                for (int m = 0; m < 2; m++)
-                    for (int k = 0; k < 4; k++)
-                        for (int l = 0; l < 4; l++)
-                            leaf.T[l][4 * m + k] = (float)p.A[m][k][l];
-            }
-        }, (leaves_.size() - firstLeaf) / 512.0);
-        next.clear();
-        std::vector<int> childIndex(active.size(), -1);   // first index in `next` of a split cell's children
-        for (size_t a = 0; a < active.size(); a++)
-        {
-            const Active& c = active[a];
-            if (leafIndex[a] >= 0)
-            {
-                cells_[c.slot] = leafIndex[a];
-                info_.worstSampledError = std::max(info_.worstSampledError, err[a]);
-                info_.coarsestCell = std::max(info_.coarsestCell, 1 << s);
-                info_.finestCell = 1 << s;
-                continue;
-            }
-            if (s == kFinestShift)
-            {
-                cells_[c.slot] = EXACT;   // a cell of the finest size still fails
-                info_.exactCells++;
-                continue;
-            }
-            const int base = (int)cells_.size();
-            cells_.resize(cells_.size() + 4, (int)NOT_A_CELL);
-            cells_[c.slot] = SPLIT_BASE - base;
-            childIndex[a] = (int)next.size();
-            const LevelGrid& F = grid(s - 1);
-            for (int b = 0; b < 2; b++)
-                for (int i = 0; i < 2; i++)
-                    if (2 * c.ci + i < F.nx && 2 * c.cj + b < F.ny)
-                        next.push_back(Active{ 2 * c.ci + i, 2 * c.cj + b, base + 2 * b + i });
-        }
-        // Follow the singular samples into the children of split cells.
-        for (size_t k = 0; k < singularQ_.size(); k++)
-        {
-            const int a = sampleCell[k];
-            sampleCell[k] = -1;
-            if (a < 0 || childIndex[a] < 0)
-                continue;
-            const double hc = h / 2;
-            const int ci = std::min((int)(singularQ_[k].x / hc), grid(s - 1).nx - 1);
-            const int cj = std::min((int)(singularQ_[k].y / hc), grid(s - 1).ny - 1);
-            for (int n = childIndex[a]; n < (int)next.size() && n < childIndex[a] + 4; n++)
-                if (next[n].ci == ci && next[n].cj == cj)
-                    sampleCell[k] = n;
-        }
+        checkLevel(s, active, sampleCell, err, leafIndex);
+        splitLevel(s, active, err, leafIndex, sampleCell, next);
         active.swap(next);
     }
     info_.lattice = true;
@@ -610,23 +664,24 @@ void AdaptiveLattice::rowCoefficients(int y, RowLayout& layout) const
     rowCoefficientsBatch(layout.segT.data(), layout.segTy.data(), layout.numSegments, layout.coef.data());
 }
 
-/** Exact source positions of the pixels [x0, x1) of output row y into xs, ys (from index 0; batched
-    SIMD model evaluation); buf holds 4 (x1 - x0) doubles. */
-void exactPixels(const BatchModel& bm, const Matx33d& Pinv, int y, int x0, int x1, double* buf, float* xs, float* ys)
+/** The ideal points of the pixels [x0, x1) of output row y into ux, uy (NaN where there is none). */
+void idealPoints(const Matx33d& Pinv, int y, int x0, int x1, double* ux, double* uy)
 {
-    const int n = x1 - x0;
-    double* ux = buf;
-    double* uy = ux + n;
-    double* dx = uy + n;
-    double* dy = dx + n;
-    for (int k = 0; k < n; k++)
+    for (int x = x0; x < x1; x++)
     {
         Point2d u;
-        if (!outputToIdeal(Pinv, x0 + k, y, u))
+        if (!outputToIdeal(Pinv, x, y, u))
             u = Point2d(std::numeric_limits<double>::quiet_NaN(), 0.0);
-        ux[k] = u.x;
-        uy[k] = u.y;
+        ux[x - x0] = u.x;
+        uy[x - x0] = u.y;
     }
+}
+
+/** Exact source positions of n pixels whose ideal points are ux, uy (batched SIMD model
+    evaluation) into xs, ys; dx, dy hold n doubles each. */
+void exactSources(const BatchModel& bm, const double* ux, const double* uy, int n, double* dx, double* dy,
+                  float* xs, float* ys)
+{
     evalForwardBatch(bm, ux, uy, n, dx, dy, nullptr);
     for (int k = 0; k < n; k++)
     {
@@ -634,6 +689,15 @@ void exactPixels(const BatchModel& bm, const Matx33d& Pinv, int y, int x0, int x
         xs[k] = (float)(ok ? dx[k] : kNoSource);
         ys[k] = (float)(ok ? dy[k] : kNoSource);
     }
+}
+
+/** Exact source positions of the pixels [x0, x1) of output row y into xs, ys (from index 0); buf
+    holds 4 (x1 - x0) doubles. */
+void exactPixels(const BatchModel& bm, const Matx33d& Pinv, int y, int x0, int x1, double* buf, float* xs, float* ys)
+{
+    const int n = x1 - x0;
+    idealPoints(Pinv, y, x0, x1, buf, buf + n);
+    exactSources(bm, buf, buf + n, n, buf + 2 * n, buf + 3 * n, xs, ys);
 }
 
 /** Destination rows of one output row of the maps. */
@@ -675,12 +739,27 @@ void latticeRow(const AdaptiveLattice& lattice, const BatchModel& bm, const Geom
     job.row2 = out.row2;
     job.streamOut = stream && layout.exactSeg.empty();   // plain stores only, where some are rewritten
     interpolateMapRow(job);
+    if (layout.exactSeg.empty())
+        return;
+    // The exact cells of the row in one batch: a cell alone would fill only one lane group.
+    const int W = width;
+    double* ux = exactBuf;
+    double* uy = ux + W;
+    int n = 0;
     for (int e : layout.exactSeg)
     {
-        const int x0 = layout.segStart[e], n = layout.segStart[e + 1] - x0;
-        exactPixels(bm, P, y, x0, x0 + n, exactBuf, exactXY, exactXY + n);
-        packMapRow(out.m1type, exactXY, exactXY + n, n, out.row1 + x0 * out.elem1,
+        const int x0 = layout.segStart[e], x1 = layout.segStart[e + 1];
+        idealPoints(P, y, x0, x1, ux + n, uy + n);
+        n += x1 - x0;
+    }
+    exactSources(bm, ux, uy, n, uy + W, uy + 2 * W, exactXY, exactXY + W);
+    n = 0;
+    for (int e : layout.exactSeg)
+    {
+        const int x0 = layout.segStart[e], len = layout.segStart[e + 1] - x0;
+        packMapRow(out.m1type, exactXY + n, exactXY + W + n, len, out.row1 + x0 * out.elem1,
                    out.row2 ? out.row2 + x0 * out.elem2 : nullptr, false);
+        n += len;
     }
 }
 
