@@ -212,9 +212,23 @@ if(BUILD_TESTING AND (MD_BUILD_TESTS OR MD_BUILD_PERF_TESTS))
   include(GoogleTest)
 endif()
 
+# ---- test support: truths, renderer, anchors and the frame-free error (test/support) ----
+# One gtest-free library shared by the tests and the benchmarks; in-tree it is compiled into the
+# test binary with the rest of test/.
+set(md_support_dir "${CMAKE_CURRENT_LIST_DIR}/test/support")
+if(EXISTS "${md_support_dir}")
+  file(GLOB md_support_sources CONFIGURE_DEPENDS "${md_support_dir}/*.cpp" "${md_support_dir}/*.hpp")
+  add_library(microdistort_test_support STATIC ${md_support_sources})
+  target_include_directories(microdistort_test_support PUBLIC "${CMAKE_CURRENT_LIST_DIR}/test")
+  target_link_libraries(microdistort_test_support PUBLIC opencv_microdistort opencv_calib3d opencv_imgproc
+                        opencv_features2d)
+  md_setup_target(microdistort_test_support)
+endif()
+
 if(BUILD_TESTING AND MD_BUILD_TESTS)
   file(GLOB_RECURSE md_test_sources CONFIGURE_DEPENDS
     "${CMAKE_CURRENT_LIST_DIR}/test/*.cpp" "${CMAKE_CURRENT_LIST_DIR}/test/*.hpp")
+  list(FILTER md_test_sources EXCLUDE REGEX "/test/support/")
   # The real-image tests read JPEGs: without imgcodecs they are not built.
   if(NOT TARGET opencv_imgcodecs)
     list(FILTER md_test_sources EXCLUDE REGEX "test_real_images\\.cpp$")
@@ -222,7 +236,8 @@ if(BUILD_TESTING AND MD_BUILD_TESTS)
   endif()
   add_executable(opencv_test_microdistort ${md_test_sources})
   # Tests include internal headers (../src/*.hpp), some of which expose Eigen types.
-  target_link_libraries(opencv_test_microdistort PRIVATE opencv_microdistort Eigen3::Eigen GTest::gtest)
+  target_link_libraries(opencv_test_microdistort PRIVATE opencv_microdistort microdistort_test_support
+                        Eigen3::Eigen GTest::gtest)
   if(TARGET opencv_imgcodecs)
     target_link_libraries(opencv_test_microdistort PRIVATE opencv_imgcodecs)
   endif()

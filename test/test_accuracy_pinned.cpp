@@ -10,10 +10,10 @@
 // that do not meet a line are left out (the benchmark prints their numbers).
 
 #include "test_precomp.hpp"
-#include "anchors.hpp"
-#include "test_frame_free_error.hpp"
-#include "test_renderer.hpp"
-#include "test_truths.hpp"
+#include "support/anchors.hpp"
+#include "support/frame_free_error.hpp"
+#include "support/renderer.hpp"
+#include "support/truths.hpp"
 
 namespace opencv_test { namespace {
 

@@ -7,7 +7,7 @@
 // what is wrong, or a defined result). No other exception type may escape.
 
 #include "test_precomp.hpp"
-#include "test_truths.hpp"
+#include "support/truths.hpp"
 
 #include <fstream>
 #include <functional>

@@ -6,7 +6,7 @@
 // and dust.
 
 #include "test_precomp.hpp"
-#include "test_truths.hpp"
+#include "support/truths.hpp"
 
 namespace opencv_test { namespace {
 

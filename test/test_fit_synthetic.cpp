@@ -5,8 +5,8 @@
 // Synthetic recovery: fit on grids seen through known fields, score with the frame-free error.
 
 #include "test_precomp.hpp"
-#include "test_frame_free_error.hpp"
-#include "test_truths.hpp"
+#include "support/frame_free_error.hpp"
+#include "support/truths.hpp"
 
 namespace opencv_test { namespace {
 

@@ -7,9 +7,9 @@
 // misplaced, and mis-detected nodes.
 
 #include "test_precomp.hpp"
-#include "anchors.hpp"
-#include "test_frame_free_error.hpp"
-#include "test_truths.hpp"
+#include "support/anchors.hpp"
+#include "support/frame_free_error.hpp"
+#include "support/truths.hpp"
 
 namespace opencv_test { namespace {
 

@@ -5,7 +5,7 @@
 // The public API: accepted inputs, shapes of outputs, exact inverses, accessors, bad arguments.
 
 #include "test_precomp.hpp"
-#include "test_truths.hpp"
+#include "support/truths.hpp"
 
 namespace opencv_test { namespace {
 

@@ -6,8 +6,8 @@
 // accuracy test trusts them, so they are tested against independent facts here.
 
 #include "test_precomp.hpp"
-#include "test_truths.hpp"
-#include "test_frame_free_error.hpp"
+#include "support/truths.hpp"
+#include "support/frame_free_error.hpp"
 
 namespace opencv_test { namespace {
 

@@ -4,7 +4,7 @@
 
 #include "test_precomp.hpp"
 #include "test_models.hpp"
-#include "test_truths.hpp"
+#include "support/truths.hpp"
 #include "../src/dense_map.hpp"
 #include "../src/map_compute.hpp"
 #include "../src/persistence.hpp"

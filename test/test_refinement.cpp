@@ -3,7 +3,7 @@
 // of this distribution and at http://opencv.org/license.html.
 
 #include "test_precomp.hpp"
-#include "test_truths.hpp"
+#include "support/truths.hpp"
 #include "../src/refinement.hpp"
 
 #include <Eigen/Eigenvalues>

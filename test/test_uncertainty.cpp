@@ -4,8 +4,8 @@
 
 #include "test_precomp.hpp"
 #include "test_models.hpp"
-#include "test_truths.hpp"
-#include "test_frame_free_error.hpp"
+#include "support/truths.hpp"
+#include "support/frame_free_error.hpp"
 #include "../src/dense_map.hpp"
 
 namespace opencv_test { namespace {

@@ -19,10 +19,10 @@
 //             and every anchor on the module's own detection (real_data.hpp)
 // Everything printed is also written as CSV (and the sweeps as PNG plots) into --out.
 
-#include "anchors.hpp"
-#include "test_frame_free_error.hpp"
-#include "test_renderer.hpp"
-#include "test_truths.hpp"
+#include "support/anchors.hpp"
+#include "support/frame_free_error.hpp"
+#include "support/renderer.hpp"
+#include "support/truths.hpp"
 #include "plot.hpp"
 #include "real_data.hpp"
 #include "stress.hpp"

@@ -4,7 +4,7 @@
 
 #include "real_data.hpp"
 
-#include "anchors.hpp"
+#include "support/anchors.hpp"
 #include "opencv2/calib3d.hpp"
 #include "opencv2/core/utility.hpp"
 #include "opencv2/core/utils/filesystem.hpp"

@@ -4,9 +4,9 @@
 
 #include "stress.hpp"
 
-#include "anchors.hpp"
-#include "test_frame_free_error.hpp"
-#include "test_truths.hpp"
+#include "support/anchors.hpp"
+#include "support/frame_free_error.hpp"
+#include "support/truths.hpp"
 
 #include "opencv2/core/utils/filesystem.hpp"
 #include "opencv2/microdistort.hpp"

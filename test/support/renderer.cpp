@@ -2,7 +2,7 @@
 // It is subject to the license terms in the LICENSE file found in the top-level directory
 // of this distribution and at http://opencv.org/license.html.
 
-#include "test_renderer.hpp"
+#include "renderer.hpp"
 
 #include "opencv2/calib3d.hpp"
 #include "opencv2/core/utility.hpp"

@@ -2,8 +2,8 @@
 // It is subject to the license terms in the LICENSE file found in the top-level directory
 // of this distribution and at http://opencv.org/license.html.
 
-#ifndef OPENCV_MICRODISTORT_TEST_ANCHORS_HPP
-#define OPENCV_MICRODISTORT_TEST_ANCHORS_HPP
+#ifndef OPENCV_MICRODISTORT_TEST_SUPPORT_ANCHORS_HPP
+#define OPENCV_MICRODISTORT_TEST_SUPPORT_ANCHORS_HPP
 
 // The parametric and interpolating alternatives ("anchors") GenericDistortion is measured against
 // fitted on the same nodes: OpenCV's single-view calibrateCamera with 5/8/12/14
@@ -13,7 +13,7 @@
 // (bench/accuracy) and the pinned accuracy tests; gtest-free.
 
 #include "opencv2/core.hpp"
-#include "test_frame_free_error.hpp"
+#include "frame_free_error.hpp"
 
 #include <string>
 #include <vector>
@@ -130,4 +130,4 @@ int bestScore(const std::vector<ModelScore>& scores, int familyMask);
 
 } // namespace opencv_test
 
-#endif // OPENCV_MICRODISTORT_TEST_ANCHORS_HPP
+#endif // OPENCV_MICRODISTORT_TEST_SUPPORT_ANCHORS_HPP

@@ -2,8 +2,8 @@
 // It is subject to the license terms in the LICENSE file found in the top-level directory
 // of this distribution and at http://opencv.org/license.html.
 
-#ifndef OPENCV_MICRODISTORT_TEST_RENDERER_HPP
-#define OPENCV_MICRODISTORT_TEST_RENDERER_HPP
+#ifndef OPENCV_MICRODISTORT_TEST_SUPPORT_RENDERER_HPP
+#define OPENCV_MICRODISTORT_TEST_SUPPORT_RENDERER_HPP
 
 // Rendered calibration images seen through a known distortion (so that detection error is part of the accuracy measured): a chessboard or a
 // dot grid on a planar target, imaged by a homography and a DistortionTruth, area-sampled, blurred
@@ -12,7 +12,7 @@
 // error becomes part of an accuracy measurement. Used by the accuracy benchmark and tests; gtest-free.
 
 #include "opencv2/core.hpp"
-#include "test_truths.hpp"
+#include "truths.hpp"
 
 #include <vector>
 
@@ -89,4 +89,4 @@ DetectedNodes detectNodes(const RenderedTarget& target, const RenderOptions& opt
 
 } // namespace opencv_test
 
-#endif // OPENCV_MICRODISTORT_TEST_RENDERER_HPP
+#endif // OPENCV_MICRODISTORT_TEST_SUPPORT_RENDERER_HPP

@@ -2,8 +2,8 @@
 // It is subject to the license terms in the LICENSE file found in the top-level directory
 // of this distribution and at http://opencv.org/license.html.
 
-#ifndef OPENCV_MICRODISTORT_TEST_FRAME_FREE_ERROR_HPP
-#define OPENCV_MICRODISTORT_TEST_FRAME_FREE_ERROR_HPP
+#ifndef OPENCV_MICRODISTORT_TEST_SUPPORT_FRAME_FREE_ERROR_HPP
+#define OPENCV_MICRODISTORT_TEST_SUPPORT_FRAME_FREE_ERROR_HPP
 
 // The frame-free accuracy measure of method.md: a perfect correction leaves only a homography
 // between its output and the true ideal image (metrology calibrates it away with a scale bar), so
@@ -11,7 +11,7 @@
 // accuracy test and the accuracy benchmark use this one implementation.
 
 #include "opencv2/microdistort.hpp"
-#include "test_truths.hpp"
+#include "truths.hpp"
 
 #include <string>
 #include <vector>
@@ -70,4 +70,4 @@ std::string describe(const FrameFreeError& e);
 
 } // namespace opencv_test
 
-#endif // OPENCV_MICRODISTORT_TEST_FRAME_FREE_ERROR_HPP
+#endif // OPENCV_MICRODISTORT_TEST_SUPPORT_FRAME_FREE_ERROR_HPP

@@ -2,8 +2,8 @@
 // It is subject to the license terms in the LICENSE file found in the top-level directory
 // of this distribution and at http://opencv.org/license.html.
 
-#ifndef OPENCV_MICRODISTORT_TEST_TRUTHS_HPP
-#define OPENCV_MICRODISTORT_TEST_TRUTHS_HPP
+#ifndef OPENCV_MICRODISTORT_TEST_SUPPORT_TRUTHS_HPP
+#define OPENCV_MICRODISTORT_TEST_SUPPORT_TRUTHS_HPP
 
 // Ground-truth distortion fields and synthetic calibration views for the accuracy tests and the
 // accuracy benchmark. Everything is in pixels. A truth maps an ideal image point (the image a
@@ -204,4 +204,4 @@ DenseTestPoints makeDenseTestPoints(const DistortionTruth& truth, cv::Size image
 
 } // namespace opencv_test
 
-#endif // OPENCV_MICRODISTORT_TEST_TRUTHS_HPP
+#endif // OPENCV_MICRODISTORT_TEST_SUPPORT_TRUTHS_HPP
