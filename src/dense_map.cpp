@@ -105,10 +105,12 @@ private:
 /** A cell of the adaptive lattice that interpolates: the bicubic in (tx, ty) in [0, 1]^2 of both
     displacement components, T[l][4 c + k] the coefficient of tx^k ty^l of component c (float: the
     row polynomials are evaluated in float anyway, and half the storage keeps the lattice small;
-    ty-major, so that the 8 row coefficients of a row come from one vectorisable loop). */
+    ty-major, so that the 8 row coefficients of a row come from one vectorisable loop), and the
+    whole pixels K taken out of the constant terms (CellPoly::K). */
 struct Leaf
 {
     float T[4][8];
+    float K[2];   //!< CellPoly::K
 };
 
 /** Leaves in chunks of 256: appending never moves the stored ones (a growing vector would copy
@@ -143,6 +145,7 @@ struct RowLayout
     std::vector<int> segStart;     //!< numSegments + 1 entries, the last = width
     std::vector<int> segShift;     //!< log2 of each segment's cell size
     std::vector<const float*> segT;  //!< the leaf's coefficients (Leaf::T), or null for a cell evaluated exactly
+    std::vector<float> segK;       //!< 2 per segment: the leaf's whole pixels (Leaf::K), 0 for an exact cell
     std::vector<int> segRow;       //!< cell row of the segment at its level (for ty)
     std::vector<int> exactSeg;     //!< indices of the exact segments
     std::vector<double> segTy;     //!< ty of each segment at the current row
@@ -153,6 +156,7 @@ struct RowLayout
         segStart.resize(maxSegments + 1);
         segShift.resize(maxSegments);
         segT.resize(maxSegments);
+        segK.resize(2 * maxSegments);
         segRow.resize(maxSegments);
         segTy.resize(maxSegments);
         exactSeg.reserve(maxSegments);
@@ -163,6 +167,10 @@ struct RowLayout
 /** The bicubic of one cell in double, while the lattice is built. */
 struct CellPoly
 {
+    /** Whole pixels of the constant term, taken out of A[c][0][0]: the map adds them to the base
+        exactly, so that a large displacement (a strong distortion moves the corners by hundreds
+        of px) costs no float rounding beyond the final one. */
+    double K[2] = { 0, 0 };
     double A[2][4][4];
     double coefSum = 0;    //!< max over components of sum |A|: bounds the float rounding of the row polynomials
 
@@ -174,7 +182,7 @@ struct CellPoly
             const double* a = A[c][k];
             v = v * tx + (a[0] + ty * (a[1] + ty * (a[2] + ty * a[3])));
         }
-        return v;
+        return K[c] + v;
     }
 };
 
@@ -350,14 +358,16 @@ void AdaptiveLattice::cellPoly(int s, int ci, int cj, CellPoly& p) const
             for (int k = 0; k < 4; k++)
                 H[b][k] = kPow[k][0] * G[b][0][c] + kPow[k][1] * G[b][1][c] + kPow[k][2] * G[b][2][c] +
                           kPow[k][3] * G[b][3][c];
+        for (int k = 0; k < 4; k++)
+            for (int l = 0; l < 4; l++)
+                p.A[c][k][l] = kPow[l][0] * H[0][k] + kPow[l][1] * H[1][k] + kPow[l][2] * H[2][k] + kPow[l][3] * H[3][k];
+        // Whole pixels are exact in float while the base plus them stays below 2^24.
+        p.K[c] = std::abs(p.A[c][0][0]) < (1 << 22) ? std::round(p.A[c][0][0]) : 0.0;
+        p.A[c][0][0] -= p.K[c];
         double sum = 0;
         for (int k = 0; k < 4; k++)
             for (int l = 0; l < 4; l++)
-            {
-                const double v = kPow[l][0] * H[0][k] + kPow[l][1] * H[1][k] + kPow[l][2] * H[2][k] + kPow[l][3] * H[3][k];
-                p.A[c][k][l] = v;
-                sum += std::abs(v);
-            }
+                sum += std::abs(p.A[c][k][l]);
         p.coefSum = std::max(p.coefSum, sum);
     }
 }
@@ -512,9 +522,12 @@ void AdaptiveLattice::checkLevel(int s, const std::vector<Active>& active, const
             cellPoly(s, active[a].ci, active[a].cj, p);
             Leaf& leaf = leaves_[(size_t)leafIndex[a]];
             for (int m = 0; m < 2; m++)
+            {
+                leaf.K[m] = (float)p.K[m];
                 for (int k = 0; k < 4; k++)
                     for (int l = 0; l < 4; l++)
                         leaf.T[l][4 * m + k] = (float)p.A[m][k][l];
+            }
         }
     }, (leaves_.size() - firstLeaf) / 512.0);
 }
@@ -638,6 +651,8 @@ void AdaptiveLattice::emit(int s, int ci, int cj, int cell, int y, RowLayout& la
     if (st == EXACT)
         layout.exactSeg.push_back(n);
     layout.segT[n] = st == EXACT ? nullptr : leaves_[st].T[0];
+    layout.segK[2 * n] = st == EXACT ? 0.f : leaves_[st].K[0];
+    layout.segK[2 * n + 1] = st == EXACT ? 0.f : leaves_[st].K[1];
     layout.segRow[n] = cj;
     layout.segStart[n] = ci << s;
     layout.segShift[n] = s;
@@ -725,6 +740,7 @@ void latticeRow(const AdaptiveLattice& lattice, const BatchModel& bm, const Geom
     job.segStart = layout.segStart.data();
     job.segShift = layout.segShift.data();
     job.coef = layout.coef.data();
+    job.offset = layout.segK.data();
     job.perspective = geo.idealBase;
     job.y = (float)y;
     const Matx33d& P = geo.Pinv;

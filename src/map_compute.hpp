@@ -74,7 +74,8 @@ private:
     at least 8 px; the last segment ends at the end of the row, possibly one pixel past its cell).
     Per segment, the power-basis coefficients of the cubic in t = (x - x0) / cell size of the x and
     y displacement (8 floats: gx0..gx3, gy0..gy3). The source position is base + displacement,
-    where base is the pixel itself (affine newProjection near identity) or its exact ideal point;
+    where base is the pixel itself (affine newProjection near identity) or its exact ideal point,
+    plus the segment's whole-pixel offset;
     it is written straight into the map rows in the layout of m1type. */
 struct RowInterpJob
 {
@@ -83,6 +84,9 @@ struct RowInterpJob
     const int* segStart = nullptr;   //!< numSegments + 1 entries, the last = width
     const int* segShift = nullptr;   //!< log2 of each segment's cell size
     const float* coef = nullptr;     //!< 8 per segment
+    /** 2 per segment: whole pixels (x, y) added to the base before the cubic, exactly (the base
+        and they are integers below 2^24); null = none. */
+    const float* offset = nullptr;
     bool perspective = false;
     float y = 0;                     //!< affine base: the row index
     /** Exact base: u(x) = (numX0 + numXStep x, numY0 + numYStep x) / (w0 + wStep x). */

@@ -798,6 +798,7 @@ void interpolateRow(const RowInterpJob& job)
     for (int k = 0; k < job.numSegments; k++)
     {
         const float* c = job.coef + 8 * k;
+        const float kx = job.offset ? job.offset[2 * k] : 0.f, ky = job.offset ? job.offset[2 * k + 1] : 0.f;
         const int x0 = job.segStart[k], x1 = job.segStart[k + 1];
         // exact: cells are powers of two, so t = (x - x0) / h is exact too
         const float invh = 1.f / (float)(1 << job.segShift[k]);
@@ -810,6 +811,7 @@ void interpolateRow(const RowInterpJob& job)
             const v_float32 cy0 = vx_setall_f32(c[4]), cy1 = vx_setall_f32(c[5]), cy2 = vx_setall_f32(c[6]), cy3 = vx_setall_f32(c[7]);
             // t and x step exactly (multiples of 1 / h and integers).
             const v_float32 tStep = vx_setall_f32(nl * invh), xStep = vx_setall_f32((float)nl);
+            const v_float32 vkx = vx_setall_f32(kx), vky = vy + vx_setall_f32(ky);   // exact: integers
             v_float32 t = vlane * vinvh, xv = vx_setall_f32((float)x) + vlane;
             for (; x + nl <= x1; x += nl, t = t + tStep, xv = xv + xStep)
             {
@@ -817,7 +819,7 @@ void interpolateRow(const RowInterpJob& job)
                 const v_float32 gy = v_fma(v_fma(v_fma(cy3, t, cy2), t, cy1), t, cy0);
                 if (!job.perspective)
                 {
-                    storeChunk<M1TYPE>(row1, row2, x, xv + gx, vy + gy, stream);
+                    storeChunk<M1TYPE>(row1, row2, x, (xv + vkx) + gx, vky + gy, stream);
                 }
 #if CV_SIMD_64F
                 else
@@ -829,8 +831,10 @@ void interpolateRow(const RowInterpJob& job)
                     const v_float64 ia = one / v_fma(ws, xa, w0), ib = one / v_fma(ws, xb, w0);
                     const v_float64 uxa = v_fma(nXs, xa, nX0) * ia, uxb = v_fma(nXs, xb, nX0) * ib;
                     const v_float64 uya = v_fma(nYs, xa, nY0) * ia, uyb = v_fma(nYs, xb, nY0) * ib;
-                    storeChunk<M1TYPE>(row1, row2, x, v_cvt_f32(uxa + v_cvt_f64(gx), uxb + v_cvt_f64_high(gx)),
-                                       v_cvt_f32(uya + v_cvt_f64(gy), uyb + v_cvt_f64_high(gy)), stream);
+                    const v_float64 dkx = vx_setall_f64((double)kx), dky = vx_setall_f64((double)ky);
+                    storeChunk<M1TYPE>(row1, row2, x,
+                                       v_cvt_f32((uxa + dkx) + v_cvt_f64(gx), (uxb + dkx) + v_cvt_f64_high(gx)),
+                                       v_cvt_f32((uya + dky) + v_cvt_f64(gy), (uyb + dky) + v_cvt_f64_high(gy)), stream);
                 }
 #endif
             }
@@ -843,12 +847,12 @@ void interpolateRow(const RowInterpJob& job)
             if (job.perspective)
             {
                 const double iw = 1.0 / (job.w0 + job.wStep * x);
-                storePixel<M1TYPE>(row1, row2, x, (float)((job.numX0 + job.numXStep * x) * iw + (double)gx),
-                                   (float)((job.numY0 + job.numYStep * x) * iw + (double)gy));
+                storePixel<M1TYPE>(row1, row2, x, (float)((job.numX0 + job.numXStep * x) * iw + (double)kx + (double)gx),
+                                   (float)((job.numY0 + job.numYStep * x) * iw + (double)ky + (double)gy));
             }
             else
             {
-                storePixel<M1TYPE>(row1, row2, x, (float)x + gx, job.y + gy);
+                storePixel<M1TYPE>(row1, row2, x, ((float)x + kx) + gx, (job.y + ky) + gy);
             }
         }
     }

@@ -141,6 +141,34 @@ INSTANTIATE_TEST_CASE_P(/**/, Microdistort_MapAccuracyFitted,
                                         TRUTH_RATIONAL_PRISM, TRUTH_STRONG_BARREL, TRUTH_RADIAL_BUMPS,
                                         TRUTH_RADIAL_WAVES));
 
+// A wide-angle profile moves the corners by hundreds of px: the displacement's whole pixels go to
+// the base exactly, so the float rounding of the row polynomials does not use up the tolerance and
+// the cells are interpolated, not evaluated pixel by pixel.
+TEST(Microdistort_MapAccuracy, large_displacements_are_interpolated_within_the_tolerance)
+{
+    const Size size(1224, 1024);
+    const double s = 0.5 * std::hypot((double)size.width, (double)size.height);
+    const Ptr<DistortionTruth> truth =
+        makeEquidistantTruth("equidistant 100 deg", Point2d(622, 517), s / (50 * CV_PI / 180));
+    RNG rng(0x1a7e);
+    const SyntheticView view = makeGridView(*truth, size, 50, 0.02, rng);
+    const Ptr<GenericDistortion> fitted = GenericDistortion::create();
+    fitted->fit(view.objectPoints2d, view.imagePoints, size);
+    const DistortionModel model = internalModel(*fitted);
+    SCOPED_TRACE(fitted->getFitReport());
+    Mat mx, my;
+    MapBuildInfo info;
+    checkLayouts(model, size, Matx33d::eye(), mx, my, &info);
+    double largest = 0;
+    for (int y = 0; y < size.height; y++)
+        for (int x = 0; x < size.width; x++)
+            largest = std::max(largest, std::hypot((double)mx.at<float>(y, x) - x, (double)my.at<float>(y, x) - y));
+    EXPECT_GT(largest, 100.0);   // the case this is about
+    EXPECT_LE(maxMapError(model, Matx33d::eye(), mx, my), mapBound(mx, my, MAP_INTERP_TOL_PX));
+    EXPECT_TRUE(info.lattice);
+    EXPECT_LT((double)info.exactCells * 64, 0.01 * size.area()) << info.exactCells << " exact cells of 8 x 8 px";
+}
+
 /** 5 radii of radialKernel + a 5 x 4 lattice of asymKernel + the thin-prism tail with random weights
     (kernels other than the fitted defaults too): a few px of distortion over 640 x 480. */
 DistortionModel makeKernelMixModel(RNG& rng, int radialKernel, int asymKernel)
