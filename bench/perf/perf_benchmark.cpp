@@ -4,7 +4,8 @@
 
 // Side-by-side benchmark: GenericDistortion::initUndistortRectifyMap / undistortPoints /
 // distortPoints against cv::initUndistortRectifyMap / cv::undistortPoints / cv::projectPoints
-// (5-coefficient model) in one process. Each
+// (5-coefficient model) in one process, for the benchmark's own model and for the automatic fits of the
+// accuracy and strongest stress truths (test/support) at each size. Each
 // case alternates ours and OpenCV's calls (so that load from other processes hits both alike) and
 // reports the median of the repeats and the ratio ours / OpenCV, single-threaded
 // (cv::setNumThreads(1)) and with all threads; single-threaded also the ratio of the calling
@@ -18,6 +19,7 @@
 // Usage: microdistort_bench_perf [--repeats=N] [--quick]   (--quick: 2448x2048, 1e5 points, 500 nodes)
 
 #include "perf_models.hpp"
+#include "support/truths.hpp"
 // Internal headers (as the accuracy tests include them): the map statistics are printed and the
 // looser map tolerance is timed directly.
 #include "src/dense_map.hpp"
@@ -151,13 +153,32 @@ const char* typeName(int t)
     return t == CV_32FC1 ? "CV_32FC1" : t == CV_32FC2 ? "CV_32FC2" : "CV_16SC2";
 }
 
+/** The models a user's fit returns: the accuracy benchmark's truths and the strongest stress
+    truths, as functions of the image size. */
+std::vector<Ptr<opencv_test::DistortionTruth> > userTruths(Size size)
+{
+    using namespace opencv_test;
+    std::vector<Ptr<DistortionTruth> > truths;
+    for (TruthKind kind : allTruthKinds())
+        if (kind != TRUTH_NONE)
+            truths.push_back(makeTruth(kind, size));
+    const double s = 0.5 * std::hypot((double)size.width, (double)size.height);
+    const Point2d c(0.5 * (size.width - 1), 0.5 * (size.height - 1));
+    truths.push_back(makeDivisionTruth("division 25 %", c + Point2d(-40, 30) * (s / 1596), s, -0.2));
+    truths.push_back(makeEquidistantTruth("equidistant 100 deg", c + Point2d(20, 10) * (s / 1596), s / (50 * CV_PI / 180)));
+    truths.push_back(makeLocalBumpsTruth(size, 60 * s / 1596, 0x10ca1));
+    return truths;
+}
+
 } // namespace
 
 /** One table row per map type and thread count: `ours(m1type, map1, map2)` against
     cv::initUndistortRectifyMap with calib3d's 5-coefficient model, side by side; with `memory`,
-    also the peak extra memory of one call of ours. */
+    also the peak extra memory of one call of ours; with `worst`, the largest single-threaded CPU
+    ratio and all-thread wall ratio are accumulated into worst[0] and worst[1]. */
 template<class Ours>
-void mapRows(Size size, const std::vector<int>& types, int repeats, int allThreads, bool memory, Ours ours)
+void mapRows(Size size, const std::vector<int>& types, int repeats, int allThreads, bool memory, Ours ours,
+             double* worst = nullptr)
 {
     Mat K, dist;
     opencvCamera(size, K, dist);
@@ -180,6 +201,9 @@ void mapRows(Size size, const std::vector<int>& types, int repeats, int allThrea
                 ours(m1type, m1, m2);
                 mem = format("%7.0f KB", (double)(g_peak.load() - base) / 1024.0);
             }
+            if (worst)
+                worst[threads == 1 ? 0 : 1] = std::max(worst[threads == 1 ? 0 : 1],
+                                                       threads == 1 ? tOurs.cpu / tOcv.cpu : tOurs.wall / tOcv.wall);
             std::printf("%-26s %7d %9.2f %9.2f %7.3f %9s %s\n",
                         format("%dx%d %s", size.width, size.height, typeName(m1type)).c_str(), threads, tOurs.wall,
                         tOcv.wall, tOurs.wall / tOcv.wall,
@@ -237,6 +261,35 @@ int main(int argc, char** argv)
                     model->getPolynomialDegree(), lattice.c_str());
         mapRows(size, { CV_32FC1 }, repeats, allThreads, false,
                 [&](int m1type, Mat& m1, Mat& m2) { model->initUndistortRectifyMap(size, m1type, m1, m2); });
+    }
+
+    // The models the automatic fit returns for the accuracy and stress truths at each size: how fast
+    // the field bends per pixel (and so the lattice) is the user's, not the benchmark's.
+    std::printf("\nthe automatic fit of each accuracy truth and the strongest stress truths at each size "
+                "(~500 nodes, pitch 100 px at 2448 px width, 0.05 px noise):\n");
+    for (const Size& size : sizes)
+    {
+        double worst[2] = { 0, 0 };   // largest 1-thread CPU-time and all-thread wall ratio
+        for (const Ptr<opencv_test::DistortionTruth>& truth : userTruths(size))
+        {
+            RNG rng(0x5eed);
+            const opencv_test::SyntheticView v =
+                opencv_test::makeGridView(*truth, size, 100.0 * size.width / 2448, 0.05, rng);
+            const Ptr<microdistort::GenericDistortion> model = microdistort::GenericDistortion::create();
+            setNumThreads(allThreads);
+            model->fit(v.objectPoints, v.imagePoints, size);
+            cv::microdistort::detail::MapBuildInfo info;
+            const std::string lattice = latticeSummary(internalModel(*model), size, 0, info);
+            std::printf("  %s at %dx%d (%zu nodes): %d radii, lattice %dx%d, polynomial degree %d; %s\n",
+                        truth->name().c_str(), size.width, size.height, v.imagePoints.size(), model->getNumControlRadii(),
+                        model->getControlLattice().width, model->getControlLattice().height,
+                        model->getPolynomialDegree(), lattice.c_str());
+            mapRows(size, { CV_32FC1, CV_16SC2 }, repeats, allThreads, false,
+                    [&](int m1type, Mat& m1, Mat& m2) { model->initUndistortRectifyMap(size, m1type, m1, m2); },
+                    worst);
+        }
+        std::printf("  %dx%d worst over these models: cpu ratio (1 thread) %.3f, ratio (%d threads) %.3f\n",
+                    size.width, size.height, worst[0], allThreads, worst[1]);
     }
 
     // The looser tolerance the maps promise at the largest sizes (within 1e-3 px of the model).
