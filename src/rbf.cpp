@@ -24,8 +24,9 @@ void checkDim(Eigen::Index dim)
     CV_Check((int)dim, dim == 1 || dim == 2, "RBF: points must be 1-D or 2-D (one row per point)");
 }
 
-/** Exponents (x power, y power) of the graded monomials of degree <= `degree`, in polyTail order. */
-std::vector<std::pair<int, int> > tailExponents(int dim, int degree)
+} // namespace
+
+std::vector<std::pair<int, int> > polyTailExponents(int dim, int degree)
 {
     std::vector<std::pair<int, int> > e;
     for (int g = 0; g <= degree; g++)
@@ -38,44 +39,6 @@ std::vector<std::pair<int, int> > tailExponents(int dim, int degree)
     }
     return e;
 }
-
-/** Gradient (length dim) of sum_k coef(k) * monomial_k at x. */
-Eigen::VectorXd tailGradient(const Eigen::VectorXd& x, int degree, const Eigen::VectorXd& coef)
-{
-    const int dim = (int)x.size();
-    const std::vector<std::pair<int, int> > e = tailExponents(dim, degree);
-    const double y = dim > 1 ? x(1) : 1.0;
-    Eigen::VectorXd g = Eigen::VectorXd::Zero(dim);
-    for (size_t k = 0; k < e.size(); k++)
-    {
-        const int a = e[k].first, b = e[k].second;
-        if (a > 0)
-            g(0) += coef((Eigen::Index)k) * a * std::pow(x(0), a - 1) * std::pow(y, b);
-        if (b > 0)
-            g(1) += coef((Eigen::Index)k) * b * std::pow(x(0), a) * std::pow(y, b - 1);
-    }
-    return g;
-}
-
-/** Mean distance from each centre to its nearest other centre (1 for a single centre). */
-double meanNearestSpacing(const Eigen::MatrixXd& C)
-{
-    const Eigen::Index K = C.rows();
-    if (K < 2)
-        return 1.0;
-    double sum = 0;
-    for (Eigen::Index i = 0; i < K; i++)
-    {
-        double best = std::numeric_limits<double>::infinity();
-        for (Eigen::Index j = 0; j < K; j++)
-            if (j != i)
-                best = std::min(best, (C.row(i) - C.row(j)).squaredNorm());
-        sum += std::sqrt(best);
-    }
-    return sum / (double)K;
-}
-
-} // namespace
 
 double rbfPhi(int kernel, double r, double eps)
 {
@@ -174,7 +137,7 @@ Eigen::MatrixXd polyTail(const Eigen::MatrixXd& X, int degree)
 {
     const int dim = (int)X.cols();
     checkDim(dim);
-    const std::vector<std::pair<int, int> > e = tailExponents(dim, degree);
+    const std::vector<std::pair<int, int> > e = polyTailExponents(dim, degree);
     const Eigen::Index N = X.rows();
     Eigen::MatrixXd P(N, (Eigen::Index)e.size());
     std::vector<double> px(std::max(degree, 0) + 1), py(px.size());
@@ -243,87 +206,6 @@ void SideConditionBasis::applyQ(Eigen::Ref<Eigen::MatrixXd> X) const
     CV_CheckEQ((int)X.cols(), (int)Z_.rows(), "SideConditionBasis: X must have one column per centre");
     if (!identity_)
         X -= product(product(X, V_), U_);   // the reflections, no dense Q
-}
-
-Eigen::MatrixXd sideConditionNullspace(const Eigen::MatrixXd& C, int degree)
-{
-    return SideConditionBasis(C, degree).Z();
-}
-
-void RBFRegression::fit(const Eigen::MatrixXd& X, const Eigen::MatrixXd& Y, const Eigen::MatrixXd& C, const Options& opt)
-{
-    const Eigen::Index N = X.rows(), dim = X.cols();
-    checkDim(dim);
-    CV_CheckGT((int)N, 0, "RBFRegression::fit: no data");
-    CV_CheckEQ((int)Y.rows(), (int)N, "RBFRegression::fit: X and Y must have the same number of rows");
-    CV_CheckGT((int)Y.cols(), 0, "RBFRegression::fit: Y has no columns");
-    CV_Check(opt.smoothing, opt.smoothing >= 0 && std::isfinite(opt.smoothing),
-             "RBFRegression::fit: smoothing must be finite and >= 0");
-    CV_CheckGE(opt.tailDegree, -1, "RBFRegression::fit: tailDegree must be >= -1 (-1 = no tail)");
-    const bool atData = C.size() == 0 || (C.rows() == N && C.cols() == dim && C == X);
-    const Eigen::MatrixXd centres = C.size() == 0 ? X : C;
-    CV_CheckEQ((int)centres.cols(), (int)dim, "RBFRegression::fit: centres and data must have the same dimension");
-    const int minDegree = rbfMinTailDegree(opt.kernel);  // also rejects an unknown kernel
-    if (atData && opt.smoothing == 0)
-        CV_CheckGE(opt.tailDegree, minDegree,
-                   "RBFRegression::fit: interpolation with this kernel needs a polynomial tail of at least this degree");
-    const int q = polyTailSize((int)dim, opt.tailDegree);
-    CV_CheckGE((int)centres.rows(), q, "RBFRegression::fit: fewer centres than tail monomials");
-
-    double eps = 0;
-    if (rbfIsShaped(opt.kernel))
-    {
-        eps = opt.shape > 0 ? opt.shape : rbfDefaultShape(opt.kernel, meanNearestSpacing(centres));
-        CV_Check(eps, std::isfinite(eps), "RBFRegression::fit: shape must be finite");
-    }
-
-    const Eigen::MatrixXd Z = sideConditionNullspace(centres, opt.tailDegree);
-    const Eigen::Index m = Z.cols();
-    Eigen::MatrixXd B(N, m + q);
-    B.leftCols(m) = rbfDesign(X, centres, opt.kernel, eps) * Z;
-    if (q > 0)
-        B.rightCols(q) = polyTail(X, opt.tailDegree);
-    Eigen::MatrixXd R;  // ridge on the RBF coefficients a only (|w| = |Z a| = |a|)
-    if (q > 0 && opt.smoothing > 0)
-    {
-        R = Eigen::MatrixXd::Zero(m + q, m + q);
-        R.topLeftCorner(m, m).setIdentity();
-    }
-
-    LinearSolveInfo info;
-    const Eigen::MatrixXd sol = solveRegularized(B, Y, opt.smoothing, R, &info);
-    opt_ = opt;
-    eps_ = eps;
-    C_ = centres;
-    W_ = Z * sol.topRows(m);
-    T_ = sol.bottomRows(q);
-    info_ = info;
-}
-
-Eigen::MatrixXd RBFRegression::predict(const Eigen::MatrixXd& X) const
-{
-    CV_Assert(C_.rows() > 0 && "RBFRegression: call fit() first");
-    CV_CheckEQ((int)X.cols(), (int)C_.cols(), "RBFRegression::predict: wrong point dimension");
-    Eigen::MatrixXd F = rbfDesign(X, C_, opt_.kernel, eps_) * W_;
-    if (T_.rows() > 0)
-        F += polyTail(X, opt_.tailDegree) * T_;
-    return F;
-}
-
-Eigen::VectorXd RBFRegression::gradient(const Eigen::VectorXd& x, int k) const
-{
-    CV_Assert(C_.rows() > 0 && "RBFRegression: call fit() first");
-    CV_CheckEQ((int)x.size(), (int)C_.cols(), "RBFRegression::gradient: wrong point dimension");
-    CV_Check(k, k >= 0 && k < (int)W_.cols(), "RBFRegression::gradient: output component out of range");
-    Eigen::VectorXd g = Eigen::VectorXd::Zero(x.size());
-    for (Eigen::Index j = 0; j < C_.rows(); j++)
-    {
-        const Eigen::VectorXd v = x - C_.row(j).transpose();
-        g += (W_(j, k) * rbfPhiPrimeOverR(opt_.kernel, v.norm(), eps_)) * v;
-    }
-    if (T_.rows() > 0)
-        g += tailGradient(x, opt_.tailDegree, T_.col(k));
-    return g;
 }
 
 }}} // namespace cv::microdistort::detail

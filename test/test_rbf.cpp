@@ -4,6 +4,7 @@
 
 #include "test_precomp.hpp"
 #include "../src/rbf.hpp"
+#include "rbf_regression.hpp"
 
 #include <Eigen/Dense>
 
@@ -180,7 +181,7 @@ TEST(Microdistort_Rbf, side_condition_nullspace)
     for (int degree = 0; degree <= 2; degree++)
     {
         SCOPED_TRACE(cv::format("degree %d", degree));
-        const Eigen::MatrixXd Z = sideConditionNullspace(C, degree);
+        const Eigen::MatrixXd Z = SideConditionBasis(C, degree).Z();
         const int q = polyTailSize(2, degree);
         ASSERT_EQ(20, (int)Z.rows());
         ASSERT_EQ(20 - q, (int)Z.cols());
@@ -188,13 +189,13 @@ TEST(Microdistort_Rbf, side_condition_nullspace)
         EXPECT_LE((polyTail(C, degree).transpose() * Z).cwiseAbs().maxCoeff(), 1e-13);
         checkApplyQ(rng, C, degree);
     }
-    EXPECT_EQ(0.0, (sideConditionNullspace(C, -1) - Eigen::MatrixXd::Identity(20, 20)).cwiseAbs().maxCoeff());
+    EXPECT_EQ(0.0, (SideConditionBasis(C, -1).Z() - Eigen::MatrixXd::Identity(20, 20)).cwiseAbs().maxCoeff());
 
     // Collinear centres are not unisolvent for a 2-D linear tail: one condition is redundant.
     Eigen::MatrixXd L(6, 2);
     for (int i = 0; i < 6; i++)
         L.row(i) << 0.1 * i, 0.3 - 0.05 * i;
-    const Eigen::MatrixXd ZL = sideConditionNullspace(L, 1);
+    const Eigen::MatrixXd ZL = SideConditionBasis(L, 1).Z();
     EXPECT_EQ(4, (int)ZL.cols());
     EXPECT_LE((polyTail(L, 1).transpose() * ZL).cwiseAbs().maxCoeff(), 1e-13);
     checkApplyQ(rng, L, 1);
