@@ -766,6 +766,36 @@ inline void storeChunk(uchar* row1, uchar* row2, int x, const v_float32& fx, con
 }
 #endif
 
+/** Stores the first v_float32::nlanes / 2 pixels of fx, fy from x on, with plain stores. */
+template<int M1TYPE>
+inline void storeHalfChunk(uchar* row1, uchar* row2, int x, const v_float32& fx, const v_float32& fy)
+{
+    if (M1TYPE == CV_32FC1)
+    {
+        v_store_low(reinterpret_cast<float*>(row1) + x, fx);
+        v_store_low(reinterpret_cast<float*>(row2) + x, fy);
+    }
+    else if (M1TYPE == CV_32FC2)
+    {
+        v_float32 lo, hi;
+        v_zip(fx, fy, lo, hi);   // the first half's pixels, interleaved
+        v_store(reinterpret_cast<float*>(row1) + 2 * x, lo);
+    }
+    else
+    {
+        const v_float32 scale = vx_setall_f32((float)INTER_TAB_SIZE);
+        const v_int32 mask = vx_setall_s32(INTER_TAB_SIZE - 1);
+        const v_int32 ix = v_round(fx * scale), iy = v_round(fy * scale);
+        v_int32 lo, hi;
+        v_zip(ix >> INTER_BITS, iy >> INTER_BITS, lo, hi);
+        v_store_low(reinterpret_cast<short*>(row1) + 2 * x, v_pack(lo, hi));
+        ushort frac[2 * v_float32::nlanes];
+        const v_int32 f = ((iy & mask) << INTER_BITS) | (ix & mask);
+        v_store(frac, v_pack_u(f, f));
+        std::memcpy(reinterpret_cast<ushort*>(row2) + x, frac, v_float32::nlanes / 2 * sizeof(ushort));
+    }
+}
+
 /** interpolateMapRow() for one map layout. */
 template<int M1TYPE>
 void interpolateRow(const RowInterpJob& job)
@@ -813,13 +843,17 @@ void interpolateRow(const RowInterpJob& job)
             const v_float32 tStep = vx_setall_f32(nl * invh), xStep = vx_setall_f32((float)nl);
             const v_float32 vkx = vx_setall_f32(kx), vky = vy + vx_setall_f32(ky);   // exact: integers
             v_float32 t = vlane * vinvh, xv = vx_setall_f32((float)x) + vlane;
-            for (; x + nl <= x1; x += nl, t = t + tStep, xv = xv + xStep)
+            // Whole registers, then (with 16 lanes) the 8 px of a cell of the finest size as half a register.
+            for (; x + nl <= x1 || (nl > 8 && x + nl / 2 <= x1); x += nl, t = t + tStep, xv = xv + xStep)
             {
+                const bool half = x + nl > x1;
                 const v_float32 gx = v_fma(v_fma(v_fma(cx3, t, cx2), t, cx1), t, cx0);
                 const v_float32 gy = v_fma(v_fma(v_fma(cy3, t, cy2), t, cy1), t, cy0);
+                v_float32 fx, fy;
                 if (!job.perspective)
                 {
-                    storeChunk<M1TYPE>(row1, row2, x, (xv + vkx) + gx, vky + gy, stream);
+                    fx = (xv + vkx) + gx;
+                    fy = vky + gy;
                 }
 #if CV_SIMD_64F
                 else
@@ -832,11 +866,17 @@ void interpolateRow(const RowInterpJob& job)
                     const v_float64 uxa = v_fma(nXs, xa, nX0) * ia, uxb = v_fma(nXs, xb, nX0) * ib;
                     const v_float64 uya = v_fma(nYs, xa, nY0) * ia, uyb = v_fma(nYs, xb, nY0) * ib;
                     const v_float64 dkx = vx_setall_f64((double)kx), dky = vx_setall_f64((double)ky);
-                    storeChunk<M1TYPE>(row1, row2, x,
-                                       v_cvt_f32((uxa + dkx) + v_cvt_f64(gx), (uxb + dkx) + v_cvt_f64_high(gx)),
-                                       v_cvt_f32((uya + dky) + v_cvt_f64(gy), (uyb + dky) + v_cvt_f64_high(gy)), stream);
+                    fx = v_cvt_f32((uxa + dkx) + v_cvt_f64(gx), (uxb + dkx) + v_cvt_f64_high(gx));
+                    fy = v_cvt_f32((uya + dky) + v_cvt_f64(gy), (uyb + dky) + v_cvt_f64_high(gy));
                 }
 #endif
+                if (half)
+                {
+                    storeHalfChunk<M1TYPE>(row1, row2, x, fx, fy);
+                    x += nl / 2;
+                    break;
+                }
+                storeChunk<M1TYPE>(row1, row2, x, fx, fy, stream);
             }
         }
 #endif
