@@ -10,6 +10,7 @@ if(COMMAND ocv_define_module)
   endif()
   # Dispatched kernels (<name>.<isa>.cpp generated from src/<name>.simd.hpp, or taken from src/
   # where it exists there); must precede ocv_define_module.
+  ocv_add_dispatched_file(batch_eval SSE2 AVX2 AVX512_SKX)
   ocv_add_dispatched_file(map_compute SSE2 AVX2 AVX512_SKX)
   ocv_add_dispatched_file(dense_products AVX2 AVX512_SKX)
   # Eigen needs no extra line: OpenCV links Eigen3::Eigen (OPENCV_LINKER_LIBS) into every module,
@@ -19,7 +20,8 @@ if(COMMAND ocv_define_module)
   if(CV_GCC AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
     # GCC 12's avx512fintrin.h warns on its own _mm512_undefined_* idiom (GCC bug 105593, as in
     # the standalone branch below): hundreds of warnings that are not about our code.
-    set_source_files_properties("${CMAKE_CURRENT_BINARY_DIR}/map_compute.avx512_skx.cpp"
+    set_source_files_properties("${CMAKE_CURRENT_BINARY_DIR}/batch_eval.avx512_skx.cpp"
+                                "${CMAKE_CURRENT_BINARY_DIR}/map_compute.avx512_skx.cpp"
                                 "${CMAKE_CURRENT_LIST_DIR}/src/dense_products.avx512_skx.cpp"
                                 PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized;-Wno-uninitialized")
   endif()
@@ -155,7 +157,7 @@ md_setup_target(opencv_microdistort)
 # run time (cv::checkHardwareSupport), as ocv_add_dispatched_file does in-tree: an installed OpenCV
 # has no dispatcher for us, and its headers take the instruction set from the CV_<isa> macros.
 option(MD_DISPATCH_SIMD "Standalone x86-64: also compile the map, point and fitting kernels for AVX2 and AVX-512 (run-time dispatch)" ON)
-set(md_dispatched_files map_compute dense_products)
+set(md_dispatched_files batch_eval map_compute dense_products)
 # md_add_dispatch_variant(<ISA> <compiler flags> <CV_ feature macros>): <name>.<isa>.cpp for each
 # dispatched file, which includes src/<name>.<isa>.cpp where that exists (as in-tree) and
 # src/<name>.simd.hpp otherwise.

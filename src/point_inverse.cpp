@@ -4,7 +4,7 @@
 
 #include "precomp.hpp"
 #include "point_inverse.hpp"
-#include "map_compute.hpp"
+#include "batch_eval.hpp"
 
 namespace cv {
 namespace microdistort {

@@ -9,7 +9,7 @@
 #define OPENCV_MICRODISTORT_POINT_INVERSE_HPP
 
 #include "distortion_model.hpp"
-#include "map_compute.hpp"
+#include "batch_eval.hpp"
 
 namespace cv {
 namespace microdistort {
@@ -60,7 +60,7 @@ private:
     it) inside the model image, else from the first-order guess d - (D(d) - d), parallel over
     blocks. Convergence is shown either
     by exact evaluation at the result or, after a step short enough, by the step's remainder bound
-    (NewtonStepOut::bound in map_compute.hpp): the residual it leaves is then at most tol / 2. A
+    (NewtonStepOut::bound in batch_eval.hpp): the residual it leaves is then at most tol / 2. A
     point that has not converged after a few plain Newton steps, or whose step is singular, is
     finished by DistortionModel::inverse (backtracking, maxIter steps). Results do not depend on
     the number of threads. status may be null. Returns the number of points that did not

@@ -18,7 +18,9 @@
 #endif
 #include "opencv2/core/hal/intrin.hpp"
 
-// Standalone builds have no dispatcher: compile the baseline only (see map_compute.dispatch.cpp).
+// Outside a dispatched variant the kernels compile into the baseline namespace (the standalone
+// build has no OpenCV dispatcher; CMakeLists.txt adds the AVX2 and AVX-512 variants, see
+// standalone_dispatch.hpp).
 #ifndef CV_CPU_OPTIMIZATION_NAMESPACE
 #  define CV_CPU_OPTIMIZATION_NAMESPACE cpu_baseline
 #  define CV_CPU_OPTIMIZATION_NAMESPACE_BEGIN namespace cpu_baseline {

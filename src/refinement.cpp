@@ -6,7 +6,7 @@
 #include "refinement.hpp"
 #include "dense_products.hpp"
 #include "rbf.hpp"
-#include "map_compute.hpp"
+#include "batch_eval.hpp"
 
 #include <Eigen/Dense>
 

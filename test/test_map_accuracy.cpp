@@ -6,6 +6,7 @@
 #include "test_models.hpp"
 #include "support/truths.hpp"
 #include "../src/dense_map.hpp"
+#include "../src/batch_eval.hpp"
 #include "../src/map_compute.hpp"
 #include "../src/persistence.hpp"
 #include "../src/point_inverse.hpp"
