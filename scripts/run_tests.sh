@@ -10,8 +10,8 @@
 # 60 s of libFuzzer on GenericDistortion::read() (scripts/run_fuzz.sh, its own clang-14 tree
 # build-fuzz/), and last ctest in build/ (accuracy tests, perf smoke run, install + downstream
 # consumer), so the output ends with the Release ctest summary; before them, the reference
-# documentation is checked with doxygen (scripts/check_docs.sh). Exit status non-zero if any of the
-# four fails.
+# documentation is checked with doxygen (scripts/check_docs.sh) and the layers of src/ against the
+# README's map of the code (scripts/check_layers.py). Exit status non-zero if any of the four fails.
 # Environment: MD_JOBS (parallel jobs, default: number of CPUs).
 set -euo pipefail
 
@@ -40,9 +40,10 @@ configure_build "$repo/build" -DCMAKE_BUILD_TYPE=Release -DMD_WARNINGS_AS_ERRORS
 echo "==== Debug build with ASan + UBSan (warnings as errors): $repo/build-asan"
 configure_build "$repo/build-asan" -DCMAKE_BUILD_TYPE=Debug -DMD_WARNINGS_AS_ERRORS=ON -DMD_ENABLE_SANITIZERS=ON
 
-echo "==== reference documentation (doxygen, warnings as errors)"
+echo "==== reference documentation (doxygen, warnings as errors) and the map of the code (README)"
 docs_rc=0
 bash "$repo/scripts/check_docs.sh" || docs_rc=$?
+python3 "$repo/scripts/check_layers.py" || docs_rc=$?
 
 echo "==== ctest, ASan + UBSan build"
 asan_rc=0

@@ -4,6 +4,7 @@
 
 #include "precomp.hpp"
 #include "dense_map.hpp"
+#include "new_projection.hpp"
 #include "batch_eval.hpp"
 #include "map_compute.hpp"
 

@@ -2,7 +2,7 @@
 // It is subject to the license terms in the LICENSE file found in the top-level directory
 // of this distribution and at http://opencv.org/license.html.
 
-// Dense remap maps, uncertainty maps and output projections from a fitted model (internal).
+// Dense remap maps from a fitted model (internal): the adaptive lattice and its tolerance.
 
 #ifndef OPENCV_MICRODISTORT_DENSE_MAP_HPP
 #define OPENCV_MICRODISTORT_DENSE_MAP_HPP
@@ -12,22 +12,6 @@
 namespace cv {
 namespace microdistort {
 namespace detail {
-
-/** Spacing (output px) of the grid on which computeUncertainty() evaluates exactly; it interpolates
-    bilinearly in between (the exact propagation costs O(P^2) per point, too slow for every pixel). */
-enum { UNCERTAINTY_GRID_STEP = 8 };
-
-/** Ideal-frame point u of output pixel (x, y): Pinv (x, y, 1) after the homogeneous division.
-    @return false on the horizon of P (w = 0), where the pixel has no ideal point. */
-inline bool outputToIdeal(const Matx33d& Pinv, double x, double y, Point2d& u)
-{
-    const double w = Pinv(2, 0) * x + Pinv(2, 1) * y + Pinv(2, 2);
-    if (w == 0)
-        return false;
-    u.x = (Pinv(0, 0) * x + Pinv(0, 1) * y + Pinv(0, 2)) / w;
-    u.y = (Pinv(1, 0) * x + Pinv(1, 1) * y + Pinv(1, 2)) / w;
-    return true;
-}
 
 /** Smallest interpolation tolerance (px) of computeUndistortMaps(): the CV_32F maps satisfy
     |map(q) - D(Pinv q)| <= tolerance + half an ulp of the float value, the rounding that exact
@@ -85,30 +69,6 @@ struct MapBuildInfo
 CV_EXPORTS void computeUndistortMaps(const DistortionModel& model, Size size, const Matx33d& Pinv, int m1type,
                           OutputArray map1, OutputArray map2, MapBuildInfo* info = nullptr,
                           double tolPx = 0);
-
-
-/** Per output pixel, the standard deviation (px) of the ideal position D^-1(d) propagated from the
-    covariance of the linear parameters, sqrt(trace(J^-1 B Sigma B^T J^-T)), and from the COD's
-    standard deviation centerStdDev (CenterVariance; (0, 0) = none). CV_32FC1. Exact on a grid
-    of UNCERTAINTY_GRID_STEP px (last row and column included), bilinear in between (measured up to
-    1.3 % of the largest value for a full covariance, where the fields dip across their gauge; near a
-    zero of a rank-deficient one, e.g. a single parameter, up to a quarter of the change over one
-    step); NaN where J is singular or the pixel has no ideal
-    point. The weights' share is taken modulo the ideal frame's gauge, a homography (and the COD's
-    share with the weights and homography re-fitted), by least squares over sample points of the
-    region `hull` (a polygon in the ideal frame, px: the nodes' hull), or of the output image when
-    it has fewer than 3 points. Throws when model.covariance is empty. */
-CV_EXPORTS void computeUncertainty(const DistortionModel& model, Size size, const Matx33d& Pinv, OutputArray stddev,
-                                  Point2d centerStdDev = Point2d(),
-                                  const std::vector<Point2d>& hull = std::vector<Point2d>());
-
-/** Homography P (ideal frame -> output image) in the sense of cv::getOptimalNewCameraMatrix:
-    alpha = 0 keeps only valid pixels, alpha = 1 keeps every source pixel. The image border (and an
-    interior grid) is undistorted with model.inverse; the inner rectangle is bounded by the innermost
-    point of each undistorted side, the outer one is the bounding box; their corners are interpolated
-    by alpha and mapped onto pixels [0, newSize.width - 1] x [0, newSize.height - 1], with separate
-    x and y scales (as OpenCV's fx, fy). newSize at least 2 x 2 (the caller maps Size() to the image size). */
-CV_EXPORTS Matx33d optimalNewProjection(const DistortionModel& model, double alpha, Size newSize);
 
 }}} // namespace cv::microdistort::detail
 

@@ -4,6 +4,8 @@
 
 #include "precomp.hpp"
 #include "dense_map.hpp"
+#include "new_projection.hpp"
+#include "uncertainty_map.hpp"
 #include "fitting.hpp"
 #include "input_points.hpp"
 #include "persistence.hpp"

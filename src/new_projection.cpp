@@ -3,7 +3,7 @@
 // of this distribution and at http://opencv.org/license.html.
 
 #include "precomp.hpp"
-#include "dense_map.hpp"
+#include "new_projection.hpp"
 
 namespace cv {
 namespace microdistort {

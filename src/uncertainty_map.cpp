@@ -3,7 +3,8 @@
 // of this distribution and at http://opencv.org/license.html.
 
 #include "precomp.hpp"
-#include "dense_map.hpp"
+#include "uncertainty_map.hpp"
+#include "new_projection.hpp"
 #include "center_variance.hpp"
 #include "homography_rows.hpp"
 

@@ -6,6 +6,7 @@
 #include "test_models.hpp"
 #include "support/truths.hpp"
 #include "../src/dense_map.hpp"
+#include "../src/new_projection.hpp"
 
 namespace opencv_test { namespace {
 

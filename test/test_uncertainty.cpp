@@ -6,7 +6,7 @@
 #include "test_models.hpp"
 #include "support/truths.hpp"
 #include "support/frame_free_error.hpp"
-#include "../src/dense_map.hpp"
+#include "../src/uncertainty_map.hpp"
 
 namespace opencv_test { namespace {
 
