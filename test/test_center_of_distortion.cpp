@@ -3,6 +3,7 @@
 // of this distribution and at http://opencv.org/license.html.
 
 #include "test_precomp.hpp"
+#include "support/truths.hpp"
 #include "../src/center_of_distortion.hpp"
 
 namespace opencv_test { namespace {
@@ -21,11 +22,6 @@ Matx33d trueHomography()
                    2e-7, -1e-7, 1);
 }
 
-Point2d applyH(const Matx33d& H, const Point2d& p)
-{
-    const Vec3d h = H * Vec3d(p.x, p.y, 1);
-    return Point2d(h[0] / h[2], h[1] / h[2]);
-}
 
 /** A 25 x 21 node view filling the 2448 x 2048 image, with radial distortion d = c + (u - c)(1 + k r^2)
     about `cod`, k set so that the farthest image corner moves by `cornerPx`, plus Gaussian noise. */
@@ -43,7 +39,7 @@ void makeView(double cornerPx, Point2d cod, double sigma, RNG& rng, std::vector<
         for (int i = 0; i < 25; i++)
         {
             const Point2d a(i * 50.0, j * 50.0);
-            const Point2d v = applyH(H, a) - cod;
+            const Point2d v = applyHomography(H, a) - cod;
             const Point2d d = cod + v * (1 + k * v.dot(v));
             target.push_back(a);
             image.push_back(d + Point2d(rng.gaussian(sigma), rng.gaussian(sigma)));
@@ -204,7 +200,7 @@ TEST(Microdistort_HomographyFromNodes, exact_on_undistorted_nodes)
     // 25 central nodes predict every node of the image (extrapolation included).
     double worst = 0;
     for (size_t i = 0; i < image.size(); i++)
-        worst = std::max(worst, cv::norm(applyH(H, target[i]) - image[i]));
+        worst = std::max(worst, cv::norm(applyHomography(H, target[i]) - image[i]));
     EXPECT_LE(worst, 1e-8);  // px
 }
 
@@ -221,7 +217,7 @@ TEST(Microdistort_HomographyFromNodes, least_squares_and_bad_arguments)
     const Matx33d H = homographyFromNodes(target, image, all);
     double worst = 0;
     for (size_t i = 0; i < target.size(); i++)
-        worst = std::max(worst, cv::norm(applyH(H, target[i]) - applyH(trueHomography(), target[i])));
+        worst = std::max(worst, cv::norm(applyHomography(H, target[i]) - applyHomography(trueHomography(), target[i])));
     EXPECT_LE(worst, 0.03);  // px; 8 parameters from 525 nodes: std ~0.05 * sqrt(8 / 525) = 0.006 px
 
     EXPECT_THROW(homographyFromNodes(target, image, std::vector<int>{ 0, 1, 2 }), cv::Exception);

@@ -162,8 +162,7 @@ TEST(Microdistort_TestGridView, node_count_and_geometry)
         EXPECT_EQ(0.f, a.z);
         EXPECT_EQ(v.gridIndex[i].x * kTargetPitch, (double)a.x);
         EXPECT_EQ(v.gridIndex[i].y * kTargetPitch, (double)a.y);
-        const cv::Vec3d h = v.homography * cv::Vec3d(a.x, a.y, 1);
-        worstH = std::max(worstH, cv::norm(cv::Point2d(h[0] / h[2], h[1] / h[2]) - v.idealPoints[i]));
+        worstH = std::max(worstH, cv::norm(applyHomography(v.homography, cv::Point2d(a.x, a.y)) - v.idealPoints[i]));
         worstD = std::max(worstD, cv::norm(truth->distort(v.idealPoints[i]) - v.imagePoints[i]));
         const cv::Point2d& d = v.imagePoints[i];
         EXPECT_TRUE(d.x >= border && d.y >= border && d.x <= sz.width - 1 - border && d.y <= sz.height - 1 - border);
@@ -261,12 +260,6 @@ const cv::Matx33d kSomeHomography(0.93, 0.12, -35.0,
                                   -0.08, 1.07, 120.0,
                                   2e-5, -3e-5, 1.0);
 
-std::vector<cv::Point2d> applyHomography(const cv::Matx33d& H, const std::vector<cv::Point2d>& p)
-{
-    std::vector<cv::Point2d> q;
-    cv::perspectiveTransform(p, q, H);
-    return q;
-}
 
 //! A smooth non-projective corruption of the ideal points: 0.4 px wave + 1 px quadratic bowl.
 std::vector<cv::Point2d> corrupt(const std::vector<cv::Point2d>& p)

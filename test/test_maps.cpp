@@ -38,8 +38,7 @@ Mat referenceMap(const DistortionModel& model, Size size, const Matx33d& Pinv)
     for (int y = 0; y < size.height; y++)
         for (int x = 0; x < size.width; x++)
         {
-            const Vec3d h = Pinv * Vec3d(x, y, 1);
-            ref.at<Vec2d>(y, x) = Vec2d(model.forward(Point2d(h[0] / h[2], h[1] / h[2])));
+            ref.at<Vec2d>(y, x) = Vec2d(model.forward(applyHomography(Pinv, Point2d(x, y))));
         }
     return ref;
 }

@@ -266,8 +266,7 @@ TEST(Microdistort_Refinement, design_rows_follow_the_views_for_any_thread_count)
     {
         const int v = i < first ? 0 : 1, j = i - (v ? first : 0);
         const Matx33d H = problem.pixelHomography(f.start, v);
-        const Vec3d p = H * Vec3d(f.views[v].target[j].x, f.views[v].target[j].y, 1.0);
-        const Point2d r = f.views[v].image[j] - Point2d(p[0] / p[2], p[1] / p[2]);
+        const Point2d r = f.views[v].image[j] - applyHomography(H, f.views[v].target[j]);
         ASSERT_NEAR(r.x, sys.t[i], 1e-9) << "node " << i;
         ASSERT_NEAR(r.y, sys.t[N + i], 1e-9) << "node " << i;
     }

@@ -45,8 +45,7 @@ std::vector<int> exactNodes(int n)
     is linear in them), then J^-1 dD/dp. */
 Mat referenceFields(const DistortionModel& model, const Matx33d& Pinv, Point2d q)
 {
-    const Vec3d h = Pinv * Vec3d(q.x, q.y, 1);
-    const Point2d u(h[0] / h[2], h[1] / h[2]);
+    const Point2d u = applyHomography(Pinv, q);
     const double du = 1e-3;   // px; forward is smooth at this scale, the central difference is O(du^2)
     const Point2d fx = (model.forward(u + Point2d(du, 0)) - model.forward(u - Point2d(du, 0))) / (2 * du);
     const Point2d fy = (model.forward(u + Point2d(0, du)) - model.forward(u - Point2d(0, du))) / (2 * du);
@@ -88,9 +87,8 @@ Mat referenceGauge(const DistortionModel& model, const Matx33d& Pinv, Size size)
     for (int y : exactNodes(size.height))
         for (int x : exactNodes(size.width))
         {
-            const Vec3d h = Pinv * Vec3d(x, y, 1);
             G.push_back(referenceFields(model, Pinv, Point2d(x, y)));
-            Hs.push_back(homographyFields(Point2d(h[0] / h[2], h[1] / h[2]), size));
+            Hs.push_back(homographyFields(applyHomography(Pinv, Point2d(x, y)), size));
         }
     Mat C;
     cv::solve(Hs, G, C, DECOMP_SVD);
@@ -101,8 +99,7 @@ Mat referenceGauge(const DistortionModel& model, const Matx33d& Pinv, Size size)
     their gauge C. */
 double referenceStddev(const DistortionModel& model, const Matx33d& Pinv, Point2d q, const Mat& C, Size size)
 {
-    const Vec3d h = Pinv * Vec3d(q.x, q.y, 1);
-    const Mat g = referenceFields(model, Pinv, q) - homographyFields(Point2d(h[0] / h[2], h[1] / h[2]), size) * C;
+    const Mat g = referenceFields(model, Pinv, q) - homographyFields(applyHomography(Pinv, q), size) * C;
     const Mat S = g * model.covariance * g.t();
     return std::sqrt(S.at<double>(0, 0) + S.at<double>(1, 1));
 }

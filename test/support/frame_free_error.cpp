@@ -27,25 +27,12 @@ cv::Matx33d normalisingTransform(const std::vector<cv::Point2d>& p)
     return cv::Matx33d(k, 0, -k * m.x, 0, k, -k * m.y, 0, 0, 1);
 }
 
-cv::Point2d apply(const cv::Matx33d& H, cv::Point2d p)
-{
-    const cv::Vec3d h = H * cv::Vec3d(p.x, p.y, 1);
-    return cv::Point2d(h[0] / h[2], h[1] / h[2]);
-}
-
-std::vector<cv::Point2d> apply(const cv::Matx33d& H, const std::vector<cv::Point2d>& p)
-{
-    std::vector<cv::Point2d> q(p.size());
-    for (size_t i = 0; i < p.size(); i++) q[i] = apply(H, p[i]);
-    return q;
-}
-
 double sumSquares(const cv::Matx33d& H, const std::vector<cv::Point2d>& src, const std::vector<cv::Point2d>& dst)
 {
     double s = 0;
     for (size_t i = 0; i < src.size(); i++)
     {
-        const cv::Point2d r = apply(H, src[i]) - dst[i];
+        const cv::Point2d r = applyHomography(H, src[i]) - dst[i];
         s += r.dot(r);
     }
     return s;
@@ -78,7 +65,7 @@ cv::Matx33d fitHomographyGeometric(const std::vector<cv::Point2d>& src, const st
     CV_CheckGE(src.size(), (size_t)4, "a homography needs at least 4 points");
 
     const cv::Matx33d Ts = normalisingTransform(src), Td = normalisingTransform(dst);
-    const std::vector<cv::Point2d> x = apply(Ts, src), y = apply(Td, dst);
+    const std::vector<cv::Point2d> x = applyHomography(Ts, src), y = applyHomography(Td, dst);
     cv::Matx33d H = dlt(x, y);
 
     // Gauss-Newton on h = (h11..h32), h33 = 1. Residual r_i = H(x_i) - y_i in normalised units.
@@ -159,7 +146,7 @@ FrameFreeError frameFreeError(const std::vector<cv::Point2d>& corrected, const s
     e.maxInside = e.maxAll = 0;
     for (size_t i = 0; i < corrected.size(); i++)
     {
-        const double r = cv::norm(apply(e.homography, corrected[i]) - ideal[i]);   // NaN for a non-finite point
+        const double r = cv::norm(applyHomography(e.homography, corrected[i]) - ideal[i]);   // NaN for a non-finite point
         const double ri = std::isfinite(r) ? r : std::numeric_limits<double>::infinity();
         ssAll += ri * ri;
         e.maxAll = std::max(e.maxAll, ri);
@@ -196,8 +183,7 @@ UncertaintyCoverage uncertaintyCoverage(const cv::Ptr<cv::microdistort::GenericD
         const int x = cvRound(corrected[i].x), y = cvRound(corrected[i].y);
         if (!(x >= 0 && y >= 0 && x < imageSize.width && y < imageSize.height))
             continue;
-        const cv::Vec3d h = homography * cv::Vec3d(corrected[i].x, corrected[i].y, 1.0);
-        const double err = cv::norm(cv::Point2d(h[0] / h[2], h[1] / h[2]) - pts.ideal[i]);
+        const double err = cv::norm(applyHomography(homography, corrected[i]) - pts.ideal[i]);
         const bool ok = std::isfinite(err) && err <= 3.0 * sd.at<float>(y, x);
         c.all++;
         c.coveredAll += ok;

@@ -17,11 +17,6 @@ namespace opencv_test {
 
 namespace {
 
-cv::Point2d applyHomography(const cv::Matx33d& H, cv::Point2d p)
-{
-    const cv::Vec3d h = H * cv::Vec3d(p.x, p.y, 1);
-    return cv::Point2d(h[0] / h[2], h[1] / h[2]);
-}
 
 //! Catmull-Rom weights of the 4 lattice nodes around fractional position t in [0, 1).
 void catmullRom(double t, double w[4])

@@ -13,6 +13,20 @@ namespace opencv_test {
 
 DistortionTruth::~DistortionTruth() {}
 
+cv::Point2d applyHomography(const cv::Matx33d& H, cv::Point2d p)
+{
+    const cv::Vec3d h = H * cv::Vec3d(p.x, p.y, 1);
+    return cv::Point2d(h[0] / h[2], h[1] / h[2]);
+}
+
+std::vector<cv::Point2d> applyHomography(const cv::Matx33d& H, const std::vector<cv::Point2d>& p)
+{
+    std::vector<cv::Point2d> q(p.size());
+    for (size_t i = 0; i < p.size(); i++)
+        q[i] = applyHomography(H, p[i]);
+    return q;
+}
+
 cv::Point2d DistortionTruth::undistort(cv::Point2d d) const
 {
     const double kTolPx = 1e-12;      // target residual |D(u) - d|
@@ -349,8 +363,7 @@ SyntheticView makeGridView(const DistortionTruth& truth, cv::Size sz, double pit
         for (int i = -n; i <= n; i++)
         {
             const cv::Point2d a(i * kTargetPitch, j * kTargetPitch);
-            const cv::Vec3d h = view.homography * cv::Vec3d(a.x, a.y, 1);
-            const cv::Point2d u(h[0] / h[2], h[1] / h[2]);
+            const cv::Point2d u = applyHomography(view.homography, a);
             const cv::Point2d d = truth.distort(u);
             if (d.x < borderPx || d.y < borderPx || d.x > xmax || d.y > ymax)
                 continue;

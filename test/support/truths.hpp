@@ -169,6 +169,12 @@ struct SyntheticView
     double targetPitch;                      //!< pitch of the target in target units
 };
 
+/** H p after the homogeneous division. */
+cv::Point2d applyHomography(const cv::Matx33d& H, cv::Point2d p);
+
+/** applyHomography() of each point. */
+std::vector<cv::Point2d> applyHomography(const cv::Matx33d& H, const std::vector<cv::Point2d>& p);
+
 //! Pitch of the synthetic target in target units (think µm).
 const double kTargetPitch = 50.0;
 
