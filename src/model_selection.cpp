@@ -555,7 +555,7 @@ bool isLensLike(const DistortionModel& model, const std::vector<Point2d>& idealN
 
 std::string describeStructure(const ModelConfig& c)
 {
-    const std::string kernel = c.lattice.area() > 0 && c.asymKernel >= 0
+    const std::string kernel = c.lattice.area() > 0 && c.asymKernel != KERNEL_OF_BASE
         ? std::string(" (") + rbfKernelName(c.asymKernel) + ")" : std::string();
     const std::string poly = c.polyDegree > 0 ? ", polynomial field degree " + std::to_string(c.polyDegree) : std::string();
     char buf[200];

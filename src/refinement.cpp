@@ -80,7 +80,8 @@ VarProProblem::VarProProblem(const std::vector<ViewData>& views, const Distortio
 {
     CV_CheckEQ(start.H.size(), views.size(), "VarProProblem: one start homography per view");
     base_.center = base_.origin + start.center * base_.scale;
-    base_.setLattice(config.lattice, config.asymKernel >= 0 ? config.asymKernel : base.asymKernel);
+    CV_Assert(config.asymKernel != RBF_AUTOMATIC);
+    base_.setLattice(config.lattice, config.asymKernel != KERNEL_OF_BASE ? config.asymKernel : base.asymKernel);
     base_.useQuadratic = config.quadratic;
     base_.quadratic = Vec2d();
     base_.useQuartic = config.quartic;

@@ -19,6 +19,10 @@ namespace cv {
 namespace microdistort {
 namespace detail {
 
+/** ModelConfig::asymKernel: the lattice keeps the base model's kernel. Apart from every RBFKernel,
+    RBF_AUTOMATIC included (the selection resolves that before a candidate is built). */
+const int KERNEL_OF_BASE = -2;
+
 /** One candidate model structure. */
 struct ModelConfig
 {
@@ -28,7 +32,7 @@ struct ModelConfig
     bool quartic = false;    //!< its quartic order (OpenCV's s2, s4)
     int polyDegree = 0;      //!< polynomial field in place of a lattice (0 = none); contains the tail
     double smoothing = 0;    //!< ridge weight relative to the diagonal of the normal matrix
-    int asymKernel = -1;     //!< RBFKernel of the lattice; -1 = the base model's
+    int asymKernel = KERNEL_OF_BASE;   //!< RBFKernel of the lattice, or KERNEL_OF_BASE
     /** Refine the COD with this candidate. A lattice field can mimic most of a COD shift, so with a
         lattice the COD stays where the lattice-free fit put it (the split is a convention). */
     bool refineCenter = true;
