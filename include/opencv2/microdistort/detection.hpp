@@ -72,8 +72,8 @@ struct CV_EXPORTS_W_SIMPLE DotGridParams
     background estimate, which must not follow the dots. */
     CV_PROP_RW double maxDotDiameter;
     /** Refine the centres with refineDotCenters() (default false: the centroid of the dot's contrast
-    over its own window, which is as good on the real images measured, and needs no ring around
-    the dot). */
+    over its own window, which needs no ring of background around the dot; @ref
+    microdistort_formulation compares the two). */
     CV_PROP_RW bool refineCenters;
 };
 
