@@ -493,24 +493,22 @@ void AdaptiveLattice::checkLevel(int s, const std::vector<Active>& active, const
         const double ex = p.value(0, tx, ty) - singularG_[k][0], ey = p.value(1, tx, ty) - singularG_[k][1];
         err[sampleCell[k]] = std::max(err[sampleCell[k]], std::sqrt(ex * ex + ey * ey));
     }
-    // The cells are independent: checked in parallel, then the leaves are appended (serially) and
-    // filled (in parallel again). The bicubic is formed only for a cell the samples do not reject.
-    std::vector<uchar> fits(active.size(), 0);
+    // The cells are independent: checked at the samples in parallel; a slot is appended (serially)
+    // for each cell they do not reject, whose bicubic is then formed once, in parallel, and kept if
+    // it also fits with its own rounding budget. A slot whose cell fails that (rare: the budget
+    // counts only the fractional part of the constant term) stays unused.
+    std::vector<uchar> maybe(active.size(), 0);
     parallel_for_(Range(0, (int)active.size()), [&](const Range& r) {
         for (int a = r.start; a < r.end; a++)
         {
             const Active& c = active[a];
             err[a] = std::max(err[a], checkError(s, c.ci, c.cj));
-            if (!(err[a] <= threshold(0)))
-                continue;   // fails whatever the rounding
-            CellPoly p;
-            cellPoly(s, c.ci, c.cj, p);
-            fits[a] = err[a] <= threshold(p.coefSum);
+            maybe[a] = err[a] <= threshold(0);
         }
     }, active.size() / 512.0);
     const size_t firstLeaf = leaves_.size();
     for (size_t a = 0; a < active.size(); a++)
-        if (fits[a])
+        if (maybe[a])
         {
             leafIndex[a] = (int)leaves_.size();
             leaves_.grow();
@@ -522,6 +520,11 @@ void AdaptiveLattice::checkLevel(int s, const std::vector<Active>& active, const
                 continue;
             CellPoly p;
             cellPoly(s, active[a].ci, active[a].cj, p);
+            if (!(err[a] <= threshold(p.coefSum)))
+            {
+                leafIndex[a] = -1;
+                continue;
+            }
             Leaf& leaf = leaves_[(size_t)leafIndex[a]];
             for (int m = 0; m < 2; m++)
             {
@@ -546,6 +549,7 @@ void AdaptiveLattice::splitLevel(int s, const std::vector<Active>& active, const
         if (leafIndex[a] >= 0)
         {
             cells_[c.slot] = leafIndex[a];
+            info_.leaves++;
             info_.worstSampledError = std::max(info_.worstSampledError, err[a]);
             info_.coarsestCell = std::max(info_.coarsestCell, 1 << s);
             info_.finestCell = 1 << s;
@@ -626,7 +630,6 @@ bool AdaptiveLattice::build(const BatchModel& bm, const DistortionModel& model, 
         active.swap(next);
     }
     info_.lattice = true;
-    info_.leaves = (int)leaves_.size();
     info_.evaluations = evaluations_ + ((size_t)info_.exactCells << (2 * kFinestShift));
     return info_.evaluations < pixels;
 }
