@@ -72,6 +72,17 @@ inline void storePixel(uchar* row1, uchar* row2, int x, float fx, float fy)
 }
 
 #if CV_SIMD
+/** The CV_16SC2 encoding of a register of pixels: the integer parts interleaved (x0, y0, x1, y1,
+    ...: the first pixels in lo, the rest in hi) and the fractional table indices. */
+inline void fixedPoint(const v_float32& fx, const v_float32& fy, v_int32& lo, v_int32& hi, v_int32& frac)
+{
+    const v_float32 scale = vx_setall_f32((float)INTER_TAB_SIZE);
+    const v_int32 mask = vx_setall_s32(INTER_TAB_SIZE - 1);
+    const v_int32 ix = v_round(fx * scale), iy = v_round(fy * scale);
+    v_zip(ix >> INTER_BITS, iy >> INTER_BITS, lo, hi);
+    frac = ((iy & mask) << INTER_BITS) | (ix & mask);
+}
+
 /** Stores the v_float32::nlanes pixels from x on (x a multiple of the lane count: with `stream`
     the stores of whole registers are non-temporal and aligned when the rows are). */
 template<int M1TYPE>
@@ -89,16 +100,12 @@ inline void storeChunk(uchar* row1, uchar* row2, int x, const v_float32& fx, con
     }
     else
     {
-        const v_float32 scale = vx_setall_f32((float)INTER_TAB_SIZE);
-        const v_int32 mask = vx_setall_s32(INTER_TAB_SIZE - 1);
-        const v_int32 ix = v_round(fx * scale), iy = v_round(fy * scale);
-        v_int32 lo, hi;
-        v_zip(ix >> INTER_BITS, iy >> INTER_BITS, lo, hi);   // (x0, y0, x1, y1, ...)
+        v_int32 lo, hi, frac;
+        fixedPoint(fx, fy, lo, hi, frac);
         storeMaybeStream(reinterpret_cast<short*>(row1) + 2 * x, v_pack(lo, hi), stream);
-        v_pack_u_store(reinterpret_cast<ushort*>(row2) + x, ((iy & mask) << INTER_BITS) | (ix & mask));
+        v_pack_u_store(reinterpret_cast<ushort*>(row2) + x, frac);
     }
 }
-#endif
 
 /** Stores the first v_float32::nlanes / 2 pixels of fx, fy from x on, with plain stores. */
 template<int M1TYPE>
@@ -117,18 +124,15 @@ inline void storeHalfChunk(uchar* row1, uchar* row2, int x, const v_float32& fx,
     }
     else
     {
-        const v_float32 scale = vx_setall_f32((float)INTER_TAB_SIZE);
-        const v_int32 mask = vx_setall_s32(INTER_TAB_SIZE - 1);
-        const v_int32 ix = v_round(fx * scale), iy = v_round(fy * scale);
-        v_int32 lo, hi;
-        v_zip(ix >> INTER_BITS, iy >> INTER_BITS, lo, hi);
+        v_int32 lo, hi, frac;
+        fixedPoint(fx, fy, lo, hi, frac);
         v_store_low(reinterpret_cast<short*>(row1) + 2 * x, v_pack(lo, hi));
-        ushort frac[2 * v_float32::nlanes];
-        const v_int32 f = ((iy & mask) << INTER_BITS) | (ix & mask);
-        v_store(frac, v_pack_u(f, f));
-        std::memcpy(reinterpret_cast<ushort*>(row2) + x, frac, v_float32::nlanes / 2 * sizeof(ushort));
+        ushort buf[2 * v_float32::nlanes];
+        v_store(buf, v_pack_u(frac, frac));
+        std::memcpy(reinterpret_cast<ushort*>(row2) + x, buf, v_float32::nlanes / 2 * sizeof(ushort));
     }
 }
+#endif
 
 /** interpolateMapRow() for one map layout. */
 template<int M1TYPE>
