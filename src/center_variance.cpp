@@ -4,7 +4,7 @@
 
 #include "precomp.hpp"
 #include "center_variance.hpp"
-#include "homography_rows.hpp"
+#include "homography.hpp"
 
 #include <Eigen/Dense>
 

@@ -4,7 +4,7 @@
 
 #include "precomp.hpp"
 #include "cross_validation.hpp"
-#include "homography_rows.hpp"
+#include "homography.hpp"
 #include "dense_products.hpp"
 
 #include <Eigen/Dense>

@@ -8,6 +8,7 @@
 #include "model_selection.hpp"
 #include "outlier_rejection.hpp"
 #include "target_structure.hpp"
+#include "homography.hpp"
 
 #include <cstdio>
 #include <memory>
@@ -429,10 +430,7 @@ std::vector<ViewData> keepNodes(const std::vector<ViewData>& views, const std::v
     map. */
 Point2d predictedImage(const ModelState& state, size_t v, const Point2d& a)
 {
-    const Matx33d& H = state.homographies[v];
-    const double w = H(2, 0) * a.x + H(2, 1) * a.y + H(2, 2);
-    return state.model.forward(Point2d((H(0, 0) * a.x + H(0, 1) * a.y + H(0, 2)) / w,
-                                       (H(1, 0) * a.x + H(1, 1) * a.y + H(1, 2)) / w));
+    return state.model.forward(applyHomography(state.homographies[v], a));
 }
 
 /** Residuals (observed - predicted, px) of every node of every view under the model of `state`,

@@ -7,6 +7,7 @@
 #include "dense_products.hpp"
 #include "rbf.hpp"
 #include "batch_eval.hpp"
+#include "homography.hpp"
 
 #include <Eigen/Dense>
 
@@ -65,12 +66,6 @@ bool sameTheta(const Theta& a, const Theta& b)
     return true;
 }
 
-inline Point2d applyH(const Matx33d& H, Point2d p)
-{
-    const double w = H(2, 0) * p.x + H(2, 1) * p.y + H(2, 2);
-    return Point2d((H(0, 0) * p.x + H(0, 1) * p.y + H(0, 2)) / w, (H(1, 0) * p.x + H(1, 1) * p.y + H(1, 2)) / w);
-}
-
 } // namespace
 
 VarProProblem::VarProProblem(const std::vector<ViewData>& views, const DistortionModel& base,
@@ -96,7 +91,7 @@ VarProProblem::VarProProblem(const std::vector<ViewData>& views, const Distortio
         targetNorm_.push_back(T);
         std::vector<Point2d> an(v.target.size());
         for (size_t i = 0; i < an.size(); i++)
-            an[i] = applyH(T, v.target[i]);
+            an[i] = applyHomography(T, v.target[i]);
         targetN_.push_back(an);
     }
     // The radii span the nodes' ideal radii too: under a strong barrel those reach a quarter and
@@ -107,7 +102,7 @@ VarProProblem::VarProProblem(const std::vector<ViewData>& views, const Distortio
     {
         for (size_t v = 0; v < views_.size(); v++)
             for (const Point2d& a : targetN_[v])
-                rmaxNodes = std::max(rmaxNodes, cv::norm(applyH(start.H[v], a) - start.center));
+                rmaxNodes = std::max(rmaxNodes, cv::norm(applyHomography(start.H[v], a) - start.center));
     }
     base_.setRadii(config.numRadii, base.radialKernel, rmaxNodes);
 
@@ -258,7 +253,7 @@ void VarProProblem::assembleRows(const Theta& theta, LinearSystem& sys) const
                 while (i >= viewStart[v + 1])
                     v++;
                 const int j = i - viewStart[v];
-                const Point2d u = m.origin + applyH(theta.H[v], targetN_[v][j]) * m.scale;
+                const Point2d u = m.origin + applyHomography(theta.H[v], targetN_[v][j]) * m.scale;
                 ub[i - i0] = u;
                 if (full > 0)
                     m.basis(u, bx.data(), by.data(), false);
@@ -343,7 +338,7 @@ Eigen::MatrixXd VarProProblem::dataJacobian(const Theta& theta, const Eigen::Vec
     for (size_t v = 0; v < views_.size(); v++)
         for (size_t i = 0; i < targetN_[v].size(); i++, row++)
         {
-            const Point2d u = m.origin + applyH(theta.H[v], targetN_[v][i]) * m.scale;
+            const Point2d u = m.origin + applyHomography(theta.H[v], targetN_[v][i]) * m.scale;
             ux[row] = u.x;
             uy[row] = u.y;
         }
@@ -624,7 +619,7 @@ std::vector<Point2d> VarProProblem::idealNodes(const Theta& theta) const
     {
         const Matx33d H = pixelHomography(theta, (int)v);
         for (const Point2d& a : views_[v].target)
-            u.push_back(applyH(H, a));
+            u.push_back(applyHomography(H, a));
     }
     return u;
 }

@@ -6,7 +6,7 @@
 #include "uncertainty_map.hpp"
 #include "new_projection.hpp"
 #include "center_variance.hpp"
-#include "homography_rows.hpp"
+#include "homography.hpp"
 
 namespace cv {
 namespace microdistort {

@@ -2,16 +2,25 @@
 // It is subject to the license terms in the LICENSE file found in the top-level directory
 // of this distribution and at http://opencv.org/license.html.
 
-// The ideal frame's gauge: the first-order fields of a homography (internal).
+// Homographies (internal): applying one to a point, and the first-order fields of one near the
+// identity, which are the ideal frame's gauge.
 
-#ifndef OPENCV_MICRODISTORT_HOMOGRAPHY_ROWS_HPP
-#define OPENCV_MICRODISTORT_HOMOGRAPHY_ROWS_HPP
+#ifndef OPENCV_MICRODISTORT_HOMOGRAPHY_HPP
+#define OPENCV_MICRODISTORT_HOMOGRAPHY_HPP
 
+#include "opencv2/core/matx.hpp"
 #include "opencv2/core/types.hpp"
 
 namespace cv {
 namespace microdistort {
 namespace detail {
+
+/** H p after the homogeneous division. */
+inline Point2d applyHomography(const Matx33d& H, Point2d p)
+{
+    const double w = H(2, 0) * p.x + H(2, 1) * p.y + H(2, 2);
+    return Point2d((H(0, 0) * p.x + H(0, 1) * p.y + H(0, 2)) / w, (H(1, 0) * p.x + H(1, 1) * p.y + H(1, 2)) / w);
+}
 
 /** The 8 infinitesimal homographies at point p (x and y rows): the displacements of p by a small
     change of each of the entries h0..h7 of a homography near the identity. */
