@@ -97,6 +97,16 @@ void checkLayouts(const DistortionModel& model, Size size, const Matx33d& Pinv, 
     EXPECT_EQ(0.0, cvtest::norm(mfrac, cfrac, NORM_INF));
 }
 
+/** The automatic fit of one grid view of `truth` (pitch 50 px, 0.02 px noise) into fitted, and its
+    internal model. */
+DistortionModel fitGridView(const DistortionTruth& truth, Size size, RNG& rng, Ptr<GenericDistortion>& fitted)
+{
+    const SyntheticView view = makeGridView(truth, size, 50, 0.02, rng);
+    fitted = GenericDistortion::create();
+    fitted->fit(view.objectPoints2d, view.imagePoints, size);
+    return internalModel(*fitted);
+}
+
 typedef testing::TestWithParam<TruthKind> Microdistort_MapAccuracyFitted;
 
 TEST_P(Microdistort_MapAccuracyFitted, truth)
@@ -104,10 +114,8 @@ TEST_P(Microdistort_MapAccuracyFitted, truth)
     const Size size(1224, 1024);
     RNG rng(0x3a9c1 + (int)GetParam());
     const Ptr<DistortionTruth> truth = makeTruth(GetParam(), size);
-    const SyntheticView view = makeGridView(*truth, size, 50, 0.02, rng);
-    const Ptr<GenericDistortion> fitted = GenericDistortion::create();
-    fitted->fit(view.objectPoints2d, view.imagePoints, size);
-    const DistortionModel model = internalModel(*fitted);
+    Ptr<GenericDistortion> fitted;
+    const DistortionModel model = fitGridView(*truth, size, rng, fitted);
     SCOPED_TRACE(truth->name() + ": " + fitted->getFitReport());
 
     // Identity projection: the displacement from the pixel is interpolated; the default tolerance
@@ -148,14 +156,10 @@ INSTANTIATE_TEST_CASE_P(/**/, Microdistort_MapAccuracyFitted,
 TEST(Microdistort_MapAccuracy, large_displacements_are_interpolated_within_the_tolerance)
 {
     const Size size(1224, 1024);
-    const double s = 0.5 * std::hypot((double)size.width, (double)size.height);
-    const Ptr<DistortionTruth> truth =
-        makeEquidistantTruth("equidistant 100 deg", Point2d(622, 517), s / (50 * CV_PI / 180));
+    const Ptr<DistortionTruth> truth = makeWideAngleTruth(size, 100);
     RNG rng(0x1a7e);
-    const SyntheticView view = makeGridView(*truth, size, 50, 0.02, rng);
-    const Ptr<GenericDistortion> fitted = GenericDistortion::create();
-    fitted->fit(view.objectPoints2d, view.imagePoints, size);
-    const DistortionModel model = internalModel(*fitted);
+    Ptr<GenericDistortion> fitted;
+    const DistortionModel model = fitGridView(*truth, size, rng, fitted);
     SCOPED_TRACE(fitted->getFitReport());
     Mat mx, my;
     MapBuildInfo info;

@@ -38,9 +38,6 @@ struct Cell
     double misindexShare = 0;   //!< nodes labelled with their neighbour's lattice index
 };
 
-double halfDiagonal(cv::Size s) { return 0.5 * std::hypot((double)s.width, (double)s.height); }
-cv::Point2d imageCentre(cv::Size s) { return cv::Point2d(0.5 * (s.width - 1), 0.5 * (s.height - 1)); }
-
 /** k1 of OpenCV's radial polynomial at f = s (the half-diagonal) that puts the ideal position of
     the distorted corner radius s at s (1 + share) (barrel) or s (1 - share) (pincushion). */
 double cornerK1(double share, bool barrel)
@@ -91,12 +88,9 @@ std::vector<Cell> makeCells(cv::Size size, const std::string& families)
             const std::string name = cv::format("%s %.0f %%", barrel ? "barrel" : "pincushion", 100 * share);
             add("radial", name, makeOpenCVModelTruth(name, c + cv::Point2d(13, -7), s, { cornerK1(share, barrel) }));
         }
-    add("radial", "division 25 %", makeDivisionTruth("division 25 %", c + cv::Point2d(-40, 30), s, -0.2));
+    add("radial", "division 25 %", makeStrongDivisionTruth(size));
     for (double fov : { 60.0, 100.0 })
-    {
-        const std::string name = cv::format("equidistant %.0f deg", fov);
-        add("radial", name, makeEquidistantTruth(name, c + cv::Point2d(20, 10), s / (0.5 * fov * CV_PI / 180)));
-    }
+        add("radial", cv::format("equidistant %.0f deg", fov), makeWideAngleTruth(size, fov));
     // A division barrel, monotone at any radius: 5 % at the half-diagonal from the COD, more in the
     // far corners when the COD is off centre or outside the image.
     const cv::Point2d offCentre = c + 0.25 * cv::Point2d(size.width, size.height);

@@ -162,11 +162,9 @@ std::vector<Ptr<opencv_test::DistortionTruth> > userTruths(Size size)
     for (TruthKind kind : allTruthKinds())
         if (kind != TRUTH_NONE)
             truths.push_back(makeTruth(kind, size));
-    const double s = 0.5 * std::hypot((double)size.width, (double)size.height);
-    const Point2d c(0.5 * (size.width - 1), 0.5 * (size.height - 1));
-    truths.push_back(makeDivisionTruth("division 25 %", c + Point2d(-40, 30) * (s / 1596), s, -0.2));
-    truths.push_back(makeEquidistantTruth("equidistant 100 deg", c + Point2d(20, 10) * (s / 1596), s / (50 * CV_PI / 180)));
-    truths.push_back(makeLocalBumpsTruth(size, 60 * s / 1596, 0x10ca1));
+    truths.push_back(makeStrongDivisionTruth(size));
+    truths.push_back(makeWideAngleTruth(size, 100));
+    truths.push_back(makeLocalBumpsTruth(size, 60 * halfDiagonal(size) / halfDiagonal(defaultTruthImageSize()), 0x10ca1));
     return truths;
 }
 

@@ -60,11 +60,10 @@ cv::Point2d DistortionTruth::undistort(cv::Point2d d) const
     return best;
 }
 
-namespace {
-
-//! Scale of a truth: the half-diagonal of the image, px.
 double halfDiagonal(cv::Size sz) { return 0.5 * std::hypot(double(sz.width), double(sz.height)); }
 cv::Point2d imageCentre(cv::Size sz) { return cv::Point2d(0.5 * (sz.width - 1), 0.5 * (sz.height - 1)); }
+
+namespace {
 
 struct NoDistortion CV_FINAL : DistortionTruth
 {
@@ -228,6 +227,19 @@ cv::Ptr<DistortionTruth> makeEquidistantTruth(const std::string& name, cv::Point
 {
     CV_CheckGT(focalPx, 0.0, "focal length must be positive");
     return cv::makePtr<Equidistant>(name, centre, focalPx);
+}
+
+cv::Ptr<DistortionTruth> makeStrongDivisionTruth(cv::Size sz)
+{
+    const double s = halfDiagonal(sz), k = s / halfDiagonal(defaultTruthImageSize());
+    return makeDivisionTruth("division 25 %", imageCentre(sz) + cv::Point2d(-40, 30) * k, s, -0.2);
+}
+
+cv::Ptr<DistortionTruth> makeWideAngleTruth(cv::Size sz, double fovDeg)
+{
+    const double s = halfDiagonal(sz), k = s / halfDiagonal(defaultTruthImageSize());
+    return makeEquidistantTruth(cv::format("equidistant %.0f deg", fovDeg), imageCentre(sz) + cv::Point2d(20, 10) * k,
+                                s / (0.5 * fovDeg * CV_PI / 180));
 }
 
 cv::Ptr<DistortionTruth> makeLocalBumpsTruth(cv::Size sz, double widthPx, uint64 seed)

@@ -60,6 +60,12 @@ enum TruthKind
     TRUTH_KIND_COUNT
 };
 
+//! Scale of a truth: the half-diagonal of the image, px.
+double halfDiagonal(cv::Size imageSize);
+
+//! Centre of the image, px.
+cv::Point2d imageCentre(cv::Size imageSize);
+
 //! Creates the truth of the given kind for an image of the given size.
 cv::Ptr<DistortionTruth> makeTruth(TruthKind kind, cv::Size imageSize = defaultTruthImageSize());
 
@@ -93,6 +99,14 @@ cv::Ptr<DistortionTruth> makeDivisionTruth(const std::string& name, cv::Point2d 
 /** @brief Equidistant projection of a pinhole image about @p centre, \f$r_d = f \arctan(r_u / f)\f$: the
 barrel of a fisheye, whose diagonal field of view is 2 r / f for a distorted corner radius r. */
 cv::Ptr<DistortionTruth> makeEquidistantTruth(const std::string& name, cv::Point2d centre, double focalPx);
+
+/** @brief The stress benchmark's strong division barrel, "division 25 %": lambda -0.2 about a COD
+(-40, 30) px from the image centre (at the default size; the offset scales with the half-diagonal). */
+cv::Ptr<DistortionTruth> makeStrongDivisionTruth(cv::Size imageSize);
+
+/** @brief The stress benchmark's equidistant profile of @p fovDeg degrees diagonal field of view,
+"equidistant F deg", about a COD (20, 10) px from the image centre (scaled as makeStrongDivisionTruth()). */
+cv::Ptr<DistortionTruth> makeWideAngleTruth(cv::Size imageSize, double fovDeg);
 
 /** @brief makeRadialPolynomialTruth() + local bumps, as from a target that is not flat.
 
