@@ -258,6 +258,12 @@ public:
                        "(binning, resizing) pass IMAGE_SIZE_RESCALE", src.cols(), src.rows(), fitted.width, fitted.height));
         const Size size = newSize.area() > 0 ? newSize : src.size();
         Mat map1, map2;
+        if (interpolation == INTER_CUBIC_BSPLINE)
+        {
+            initUndistortRectifyMap(size, CV_32FC2, map1, map2, newProjection, src.size());
+            remapBSpline(src, dst, map1, noArray(), borderMode, borderValue);
+            return;
+        }
         initUndistortRectifyMap(size, CV_16SC2, map1, map2, newProjection, src.size());
         remap(src, dst, map1, map2, interpolation, borderMode, borderValue);
     }

@@ -8,6 +8,7 @@
 #include "opencv2/microdistort/generic_distortion.hpp"
 #include "opencv2/microdistort/detection.hpp"
 #include "opencv2/microdistort/points_file.hpp"
+#include "opencv2/microdistort/resampling.hpp"
 
 /** @defgroup microdistort Generic lens distortion models for metrology under optical microscopes
 

@@ -251,8 +251,10 @@ public:
     /** @brief Removes the distortion from an image (initUndistortRectifyMap() and cv::remap).
     @param src distorted image.
     @param dst corrected image, of size src.size() unless newSize is given.
-    @param interpolation interpolation of cv::remap.
-    @param borderMode border mode of cv::remap.
+    @param interpolation interpolation of cv::remap on CV_16SC2 maps (coordinates rounded to 1/32 px),
+    or #INTER_CUBIC_BSPLINE: remapBSpline() on CV_32FC2 maps, at the exact coordinates (for
+    image correlation and other sub-pixel measurement on the corrected image).
+    @param borderMode border mode of cv::remap (of remapBSpline() with #INTER_CUBIC_BSPLINE).
     @param borderValue border value of cv::remap.
     @param newProjection optional 3 x 3 homography from the ideal frame to the output image, as in
     initUndistortRectifyMap() with srcSize = src.size().
@@ -260,7 +262,7 @@ public:
     @param sizePolicy one of #ImageSizePolicy: what a src of another size than getImageSize() is.
     @throws cv::Exception on an unfitted model, an empty src, a src of another size than the fitted
     one under #IMAGE_SIZE_EXACT, or an invalid newProjection.
-    @sa initUndistortRectifyMap, cv::undistort
+    @sa initUndistortRectifyMap, remapBSpline, cv::undistort
     */
     CV_WRAP virtual void undistortImage(InputArray src, OutputArray dst, int interpolation = INTER_LINEAR,
                                         int borderMode = BORDER_CONSTANT, const Scalar& borderValue = Scalar(),

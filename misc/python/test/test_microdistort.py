@@ -288,6 +288,20 @@ class microdistort_test(NewOpenCVTests):
         out = model.undistortImage(half, sizePolicy=cv.microdistort.IMAGE_SIZE_RESCALE)
         self.assertEqual(out.shape, half.shape)
 
+    def test_remap_bspline_at_exact_coordinates(self):
+        # A ramp of 10 grey levels per px, sampled at 1/100 px steps: no 1/32 px rounding.
+        ramp = np.tile(np.arange(40, dtype=np.float32) * 10, (8, 1))
+        xs = (18 + 0.01 * np.arange(1, 100)).astype(np.float32)
+        mapx = xs.reshape(1, -1)
+        mapy = np.full_like(mapx, 4.0)
+        out = cv.microdistort.remapBSpline(ramp, mapx, mapy)
+        np.testing.assert_allclose(out.ravel(), 10 * xs, atol=2e-3)
+        model = fitted_model()['model']
+        w, h = IMAGE_SIZE
+        image = np.random.RandomState(1).randint(0, 255, (h, w)).astype(np.uint8)
+        corrected = model.undistortImage(image, interpolation=cv.microdistort.INTER_CUBIC_BSPLINE)
+        self.assertEqual(corrected.shape, image.shape)
+
     def test_empty_points(self):
         model = fitted_model()['model']
         out = model.undistortPoints(np.zeros((0, 2), np.float64))
