@@ -275,6 +275,15 @@ public:
         return Mat(optimalNewProjection(state_.model, alpha, newSize.area() > 0 ? newSize : state_.model.imageSize), true);
     }
 
+    Mat getPlaneProjection(int view, double pixelsPerUnit, Size newSize) const CV_OVERRIDE
+    {
+        checkFitted();
+        CV_CheckGE(view, 0, "view index out of range");
+        CV_CheckLT(view, (int)state_.homographies.size(), "view index out of range");
+        return Mat(planeProjection(state_.homographies[view], state_.model.imageSize, pixelsPerUnit,
+                                   newSize.area() > 0 ? newSize : state_.model.imageSize), true);
+    }
+
     void computeUncertaintyMap(Size size, OutputArray stddev, InputArray newProjection) const CV_OVERRIDE
     {
         checkFitted();

@@ -88,4 +88,28 @@ Matx33d optimalNewProjection(const DistortionModel& model, double alpha, Size ne
                    0, 0, 1);
 }
 
+Matx33d planeProjection(const Matx33d& H, Size imageSize, double pixelsPerUnit, Size newSize)
+{
+    const Matx33d Hinv = H.inv();
+    const Vec3d centre((imageSize.width - 1) * 0.5, (imageSize.height - 1) * 0.5, 1);
+    const Vec3d a0h = Hinv * centre;
+    CV_Check(a0h[2], std::fabs(a0h[2]) > 0, "the view's plane does not reach the image centre");
+    const Point2d a0(a0h[0] / a0h[2], a0h[1] / a0h[2]);
+    double s = pixelsPerUnit;
+    if (!(s > 0))
+    {
+        // d u / d a of u = H a at a0: (H_ij - u_i H_2j) / w, with u the image centre.
+        const double w = H(2, 0) * a0.x + H(2, 1) * a0.y + H(2, 2);
+        const double j00 = (H(0, 0) - centre[0] * H(2, 0)) / w, j01 = (H(0, 1) - centre[0] * H(2, 1)) / w;
+        const double j10 = (H(1, 0) - centre[1] * H(2, 0)) / w, j11 = (H(1, 1) - centre[1] * H(2, 1)) / w;
+        s = std::sqrt(std::fabs(j00 * j11 - j01 * j10));
+    }
+    CV_Check(s, s > 0 && std::isfinite(s), "the plane's scale must be positive and finite");
+    const Matx33d S(s, 0, (newSize.width - 1) * 0.5 - s * a0.x,
+                    0, s, (newSize.height - 1) * 0.5 - s * a0.y,
+                    0, 0, 1);
+    const Matx33d P = S * Hinv;
+    return P * (1.0 / P(2, 2));
+}
+
 }}} // namespace cv::microdistort::detail

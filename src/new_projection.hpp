@@ -3,7 +3,8 @@
 // of this distribution and at http://opencv.org/license.html.
 
 // The output projection of the corrected image (internal): from output pixels to the ideal frame,
-// and the optimal projection in the sense of cv::getOptimalNewCameraMatrix.
+// the optimal projection in the sense of cv::getOptimalNewCameraMatrix, and the projection onto a
+// view's target plane.
 
 #ifndef OPENCV_MICRODISTORT_NEW_PROJECTION_HPP
 #define OPENCV_MICRODISTORT_NEW_PROJECTION_HPP
@@ -33,6 +34,13 @@ inline bool outputToIdeal(const Matx33d& Pinv, double x, double y, Point2d& u)
     by alpha and mapped onto pixels [0, newSize.width - 1] x [0, newSize.height - 1], with separate
     x and y scales (as OpenCV's fx, fy). newSize at least 2 x 2 (the caller maps Size() to the image size). */
 CV_EXPORTS Matx33d optimalNewProjection(const DistortionModel& model, double alpha, Size newSize);
+
+/** Homography P (ideal frame -> output image) under which the output is the plane of the view
+    with homography H (target -> ideal frame), scaled: q = s a + t for the target point a. s =
+    pixelsPerUnit, or where it is <= 0 the ideal frame's px per target unit at the image centre
+    (the square root of |det| of H's Jacobian there). t puts the target point seen at the ideal
+    image centre at the output centre. */
+CV_EXPORTS Matx33d planeProjection(const Matx33d& H, Size imageSize, double pixelsPerUnit, Size newSize);
 
 }}} // namespace cv::microdistort::detail
 

@@ -280,6 +280,27 @@ public:
     */
     CV_WRAP virtual Mat getOptimalNewProjection(double alpha, Size newSize = Size()) const = 0;
 
+    /** @brief Output projection onto the target plane of a calibration view: the corrected image
+    becomes a scaled copy of that plane, with no perspective left.
+
+    The ideal frame of the fit is free up to a homography, and whatever perspective of the target
+    it keeps stays in the corrected image: a rigid translation of a specimen in that plane then
+    looks like strain to image correlation. Under this projection an output pixel q sees the
+    target point a with q = pixelsPerUnit a + t (t puts the target point seen at the image centre
+    at the output centre), so distances in the output are target units times pixelsPerUnit. Pass
+    it as newProjection to initUndistortRectifyMap(), undistortImage() or computeUncertaintyMap();
+    for points, apply it to the output of undistortPoints(). It depends only on getHomography(view),
+    which the model file keeps.
+    @param view calibration view whose target plane the specimen lies in, 0 to getNumViews() - 1.
+    @param pixelsPerUnit output px per target unit; <= 0: the ideal frame's px per unit at the
+    image centre (the output keeps the corrected image's pixel size there).
+    @param newSize size of the output image; Size() = the calibrated image size.
+    @return 3 x 3 CV_64F matrix to pass as newProjection.
+    @throws cv::Exception on an unfitted model or a view out of range.
+    @sa getHomography, getOptimalNewProjection, initUndistortRectifyMap
+    */
+    CV_WRAP virtual Mat getPlaneProjection(int view, double pixelsPerUnit = 0, Size newSize = Size()) const = 0;
+
     /** @brief Per-pixel standard deviation (px) of the correction, propagated from the fit: from the
     covariance of the model's weights and from the centre of distortion's (getCenterStdDev()). It
     describes the noise of the fit, not a model that cannot follow the lens, and leaves out what a

@@ -30,12 +30,12 @@ are used as given: src is interpolated by the cubic B-spline that passes through
 (exact interpolation, C2-continuous), with weights computed from the coordinates in floating point.
 
 Where (x, y) falls outside the image:
-- #BORDER_CONSTANT: a point in the pixel area of the image, [-1/2, cols - 1/2) x [-1/2, rows - 1/2),
+- cv::BORDER_CONSTANT: a point in the pixel area of the image, [-1/2, cols - 1/2) x [-1/2, rows - 1/2),
   is interpolated (the spline of the image mirrored about its border pixels); any other point
   takes borderValue, and so does a non-finite coordinate;
-- #BORDER_REFLECT_101: the coordinate is mirrored about the border pixels into the image, so the
+- cv::BORDER_REFLECT_101: the coordinate is mirrored about the border pixels into the image, so the
   spline is that of the mirrored image everywhere;
-- #BORDER_REPLICATE: the coordinate is clamped to [0, cols - 1] x [0, rows - 1].
+- cv::BORDER_REPLICATE: the coordinate is clamped to [0, cols - 1] x [0, rows - 1].
 
 Cost: one pass over src to compute the spline's coefficients (stored as CV_32F), then 16 taps
 per output pixel; rows in parallel.
@@ -45,8 +45,8 @@ per output pixel; rows in parallel.
 @param map1 CV_32FC2 map of (x, y) points, or CV_32FC1 map of x with map2 of y (as
 GenericDistortion::initUndistortRectifyMap writes them with CV_32FC2 or CV_32FC1).
 @param map2 CV_32FC1 map of y, or empty with a CV_32FC2 map1.
-@param borderMode #BORDER_CONSTANT, #BORDER_REPLICATE or #BORDER_REFLECT_101.
-@param borderValue value of the points outside the image under #BORDER_CONSTANT.
+@param borderMode cv::BORDER_CONSTANT, cv::BORDER_REPLICATE or cv::BORDER_REFLECT_101.
+@param borderValue value of the points outside the image under cv::BORDER_CONSTANT.
 @throws cv::Exception on an empty src or one of another depth or more than 4 channels, a map of
 another type (CV_16SC2 maps are already rounded to 1/32 px), maps of different sizes, or another
 border mode.

@@ -302,6 +302,18 @@ class microdistort_test(NewOpenCVTests):
         corrected = model.undistortImage(image, interpolation=cv.microdistort.INTER_CUBIC_BSPLINE)
         self.assertEqual(corrected.shape, image.shape)
 
+    def test_plane_projection(self):
+        data = fitted_model()
+        model = data['model']
+        P = model.getPlaneProjection(0, 2.0)
+        self.assertEqual(P.shape, (3, 3))
+        # Target points through the view's homography and P: the target scaled by 2, translated.
+        H = model.getHomography(0)
+        S = P.dot(H)
+        S = S / S[2, 2]
+        np.testing.assert_allclose(S[:2, :2], 2.0 * np.eye(2), atol=1e-9)
+        np.testing.assert_allclose(S[2, :2], [0.0, 0.0], atol=1e-12)
+
     def test_empty_points(self):
         model = fitted_model()['model']
         out = model.undistortPoints(np.zeros((0, 2), np.float64))
