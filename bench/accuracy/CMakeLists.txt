@@ -7,7 +7,10 @@ if(NOT TARGET opencv_imgcodecs)
 endif()
 
 add_executable(microdistort_bench_accuracy
-  accuracy_benchmark.cpp plot.cpp plot.hpp real_data.cpp real_data.hpp stress.cpp stress.hpp)
+  accuracy_benchmark.cpp dic_strain.cpp dic_strain.hpp plot.cpp plot.hpp real_data.cpp real_data.hpp
+  stress.cpp stress.hpp)
+# The DIC mode measures with the samples' speckle plate and subset correlation (samples/*.hpp).
+target_include_directories(microdistort_bench_accuracy PRIVATE "${PROJECT_SOURCE_DIR}/samples")
 target_link_libraries(microdistort_bench_accuracy PRIVATE opencv_microdistort microdistort_test_support
                       opencv_imgcodecs opencv_features2d)
 md_setup_target(microdistort_bench_accuracy)

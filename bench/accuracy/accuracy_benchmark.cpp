@@ -17,6 +17,8 @@
 //             --trials seeds a cell (at least 8), --families to choose
 //   real      (only when named) the shared real dot grids (--data), 5-fold cross-validation of ours
 //             and every anchor on the module's own detection (real_data.hpp)
+//   dic       (only when named) virtual strain of image correlation on a rigidly translated speckle
+//             plate, raw and corrected each way, from 1 to --views calibration views (dic_strain.hpp)
 // Everything printed is also written as CSV (and the sweeps as PNG plots) into --out.
 
 #include "support/anchors.hpp"
@@ -24,6 +26,7 @@
 #include "support/renderer.hpp"
 #include "support/truths.hpp"
 #include "plot.hpp"
+#include "dic_strain.hpp"
 #include "real_data.hpp"
 #include "stress.hpp"
 
@@ -52,7 +55,7 @@ using mdbench::PlotSpec;
 
 const char* keys =
     "{ help h       |          | print this help }"
-    "{ mode         | table    | comma-separated: table, sweeps, rendered, all (= those three), stress, real }"
+    "{ mode         | table    | comma-separated: table, sweeps, rendered, all (= those three), stress, real, dic }"
     "{ data         | ../shared/data | real mode: the shared data folder (dot-grids/) }"
     "{ images       | all      | real mode: all, or comma-separated dot-grid file names }"
     "{ families     | all      | stress families: all, or comma-separated radial, centre, decentring, outliers, density, coverage, local }"
@@ -63,6 +66,8 @@ const char* keys =
     "{ truths       | all      | truths of the table and rendered modes: all, or comma-separated names }"
     "{ sweep_truths | brown_conrady,radial_bumps,radial_waves | truths of the sweeps }"
     "{ trials       | 1        | noise realisations per table cell and rendered scenario (metrics averaged) }"
+    "{ views        | 1,2,4,8,16 | dic mode: calibration view counts }"
+    "{ strain_radius | 8       | dic mode: strain windows of 2 m x 10 px (DIC grid step 10 px) }"
     "{ seed         | 4        | base random seed }"
     "{ out o        | accuracy_out | output directory (created if missing) }"
     "{ save_images  | false    | also write the rendered calibration images }";
@@ -603,6 +608,8 @@ int main(int argc, char** argv)
     const std::string truths = parser.get<std::string>("truths"), sweepTruths = parser.get<std::string>("sweep_truths");
     const std::string families = parser.get<std::string>("families");
     const std::string dataDir = parser.get<std::string>("data"), images = parser.get<std::string>("images");
+    const std::string views = parser.get<std::string>("views");
+    const int strainRadius = parser.get<int>("strain_radius");
     if (!parser.check())
     {
         parser.printErrors();
@@ -618,7 +625,7 @@ int main(int argc, char** argv)
         const bool all = std::find(modes.begin(), modes.end(), "all") != modes.end();
         auto wanted = [&](const char* m) { return all || std::find(modes.begin(), modes.end(), m) != modes.end(); };
         for (const std::string& m : modes)
-            if (m != "all" && m != "table" && m != "sweeps" && m != "rendered" && m != "stress" && m != "real")
+            if (m != "all" && m != "table" && m != "sweeps" && m != "rendered" && m != "stress" && m != "real" && m != "dic")
                 CV_Error(cv::Error::StsBadArg, "unknown mode " + m);
         std::printf("microdistort accuracy benchmark: %dx%d, pitch %g px, sigma %g px, seed %d, output %s\n", c.size.width,
                     c.size.height, c.pitch, c.sigma, (int)c.seed, c.out.c_str());
@@ -634,6 +641,18 @@ int main(int argc, char** argv)
             so.families = families;
             so.out = c.out;
             mdbench::runStress(so);
+        }
+        if (std::find(modes.begin(), modes.end(), "dic") != modes.end())
+        {
+            mdbench::DicStrainOptions dopt;
+            dopt.size = c.size;
+            dopt.pitch = c.pitch;
+            dopt.sigma = c.sigma;
+            dopt.views = views;
+            dopt.strainRadius = strainRadius;
+            dopt.seed = c.seed;
+            dopt.out = c.out;
+            mdbench::runDicStrain(dopt);
         }
         if (std::find(modes.begin(), modes.end(), "real") != modes.end())
         {

@@ -18,62 +18,6 @@ namespace opencv_test {
 namespace {
 
 
-//! Catmull-Rom weights of the 4 lattice nodes around fractional position t in [0, 1).
-void catmullRom(double t, double w[4])
-{
-    w[0] = 0.5 * ((-t + 2) * t - 1) * t;
-    w[1] = 0.5 * ((3 * t - 5) * t * t + 2);
-    w[2] = 0.5 * ((-3 * t + 4) * t + 1) * t;
-    w[3] = 0.5 * (t - 1) * t * t;
-}
-
-/** The exact inverse of a truth on a lattice (one node beyond each image border, two beyond the
-    far ones) and bicubic interpolation in between: per-sample Newton inversions would dominate
-    the rendering time. The displacement is interpolated, so the identity is reproduced exactly. */
-class InverseLattice
-{
-public:
-    InverseLattice(const DistortionTruth& truth, cv::Size imageSize, double step) : step_(step)
-    {
-        const int cols = cvCeil(imageSize.width / step) + 4, rows = cvCeil(imageSize.height / step) + 4;
-        disp_.create(rows, cols, CV_64FC2);
-        cv::parallel_for_(cv::Range(0, rows), [&](const cv::Range& range) {
-            for (int j = range.start; j < range.end; j++)
-                for (int i = 0; i < cols; i++)
-                {
-                    const cv::Point2d d((i - 1) * step_, (j - 1) * step_);
-                    const cv::Point2d u = truth.undistort(d);
-                    disp_.at<cv::Vec2d>(j, i) = cv::Vec2d(u.x - d.x, u.y - d.y);
-                }
-        });
-    }
-
-    //! Ideal position of distorted point d, px.
-    cv::Point2d operator()(cv::Point2d d) const
-    {
-        const double fx = d.x / step_ + 1, fy = d.y / step_ + 1;
-        const int ix = std::min(std::max(cvFloor(fx), 1), disp_.cols - 3);
-        const int iy = std::min(std::max(cvFloor(fy), 1), disp_.rows - 3);
-        double wx[4], wy[4];
-        catmullRom(fx - ix, wx);
-        catmullRom(fy - iy, wy);
-        cv::Vec2d s(0, 0);
-        for (int b = 0; b < 4; b++)
-        {
-            const cv::Vec2d* row = disp_.ptr<cv::Vec2d>(iy - 1 + b);
-            cv::Vec2d r(0, 0);
-            for (int a = 0; a < 4; a++)
-                r += wx[a] * row[ix - 1 + a];
-            s += wy[b] * r;
-        }
-        return d + cv::Point2d(s[0], s[1]);
-    }
-
-private:
-    double step_;
-    cv::Mat disp_;
-};
-
 /** The pattern on the target plane (target units, centred on the origin): whether a point is
     dark, and a lower bound of its distance to the nearest edge. */
 struct TargetPattern

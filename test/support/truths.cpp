@@ -425,4 +425,80 @@ DenseTestPoints makeDenseTestPoints(const DistortionTruth& truth, cv::Size sz,
     return pts;
 }
 
+namespace {
+
+//! Catmull-Rom weights of the 4 lattice nodes around fractional position t in [0, 1).
+void catmullRom(double t, double w[4])
+{
+    w[0] = 0.5 * ((-t + 2) * t - 1) * t;
+    w[1] = 0.5 * ((3 * t - 5) * t * t + 2);
+    w[2] = 0.5 * ((-3 * t + 4) * t + 1) * t;
+    w[3] = 0.5 * (t - 1) * t * t;
+}
+
+} // namespace
+
+InverseLattice::InverseLattice(const DistortionTruth& truth, cv::Size imageSize, double step) : step_(step)
+{
+    const int cols = cvCeil(imageSize.width / step) + 4, rows = cvCeil(imageSize.height / step) + 4;
+    disp_.create(rows, cols, CV_64FC2);
+    cv::parallel_for_(cv::Range(0, rows), [&](const cv::Range& range) {
+        for (int j = range.start; j < range.end; j++)
+            for (int i = 0; i < cols; i++)
+            {
+                const cv::Point2d d((i - 1) * step_, (j - 1) * step_);
+                const cv::Point2d u = truth.undistort(d);
+                disp_.at<cv::Vec2d>(j, i) = cv::Vec2d(u.x - d.x, u.y - d.y);
+            }
+    });
+}
+
+cv::Point2d InverseLattice::operator()(cv::Point2d d) const
+{
+    const double fx = d.x / step_ + 1, fy = d.y / step_ + 1;
+    const int ix = std::min(std::max(cvFloor(fx), 1), disp_.cols - 3);
+    const int iy = std::min(std::max(cvFloor(fy), 1), disp_.rows - 3);
+    double wx[4], wy[4];
+    catmullRom(fx - ix, wx);
+    catmullRom(fy - iy, wy);
+    cv::Vec2d s(0, 0);
+    for (int b = 0; b < 4; b++)
+    {
+        const cv::Vec2d* row = disp_.ptr<cv::Vec2d>(iy - 1 + b);
+        cv::Vec2d r(0, 0);
+        for (int a = 0; a < 4; a++)
+            r += wx[a] * row[ix - 1 + a];
+        s += wy[b] * r;
+    }
+    return d + cv::Point2d(s[0], s[1]);
+}
+
+cv::Mat InverseLattice::idealOfPixels(cv::Size size) const
+{
+    cv::Mat map(size, CV_64FC2);
+    cv::parallel_for_(cv::Range(0, size.height), [&](const cv::Range& range) {
+        for (int y = range.start; y < range.end; y++)
+            for (int x = 0; x < size.width; x++)
+            {
+                const cv::Point2d u = (*this)(cv::Point2d(x, y));
+                map.at<cv::Vec2d>(y, x) = cv::Vec2d(u.x, u.y);
+            }
+    });
+    return map;
+}
+
+cv::Mat undistortionMap(const DistortionTruth& truth, cv::Size size)
+{
+    cv::Mat map(size, CV_32FC2);
+    cv::parallel_for_(cv::Range(0, size.height), [&](const cv::Range& r) {
+        for (int y = r.start; y < r.end; y++)
+            for (int x = 0; x < size.width; x++)
+            {
+                const cv::Point2d d = truth.distort(cv::Point2d(x, y));
+                map.at<cv::Vec2f>(y, x) = cv::Vec2f(static_cast<float>(d.x), static_cast<float>(d.y));
+            }
+    });
+    return map;
+}
+
 } // namespace opencv_test

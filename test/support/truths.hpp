@@ -192,6 +192,29 @@ std::vector<cv::Point2d> applyHomography(const cv::Matx33d& H, const std::vector
 //! Pitch of the synthetic target in target units (think µm).
 const double kTargetPitch = 50.0;
 
+/** @brief The exact inverse of a truth on a lattice (one node beyond each image border, two beyond
+the far ones) and Catmull-Rom bicubic interpolation in between: per-pixel Newton inversions would
+dominate the rendering of an image. The displacement is interpolated, so the identity is
+reproduced exactly; on a 4 px lattice the interpolation error is below 2e-7 px for the truths
+above at 2448x2048. */
+class InverseLattice
+{
+public:
+    InverseLattice(const DistortionTruth& truth, cv::Size imageSize, double step);
+    //! Ideal position of distorted point d, px.
+    cv::Point2d operator()(cv::Point2d d) const;
+    //! CV_64FC2 map of the ideal position of every pixel of an image of @p size.
+    cv::Mat idealOfPixels(cv::Size size) const;
+
+private:
+    double step_;
+    cv::Mat disp_;
+};
+
+/** @brief The truth's own undistortion map for cv::remap: CV_32FC2, for every pixel of the true ideal
+frame its distorted position. */
+cv::Mat undistortionMap(const DistortionTruth& truth, cv::Size size);
+
 /** @brief Synthesises the nodes of a planar grid seen through @p truth.
 
 The target (pitch kTargetPitch units) overfills the field of view. It maps to the ideal image by
