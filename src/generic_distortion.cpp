@@ -135,24 +135,7 @@ public:
         CV_INSTRUMENT_REGION();
         checkImageSize(imageSize, "imageSize");
         const std::vector<ViewData> views = collectViews(objectPoints, imagePoints);
-        size_t numNodes = 0;
-        for (const ViewData& v : views)
-            numNodes += v.target.size();
-        if (state_.params.cvFolds > 0 && (size_t)state_.params.cvFolds > numNodes)
-            CV_Error_(Error::StsOutOfRange, ("Params::cvFolds = %d is more folds than the %d nodes", state_.params.cvFolds,
-                                             (int)numNodes));
-        // A node outside the image means a wrong imageSize (often width and height swapped), which
-        // would misplace the normalisation and the maps; detectors stay within a pixel of the border.
-        const Rect2d image(-1.5, -1.5, imageSize.width + 2.0, imageSize.height + 2.0);
-        for (const ViewData& v : views)
-        {
-            CV_CheckGE((int)v.target.size(), kMinNodesPerView, "too few nodes in a view for GenericDistortion::fit");
-            for (const Point2d& p : v.image)
-                if (!image.contains(p))
-                    CV_Error_(Error::StsOutOfRange, ("imagePoints must lie in the image: (%.1f, %.1f) is outside "
-                                                     "imageSize %d x %d (width x height)",
-                                                     p.x, p.y, imageSize.width, imageSize.height));
-        }
+        checkViewsFitImage(views, imageSize, kMinNodesPerView, state_.params.cvFolds);
         setState(fitGenericDistortion(views, imageSize, state_.params));
         return state_.rms;
     }
@@ -399,23 +382,10 @@ public:
 
     void read(const FileNode& fn) CV_OVERRIDE
     {
-        if (fn.empty() || !fn.isMap() || fn["name"].empty() || !fn["name"].isString() ||
-            (std::string)fn["name"] != getDefaultName())
-            CV_Error(Error::StsParseError, "GenericDistortion::read: the node is not a microdistort_GenericDistortion");
-        if (fn["version"].empty())
-            CV_Error(Error::StsParseError, "GenericDistortion::read: missing key 'version'");
-        if (!fn["version"].isInt())
-            CV_Error(Error::StsParseError, "GenericDistortion::read: key 'version' must be an integer");
-        const int version = (int)fn["version"];
-        if (version > MODEL_FORMAT_VERSION || version < 1)
-            CV_Error_(Error::StsUnsupportedFormat, ("GenericDistortion::read: format version %d is not supported "
-                                                    "(this build reads up to %d)", version, (int)MODEL_FORMAT_VERSION));
+        checkModelNode(fn, getDefaultName());
         ModelState s;
         readParams(fn, s.params);
         checkParams(s.params);
-        if (fn["model"].empty())
-            CV_Error(Error::StsParseError, "GenericDistortion::read: the node holds parameters but no fitted model "
-                                           "(missing key 'model')");
         readState(fn, s);
         setState(s);   // only a fully read state replaces the current one
     }

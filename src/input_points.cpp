@@ -158,4 +158,25 @@ std::vector<ViewData> collectViews(InputArrayOfArrays objectPoints, InputArrayOf
     return views;
 }
 
+void checkViewsFitImage(const std::vector<ViewData>& views, Size imageSize, int minNodesPerView, int cvFolds)
+{
+    size_t numNodes = 0;
+    for (const ViewData& v : views)
+        numNodes += v.target.size();
+    if (cvFolds > 0 && (size_t)cvFolds > numNodes)
+        CV_Error_(Error::StsOutOfRange, ("Params::cvFolds = %d is more folds than the %d nodes", cvFolds, (int)numNodes));
+    // Detectors stay within a pixel of the border; a node beyond it would misplace the
+    // normalisation and the maps.
+    const Rect2d image(-1.5, -1.5, imageSize.width + 2.0, imageSize.height + 2.0);
+    for (const ViewData& v : views)
+    {
+        CV_CheckGE((int)v.target.size(), minNodesPerView, "too few nodes in a view for GenericDistortion::fit");
+        for (const Point2d& p : v.image)
+            if (!image.contains(p))
+                CV_Error_(Error::StsOutOfRange, ("imagePoints must lie in the image: (%.1f, %.1f) is outside "
+                                                 "imageSize %d x %d (width x height)",
+                                                 p.x, p.y, imageSize.width, imageSize.height));
+    }
+}
+
 }}} // namespace cv::microdistort::detail

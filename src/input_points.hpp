@@ -17,6 +17,11 @@ namespace detail {
     as cv::calibrateCamera accepts them. Throws on empty, mismatched or non-planar input. */
 std::vector<ViewData> collectViews(InputArrayOfArrays objectPoints, InputArrayOfArrays imagePoints);
 
+/** Throws unless the views can be fitted in an image of imageSize: at least minNodesPerView nodes
+    per view, every image node inside the image (a node outside it means a wrong imageSize, often
+    width and height swapped), and no more cross-validation folds (cvFolds > 0) than nodes. */
+void checkViewsFitImage(const std::vector<ViewData>& views, Size imageSize, int minNodesPerView, int cvFolds);
+
 /** A point array (N x 1 / 1 x N 2-channel, N x 2 1-channel, CV_32F or CV_64F) as N x 1 CV_64FC2
     (continuous): a header on the caller's data when it already is double and continuous, else a
     converted copy. `what` names the argument in error messages. */

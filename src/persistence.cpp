@@ -453,4 +453,21 @@ void readState(const FileNode& fn, ModelState& out)
     out = s;
 }
 
+void checkModelNode(const FileNode& fn, const String& name)
+{
+    if (fn.empty() || !fn.isMap() || fn["name"].empty() || !fn["name"].isString() || (std::string)fn["name"] != name)
+        CV_Error(Error::StsParseError, "GenericDistortion::read: the node is not a " + name);
+    if (fn["version"].empty())
+        CV_Error(Error::StsParseError, "GenericDistortion::read: missing key 'version'");
+    if (!fn["version"].isInt())
+        CV_Error(Error::StsParseError, "GenericDistortion::read: key 'version' must be an integer");
+    const int version = (int)fn["version"];
+    if (version > MODEL_FORMAT_VERSION || version < 1)
+        CV_Error_(Error::StsUnsupportedFormat, ("GenericDistortion::read: format version %d is not supported "
+                                                "(this build reads up to %d)", version, (int)MODEL_FORMAT_VERSION));
+    if (fn["model"].empty())
+        CV_Error(Error::StsParseError, "GenericDistortion::read: the node holds parameters but no fitted model "
+                                       "(missing key 'model')");
+}
+
 }}} // namespace cv::microdistort::detail

@@ -36,6 +36,9 @@ CV_EXPORTS void writeState(FileStorage& fs, const ModelState& s);
     throws StsParseError too. readState leaves `s` untouched when it throws and does not touch
     s.params (readParams fills it). Both read the layout of the `version` in `fn` (the current one
     when `fn` holds none). */
+/** Throws unless fn is a model node named `name` whose format version this build reads (1 to
+    MODEL_FORMAT_VERSION), saying which key is missing or wrong. */
+void checkModelNode(const FileNode& fn, const String& name);
 CV_EXPORTS void readParams(const FileNode& fn, GenericDistortion::Params& p);
 CV_EXPORTS void readState(const FileNode& fn, ModelState& s);
 
