@@ -29,6 +29,19 @@ double gcvScore(double rss, double parameters, double n)
     return std::sqrt(2 * rss / n) / denom;
 }
 
+typedef Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> RowMajorMatrix;
+
+// N - B^T B: the normal equations without the held-out rows B. The product is the dispatched
+// symmetric kernel (half the work of a general product, and AVX-512/AVX2 where present): it is
+// most of a fold's cost.
+Eigen::MatrixXd downdatedNormal(const Eigen::MatrixXd& N, const RowMajorMatrix& B)
+{
+    Eigen::MatrixXd G = Eigen::MatrixXd::Zero(N.rows(), N.cols());
+    gramLowerUpdate(B, G);
+    G.triangularView<Eigen::StrictlyUpper>() = G.transpose();
+    return N - G;
+}
+
 // Pivot ratio of the weights' solve without a held-out view below which its weakest directions
 // are taken as undetermined (solveNormalTruncated()): far above the rounding of the downdate
 // N - Bf^T Bf. Without the view the system can be singular (on OpenCV's left*.jpg, a 12-view fold
@@ -97,7 +110,7 @@ double CrossValidation::kfoldError(const LinearSystem& sys, double smoothing, in
             rows.push_back(order[i]);
             rows.push_back(nodes + order[i]);
         }
-        Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> Bf(rows.size(), P);
+        RowMajorMatrix Bf(rows.size(), P);
         Eigen::VectorXd tf(rows.size());
         for (size_t r = 0; r < rows.size(); r++)
         {
@@ -111,7 +124,7 @@ double CrossValidation::kfoldError(const LinearSystem& sys, double smoothing, in
             continue;
         }
         // Downdate the full normal equations instead of rebuilding them per fold.
-        const Eigen::MatrixXd Nf = sys.N - Bf.transpose() * Bf;
+        const Eigen::MatrixXd Nf = downdatedNormal(sys.N, Bf);
         const Eigen::VectorXd gf = sys.g - Bf.transpose() * tf;
         const Eigen::VectorXd beta = solveNormalRegularized(Nf, gf, smoothing, R_);
         err += (tf - Bf * beta).squaredNorm();
@@ -127,7 +140,7 @@ double CrossValidation::viewFoldError(const LinearSystem& sys, double smoothing)
     for (const ViewData& view : views_)
     {
         const int n = (int)view.target.size();
-        Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> Bf(2 * n, std::max(P, 1));
+        RowMajorMatrix Bf(2 * n, std::max(P, 1));
         Eigen::VectorXd e(2 * n);
         // The 8 infinitesimal homographies of the ideal frame at the nodes, about their centroid
         // and scaled to unit spread (conditioning only: the span is the same).
@@ -157,7 +170,7 @@ double CrossValidation::viewFoldError(const LinearSystem& sys, double smoothing)
         }
         if (P > 0)
         {
-            const Eigen::MatrixXd Nf = sys.N - Bf.transpose() * Bf;
+            const Eigen::MatrixXd Nf = downdatedNormal(sys.N, Bf);
             const Eigen::VectorXd gf = sys.g - Bf.transpose() * e;
             e -= Bf * solveNormalTruncated(Nf, gf, smoothing, R_, kMinFoldRcond);
         }
