@@ -5,7 +5,9 @@
 # CTest driver (cmake -P) of the calibrate and undistort apps end to end, as a user runs them: the
 # synthetic sample renders a chessboard image; calibrate detects it (as a board that may be larger
 # than the view), fits, and writes the model, the points file and its four pictures; calibrate
-# reads the points file back; undistort corrects the image. With the project's shared data present
+# reads the points file back; undistort corrects the image; dic_virtual_strain measures the virtual
+# strain of the corrections on a synthetic speckle pair, then again from the files it wrote, and
+# ours at the points must leave less than OpenCV's best. With the project's shared data present
 # (MD_SHARED_IMAGE), calibrate and undistort also run on a real dot-grid image.
 # Inputs: MD_BIN_DIR (the samples), MD_WORK_DIR, MD_SHARED_IMAGE (may not exist).
 
@@ -55,6 +57,29 @@ md_app(1 "calibrate refuses an option without its value" "${bin}/example_microdi
        -o spaced)
 if(NOT md_last_output MATCHES "--out needs a value" OR EXISTS "${MD_WORK_DIR}/true")
   message(FATAL_ERROR "md_sample_apps_test: '-o spaced' was not refused with a message")
+endif()
+
+# The DIC sample prints "ours at the points / OpenCV's best: R" with R to two decimals.
+function(md_expect_ours_beat_opencv step)
+  string(REGEX MATCH "ours at the points / OpenCV's best: ([0-9.]+)" ratio_line "${md_last_output}")
+  set(ratio "${CMAKE_MATCH_1}")
+  if(NOT ratio_line OR NOT ratio MATCHES "^0\\.[0-9]+$")
+    message(FATAL_ERROR "md_sample_apps_test: ${step}: ours at the points did not leave less virtual strain than "
+                        "OpenCV's best ('${ratio_line}')")
+  endif()
+endfunction()
+set(dic "${bin}/example_microdistort_dic_virtual_strain")
+md_app(0 "DIC virtual strain, synthetic" "${dic}" --synthetic --width=816 --height=680 --views=2 --out=dic)
+md_expect_files(dic/strain_maps.png dic/strain.csv dic/points.yml dic/reference.png dic/current.png)
+md_expect_ours_beat_opencv("DIC virtual strain, synthetic")
+md_app(0 "DIC virtual strain from the files" "${dic}" --points=dic/points.yml --reference=dic/reference.png
+       --current=dic/current.png --out=dic_files)
+md_expect_files(dic_files/strain_maps.png dic_files/strain.csv)
+md_expect_ours_beat_opencv("DIC virtual strain from the files")
+md_app(1 "DIC virtual strain refuses a missing --reference file" "${dic}" --points=dic/points.yml
+       --reference=dic/missing.png --current=dic/current.png --out=dic_missing)
+if(NOT md_last_output MATCHES "--reference: no such file" OR EXISTS "${MD_WORK_DIR}/dic_missing")
+  message(FATAL_ERROR "md_sample_apps_test: the missing --reference file was not refused with a message")
 endif()
 
 if(MD_SHARED_IMAGE AND EXISTS "${MD_SHARED_IMAGE}")
