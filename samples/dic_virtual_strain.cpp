@@ -480,7 +480,11 @@ Ptr<microdistort::GenericDistortion> fitOurs(const std::vector<CalibrationView>&
         object.push_back(v.object);
         image.push_back(v.image);
     }
-    Ptr<microdistort::GenericDistortion> model = microdistort::GenericDistortion::create();
+    // Strain differentiates the correction: the quintic lattice's second derivatives are continuous,
+    // the thin plate's are log-singular at its centres (the automatic choice goes by position alone).
+    microdistort::GenericDistortion::Params params;
+    params.asymmetricKernel = microdistort::RBF_QUINTIC;
+    Ptr<microdistort::GenericDistortion> model = microdistort::GenericDistortion::create(params);
     TickMeter timer;
     timer.start();
     const double rms = model->fit(object, image, size);

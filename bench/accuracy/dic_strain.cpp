@@ -134,7 +134,8 @@ std::vector<SyntheticView> calibrationViews(const DistortionTruth& truth, const 
     return views;
 }
 
-cv::Ptr<GenericDistortion> fitOurs(const std::vector<SyntheticView>& views, cv::Size size)
+cv::Ptr<GenericDistortion> fitOurs(const std::vector<SyntheticView>& views, cv::Size size,
+                                   const GenericDistortion::Params& params = GenericDistortion::Params())
 {
     std::vector<std::vector<cv::Point3f> > objects;
     std::vector<std::vector<cv::Point2d> > images;
@@ -143,7 +144,7 @@ cv::Ptr<GenericDistortion> fitOurs(const std::vector<SyntheticView>& views, cv::
         objects.push_back(v.objectPoints);
         images.push_back(v.imagePoints);
     }
-    cv::Ptr<GenericDistortion> model = GenericDistortion::create();
+    cv::Ptr<GenericDistortion> model = GenericDistortion::create(params);
     model->fit(objects, images, size);
     return model;
 }
@@ -207,6 +208,7 @@ struct DicResults
     double control = 0, oracleBSpline = 0, oracleBest = 0, openCVBest = 1e300;
     double oursOneViewBest = 0, oursPointsOne = 0, oursCubicOne = 0;
     std::vector<double> oursByViews;   //!< each view count's best
+    std::vector<double> quinticByViews;   //!< with the quintic lattice, at the points
 };
 
 /** The control (no distortion), the raw images, and the truth's own correction at the points and
@@ -269,6 +271,14 @@ void oursRows(DicBench& bench, const DistortionTruth& truth, const std::vector<S
         r.oursPointsOne = points;
     }
     r.oursByViews.push_back(best);
+    // The quintic lattice's second derivatives are continuous where the thin plate's are
+    // log-singular at its centres, and strain differentiates the correction.
+    GenericDistortion::Params quintic;
+    quintic.asymmetricKernel = cv::microdistort::RBF_QUINTIC;
+    const cv::Ptr<GenericDistortion> smooth =
+        fitOurs(std::vector<SyntheticView>(views.begin(), views.begin() + K), o.size, quintic);
+    r.quinticByViews.push_back(table.add(tag + "quintic lattice, plane of view 0, at the points",
+        bench.strainAtPoints(rawField, oursAtPoints(smooth, smooth->getPlaneProjection(0, o.pitch / kTargetPitch)))));
 }
 
 int printChecks(const DicResults& r, const std::vector<int>& counts)
@@ -288,12 +298,21 @@ int printChecks(const DicResults& r, const std::vector<int>& counts)
         check(r.oursPointsOne <= r.oursCubicOne, cv::format("ours at the points %.1f <= ours through remap cubic %.1f",
                                                             r.oursPointsOne, r.oursCubicOne));
     }
-    bool falls = true;
-    for (size_t i = 1; i < r.oursByViews.size(); i++)
-        falls = falls && r.oursByViews[i] <= r.oursByViews[i - 1];
-    check(falls, "ours falls with the number of views");
-    check(r.oursByViews.back() <= 2 * r.oracleBest, cv::format("ours from %d views %.1f <= 2 x the truth's best %.1f",
-                                                               counts.back(), r.oursByViews.back(), r.oracleBest));
+    for (int quintic = 0; quintic < 2; quintic++)
+    {
+        const std::vector<double>& v = quintic ? r.quinticByViews : r.oursByViews;
+        const char* which = quintic ? "ours with the quintic lattice" : "ours";
+        std::string values;
+        bool falls = true;
+        for (size_t i = 0; i < v.size(); i++)
+        {
+            values += cv::format("%s%.1f", i ? ", " : "", v[i]);
+            falls = falls && (i == 0 || v[i] <= v[i - 1]);
+        }
+        check(falls, cv::format("%s falls with the number of views: %s", which, values.c_str()));
+        check(v.back() <= 2 * r.oracleBest, cv::format("%s from %d views %.1f <= 2 x the truth's best %.1f", which,
+                                                       counts.back(), v.back(), r.oracleBest));
+    }
     return failed;
 }
 

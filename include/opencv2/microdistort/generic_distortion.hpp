@@ -93,8 +93,11 @@ public:
         //! Number of control radii of the radial part: 0 = chosen by fit() (default), -1 = no radial part.
         CV_PROP_RW int numControlRadii;
         /** Kernel of the lattice field, one of #RBFKernel; #RBF_AUTOMATIC (default) lets fit()
-        choose between #RBF_THIN_PLATE and #RBF_QUINTIC. The smoothing penalises the kernel's own
-        energy (for the thin plate, the bending energy). */
+        choose between #RBF_THIN_PLATE and #RBF_QUINTIC by the error of positions. The smoothing
+        penalises the kernel's own energy (for the thin plate, the bending energy). #RBF_QUINTIC
+        has continuous second derivatives, where the thin plate's are log-singular at its centres:
+        fix it when the correction's derivatives matter, as for strain by image correlation
+        (@ref microdistort_formulation). */
         CV_PROP_RW int asymmetricKernel;
         /** Control-point lattice of the asymmetric RBF field (columns x rows, each at least 2);
         Size() = chosen by fit() (default), "no lattice" included. */
