@@ -31,17 +31,6 @@ double gcvScore(double rss, double parameters, double n)
 
 typedef Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> RowMajorMatrix;
 
-// N - B^T B: the normal equations without the held-out rows B. The product is the dispatched
-// symmetric kernel (half the work of a general product, and AVX-512/AVX2 where present): it is
-// most of a fold's cost.
-Eigen::MatrixXd downdatedNormal(const Eigen::MatrixXd& N, const RowMajorMatrix& B)
-{
-    Eigen::MatrixXd G = Eigen::MatrixXd::Zero(N.rows(), N.cols());
-    gramLowerUpdate(B, G);
-    G.triangularView<Eigen::StrictlyUpper>() = G.transpose();
-    return N - G;
-}
-
 // Pivot ratio of the weights' solve without a held-out view below which its weakest directions
 // are taken as undetermined (solveNormalTruncated()): far above the rounding of the downdate
 // N - Bf^T Bf. Without the view the system can be singular (on OpenCV's left*.jpg, a 12-view fold
@@ -123,8 +112,9 @@ double CrossValidation::kfoldError(const LinearSystem& sys, double smoothing, in
             err += tf.squaredNorm();
             continue;
         }
-        // Downdate the full normal equations instead of rebuilding them per fold.
-        const Eigen::MatrixXd Nf = downdatedNormal(sys.N, Bf);
+        // Downdate the full normal equations instead of rebuilding them per fold; B^T B is most of
+        // a fold's cost, on the dispatched symmetric kernel.
+        const Eigen::MatrixXd Nf = sys.N - gram(Bf);
         const Eigen::VectorXd gf = sys.g - Bf.transpose() * tf;
         const Eigen::VectorXd beta = solveNormalRegularized(Nf, gf, smoothing, R_);
         err += (tf - Bf * beta).squaredNorm();
@@ -170,7 +160,7 @@ double CrossValidation::viewFoldError(const LinearSystem& sys, double smoothing)
         }
         if (P > 0)
         {
-            const Eigen::MatrixXd Nf = downdatedNormal(sys.N, Bf);
+            const Eigen::MatrixXd Nf = sys.N - gram(Bf);   // as in kfoldError
             const Eigen::VectorXd gf = sys.g - Bf.transpose() * e;
             e -= Bf * solveNormalTruncated(Nf, gf, smoothing, R_, kMinFoldRcond);
         }

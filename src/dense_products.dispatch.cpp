@@ -69,6 +69,14 @@ void gramLowerUpdate(const Eigen::Ref<const Eigen::MatrixXd>& A, Eigen::Ref<Eige
                               (int)C.outerStride());
 }
 
+Eigen::MatrixXd gram(const Eigen::Ref<const Eigen::MatrixXd>& A)
+{
+    Eigen::MatrixXd C = Eigen::MatrixXd::Zero(A.cols(), A.cols());
+    gramLowerUpdate(A, C);
+    C.triangularView<Eigen::StrictlyUpper>() = C.transpose();
+    return C;
+}
+
 Eigen::MatrixXd product(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B,
                         bool transposeA)
 {

@@ -23,6 +23,9 @@ namespace detail {
 /** C += A^T A on the lower triangle of C (the strictly upper part is not touched). */
 CV_EXPORTS void gramLowerUpdate(const Eigen::Ref<const Eigen::MatrixXd>& A, Eigen::Ref<Eigen::MatrixXd> C);
 
+/** A^T A, both triangles (gramLowerUpdate() on zeros, then mirrored). */
+CV_EXPORTS Eigen::MatrixXd gram(const Eigen::Ref<const Eigen::MatrixXd>& A);
+
 /** A B, or A^T B when transposeA is set. */
 CV_EXPORTS Eigen::MatrixXd product(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B,
                                    bool transposeA = false);

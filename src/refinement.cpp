@@ -475,7 +475,7 @@ Theta VarProProblem::refine(const Theta& start, const TermCriteria& criteria) co
     for (int it = 0; it < maxIter; it++)
     {
         const Eigen::MatrixXd J = jacobian(unpack(x), ev);
-        const Eigen::MatrixXd A = J.transpose() * J;
+        const Eigen::MatrixXd A = gram(J);
         const Eigen::VectorXd g = J.transpose() * ev.r;
         const double dmax = std::max(A.diagonal().maxCoeff(), 1e-300);
         // What the undamped (Gauss-Newton) step would gain by the linearisation: below the relative
