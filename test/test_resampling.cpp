@@ -9,6 +9,8 @@
 #include "test_precomp.hpp"
 #include "support/truths.hpp"
 
+#include <cstring>
+
 namespace opencv_test { namespace {
 
 using cv::microdistort::remapBSpline;
@@ -169,7 +171,9 @@ TEST(Microdistort_RemapBSpline, refuses_rounded_maps_and_unsupported_inputs)
     convertMaps(map32fc2, noArray(), map16s, map16u, CV_16SC2);
     EXPECT_THROW(remapBSpline(src, dst, map16s, map16u), cv::Exception);
     EXPECT_THROW(remapBSpline(src, dst, map32fc2, noArray(), BORDER_WRAP), cv::Exception);
-    EXPECT_THROW(remapBSpline(Mat(10, 10, CV_8UC(5), Scalar::all(1)), dst, map32fc2, noArray()), cv::Exception);
+    Mat fiveChannels(10, 10, CV_8UC(5));   // a Scalar holds only four channels to fill it with
+    std::memset(fiveChannels.data, 1, fiveChannels.total() * fiveChannels.elemSize());
+    EXPECT_THROW(remapBSpline(fiveChannels, dst, map32fc2, noArray()), cv::Exception);
     EXPECT_THROW(remapBSpline(Mat(10, 10, CV_64F, Scalar(1)), dst, map32fc2, noArray()), cv::Exception);
     EXPECT_THROW(remapBSpline(Mat(), dst, map32fc2, noArray()), cv::Exception);
     const Mat mapX(4, 4, CV_32F, Scalar(1)), mapY(5, 4, CV_32F, Scalar(1));
