@@ -260,9 +260,7 @@ public:
 
     Mat getPlaneProjection(int view, double pixelsPerUnit, Size newSize) const CV_OVERRIDE
     {
-        checkFitted();
-        CV_CheckGE(view, 0, "view index out of range");
-        CV_CheckLT(view, (int)state_.homographies.size(), "view index out of range");
+        checkView(view, state_.homographies.size());
         return Mat(planeProjection(state_.homographies[view], state_.model.imageSize, pixelsPerUnit,
                                    newSize.area() > 0 ? newSize : state_.model.imageSize), true);
     }
@@ -279,9 +277,7 @@ public:
     Point2d getCenter() const CV_OVERRIDE { checkFitted(); return state_.model.center; }
     Mat getHomography(int view) const CV_OVERRIDE
     {
-        checkFitted();
-        CV_CheckGE(view, 0, "view index out of range");
-        CV_CheckLT(view, (int)state_.homographies.size(), "view index out of range");
+        checkView(view, state_.homographies.size());
         return Mat(state_.homographies[view], true);
     }
     int getNumViews() const CV_OVERRIDE { return (int)state_.homographies.size(); }
@@ -295,16 +291,12 @@ public:
     double getCrossValidationError() const CV_OVERRIDE { return state_.cvError; }
     void getNodeResiduals(int view, OutputArray residuals) const CV_OVERRIDE
     {
-        checkFitted();
-        CV_CheckGE(view, 0, "view index out of range");
-        CV_CheckLT(view, (int)state_.residuals.size(), "view index out of range");
+        checkView(view, state_.residuals.size());
         state_.residuals[view].copyTo(residuals);
     }
     void getInlierMask(int view, OutputArray mask) const CV_OVERRIDE
     {
-        checkFitted();
-        CV_CheckGE(view, 0, "view index out of range");
-        CV_CheckLT(view, (int)state_.inlierMasks.size(), "view index out of range");
+        checkView(view, state_.inlierMasks.size());
         state_.inlierMasks[view].copyTo(mask);
     }
     void correctTargetPoints(InputArray src, OutputArray dst) const CV_OVERRIDE
@@ -395,6 +387,13 @@ private:
     {
         if (empty())
             CV_Error(Error::StsBadArg, "GenericDistortion: call fit() or read() first");
+    }
+
+    void checkView(int view, size_t numViews) const
+    {
+        checkFitted();
+        CV_CheckGE(view, 0, "view index out of range");
+        CV_CheckLT(view, (int)numViews, "view index out of range");
     }
 
     /** Replaces the model and its inverse lattice. Built here, once per model (~0.2 ms at
