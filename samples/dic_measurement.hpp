@@ -15,6 +15,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
+#include <opencv2/microdistort/resampling.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -495,6 +496,27 @@ inline void dropUnmappedSubsets(DicField& f, const cv::Mat& map, cv::Size source
         if (!valid(p[0], p[1]) || !detail::isFinite(cv::Vec4d(p[0], p[1], d[0], d[1])) || !valid(p[0] + d[0], p[1] + d[1]))
             f.displacements.at<cv::Vec2d>(k) = cv::Vec2d(detail::kNaN, detail::kNaN);
     }
+}
+
+/** Image-level correction: the displacement field between `reference` and `current` after both are
+    resampled through `map` (CV_32FC2, output pixel -> source pixel) with remapBSpline when
+    `interpolation` is INTER_CUBIC_BSPLINE, else with cv::remap and that interpolation, borders
+    reflected; the subsets that see outside the source images are dropped (dropUnmappedSubsets). */
+inline DicField measureThroughMap(const cv::Mat& reference, const cv::Mat& current, const cv::Mat& map,
+                                  int interpolation, cv::Point2d guess, const DicOptions& o)
+{
+    cv::Mat resampled[2];
+    const cv::Mat* sources[2] = { &reference, &current };
+    for (int k = 0; k < 2; k++)
+    {
+        if (interpolation == cv::microdistort::INTER_CUBIC_BSPLINE)
+            cv::microdistort::remapBSpline(*sources[k], resampled[k], map, cv::noArray(), cv::BORDER_REFLECT_101);
+        else
+            cv::remap(*sources[k], resampled[k], map, cv::noArray(), interpolation, cv::BORDER_REFLECT_101);
+    }
+    DicField f = measureDisplacements(resampled[0], resampled[1], guess, o);
+    dropUnmappedSubsets(f, map, reference.size(), o.subsetRadius);
+    return f;
 }
 
 //! RMS of each strain component about zero over the grid points where all three are defined.

@@ -350,24 +350,10 @@ public:
         return strain(dic::correctField(rawField_, correct));
     }
 
-    /** Both images resampled through `map` (CV_32FC2, corrected pixel -> raw pixel) with remapBSpline
-        (interpolation INTER_CUBIC_BSPLINE) or cv::remap, then DIC, leaving out the subsets that
-        see the outside of the raw image. */
+    //! Image-level correction through `map` (dic::measureThroughMap).
     dic::StrainField throughImages(const Mat& map, int interpolation) const
     {
-        ImagePair c;
-        for (int k = 0; k < 2; k++)
-        {
-            const Mat& src = k == 0 ? raw_.reference : raw_.current;
-            Mat& dst = k == 0 ? c.reference : c.current;
-            if (interpolation == microdistort::INTER_CUBIC_BSPLINE)
-                microdistort::remapBSpline(src, dst, map, noArray(), BORDER_REFLECT_101);
-            else
-                remap(src, dst, map, noArray(), interpolation, BORDER_REFLECT_101);
-        }
-        dic::DicField f = correlate(c);
-        dic::dropUnmappedSubsets(f, map, raw_.reference.size(), o_.subsetRadius);
-        return strain(f);
+        return strain(dic::measureThroughMap(raw_.reference, raw_.current, map, interpolation, guess_, o_));
     }
 
 private:

@@ -40,23 +40,9 @@ protected:
         return dic::summarizeStrain(dic::computeStrain(f.positions, f.displacements, options.strainRadius)).worst;
     }
 
-    //! DIC on both images resampled through map, the subsets reaching outside the source dropped.
     double strainThroughMap(const Mat& map, int interpolation) const
     {
-        Mat a, b;
-        if (interpolation == cv::microdistort::INTER_CUBIC_BSPLINE)
-        {
-            cv::microdistort::remapBSpline(reference, a, map, noArray(), BORDER_REFLECT_101);
-            cv::microdistort::remapBSpline(current, b, map, noArray(), BORDER_REFLECT_101);
-        }
-        else
-        {
-            remap(reference, a, map, noArray(), interpolation, BORDER_REFLECT_101);
-            remap(current, b, map, noArray(), interpolation, BORDER_REFLECT_101);
-        }
-        dic::DicField f = dic::measureDisplacements(a, b, shift, options);
-        dic::dropUnmappedSubsets(f, map, size, options.subsetRadius);
-        return strainOf(f);
+        return strainOf(dic::measureThroughMap(reference, current, map, interpolation, shift, options));
     }
 
     const Size size = Size(1024, 768);

@@ -82,23 +82,10 @@ public:
         return strain(dic::correctField(raw, correct));
     }
 
-    /** Image-level correction: both images resampled through `map` (CV_32FC2, output pixel ->
-        distorted pixel) with cv::remap's interpolation, or remapBSpline for INTER_CUBIC_BSPLINE. */
+    //! Image-level correction through `map` (dic::measureThroughMap).
     dic::StrainSummary strainOfImages(const ImagePair& raw, const cv::Mat& map, int interpolation) const
     {
-        ImagePair c;
-        for (int k = 0; k < 2; k++)
-        {
-            const cv::Mat& src = k == 0 ? raw.reference : raw.current;
-            cv::Mat& dst = k == 0 ? c.reference : c.current;
-            if (interpolation == cv::microdistort::INTER_CUBIC_BSPLINE)
-                cv::microdistort::remapBSpline(src, dst, map, cv::noArray(), cv::BORDER_REFLECT_101);
-            else
-                cv::remap(src, dst, map, cv::noArray(), interpolation, cv::BORDER_REFLECT_101);
-        }
-        dic::DicField f = correlate(c);
-        dic::dropUnmappedSubsets(f, map, raw.reference.size(), dic_.subsetRadius);
-        return strain(f);
+        return strain(dic::measureThroughMap(raw.reference, raw.current, map, interpolation, o_.shift, dic_));
     }
 
     const DicStrainOptions& options() const { return o_; }
