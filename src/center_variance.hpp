@@ -19,7 +19,7 @@ namespace detail {
     re-solved the weights and the homography with it, so only what the basis and the 8 infinitesimal
     homographies cannot take up counts, from a least-squares fit over sample points of the map (the
     model does not keep its nodes). */
-class CV_EXPORTS CenterVariance
+class CenterVariance
 {
 public:
     /** @param model        the fitted model

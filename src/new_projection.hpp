@@ -40,7 +40,7 @@ CV_EXPORTS Matx33d optimalNewProjection(const DistortionModel& model, double alp
     pixelsPerUnit, or where it is <= 0 the ideal frame's px per target unit at the image centre
     (the square root of |det| of H's Jacobian there). t puts the target point seen at the ideal
     image centre at the output centre. */
-CV_EXPORTS Matx33d planeProjection(const Matx33d& H, Size imageSize, double pixelsPerUnit, Size newSize);
+Matx33d planeProjection(const Matx33d& H, Size imageSize, double pixelsPerUnit, Size newSize);
 
 }}} // namespace cv::microdistort::detail
 

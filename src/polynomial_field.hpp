@@ -38,7 +38,7 @@ CV_EXPORTS std::vector<PolyTerm> polynomialTerms(int degree, bool withRadial);
 
 /** Number of terms of polynomialTerms(degree, withRadial): (d + 1)(d + 2) - 8 for d >= 3, one
     less with a radial part. */
-CV_EXPORTS int numPolynomialTerms(int degree, bool withRadial);
+int numPolynomialTerms(int degree, bool withRadial);
 
 /** P_0 .. P_d at x, and with dP (and d2P) not null their first (and second) derivatives. */
 CV_EXPORTS void legendreSeries(double x, int d, double* P, double* dP, double* d2P);
@@ -48,8 +48,8 @@ CV_EXPORTS void legendreSeries(double x, int d, double* P, double* dP, double* d
     R = max(1, |x|, |y|). Index n of the result (entries 0..2 are 0). Each Legendre derivative is
     bounded by the sum of the absolute values of its monomial coefficients times R^(its degree),
     and each term of total degree n contributes |c_t| sum_i C(3, i) |P_a^(i)| |P_b^(3 - i)|. */
-CV_EXPORTS std::vector<double> polynomialThirdDerivativeBound(int degree, const std::vector<PolyTerm>& terms,
-                                                             const std::vector<double>& coeffs);
+std::vector<double> polynomialThirdDerivativeBound(int degree, const std::vector<PolyTerm>& terms,
+                                                  const std::vector<double>& coeffs);
 
 }}} // namespace cv::microdistort::detail
 

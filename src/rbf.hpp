@@ -4,8 +4,7 @@
 
 // Radial basis functions (internal): the kernels and their derivatives, the polynomial tail and
 // the null-space basis of its side conditions, from which the distortion model builds its design
-// matrices. Exported (CV_EXPORTS) only so that the unit tests can reach them; the header is not
-// installed.
+// matrices. What the unit tests reach is exported (CV_EXPORTS); the header is not installed.
 
 #ifndef OPENCV_MICRODISTORT_RBF_HPP
 #define OPENCV_MICRODISTORT_RBF_HPP
@@ -41,7 +40,7 @@ CV_EXPORTS double rbfPhiPrime(int kernel, double r, double eps);
 CV_EXPORTS int rbfMinTailDegree(int kernel);
 
 /** Short name of an RBFKernel for reports ("thin plate", "quintic", ...). */
-CV_EXPORTS const char* rbfKernelName(int kernel);
+const char* rbfKernelName(int kernel);
 
 /** True for kernels that need a shape parameter (Gaussian, multiquadric, inverse multiquadric). */
 CV_EXPORTS bool rbfIsShaped(int kernel);

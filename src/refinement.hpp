@@ -51,7 +51,7 @@ struct Theta
     target normalisation follows its nodes' centroid and spread, so the same normalised homography
     is another pixel homography on other nodes (measured: a chessboard view of 54 corners without
     2 of them, tens of px). */
-CV_EXPORTS Theta transferTheta(const Theta& theta, const std::vector<ViewData>& from, const std::vector<ViewData>& to);
+Theta transferTheta(const Theta& theta, const std::vector<ViewData>& from, const std::vector<ViewData>& to);
 
 /** Variable-projection problem for one configuration. */
 class CV_EXPORTS VarProProblem

@@ -44,7 +44,7 @@ CV_EXPORTS RidgeSpectrum ridgeSpectrum(const Eigen::MatrixXd& N, const Eigen::Ve
 /** The residual sum of squares |t - B beta|^2 and the trace of the hat matrix at smoothing s in
     [0, 0.5]. False when the system at s is not positive definite in the transformed coordinates (a
     direction neither the data nor the regulariser pins down): use a pivoted factorisation then. */
-CV_EXPORTS bool ridgePathAt(const RidgeSpectrum& sp, double s, double& rss, double& df);
+bool ridgePathAt(const RidgeSpectrum& sp, double s, double& rss, double& df);
 
 }}} // namespace cv::microdistort::detail
 

@@ -58,6 +58,22 @@ TEST_P(Microdistort_DenseProducts, gram_update_fills_the_lower_triangle_only)
     EXPECT_EQ(0.0, maxAbs(untouched - before));
 }
 
+TEST_P(Microdistort_DenseProducts, gram_is_the_symmetric_product_of_a_block)
+{
+    RNG rng(0x3c1);
+    const Eigen::MatrixXd big = uniformMatrix(rng, 520, 280);
+    const auto A = big.block(9, 4, 501, 263);
+    const Eigen::MatrixXd expected = A.transpose() * A;
+    const Eigen::MatrixXd got = gram(A);
+    ASSERT_EQ(263, (int)got.rows());
+    ASSERT_EQ(263, (int)got.cols());
+    EXPECT_LE(maxAbs(got - expected), 1e-12 * maxAbs(expected));
+    EXPECT_EQ(0.0, maxAbs(got - got.transpose()));   // mirrored exactly, not computed twice
+    const Eigen::MatrixXd none = gram(A.leftCols(0));   // no columns: an empty matrix
+    EXPECT_EQ(0, (int)none.rows());
+    EXPECT_EQ(0, (int)none.cols());
+}
+
 TEST_P(Microdistort_DenseProducts, products_match_the_plain_ones)
 {
     RNG rng(0x9e0);
