@@ -286,7 +286,7 @@ public:
     Size getControlLattice() const CV_OVERRIDE { return state_.model.lattice; }
     int getPolynomialDegree() const CV_OVERRIDE { return state_.model.polyDegree; }
     double getSmoothing() const CV_OVERRIDE { return state_.smoothing; }
-    int getAsymmetricKernel() const CV_OVERRIDE { return state_.model.asymKernel; }
+    RBFKernel getAsymmetricKernel() const CV_OVERRIDE { return static_cast<RBFKernel>(state_.model.asymKernel); }
     double getRMS() const CV_OVERRIDE { return state_.rms; }
     double getCrossValidationError() const CV_OVERRIDE { return state_.cvError; }
     void getNodeResiduals(int view, OutputArray residuals) const CV_OVERRIDE

@@ -337,8 +337,10 @@ public:
     CV_WRAP virtual Size getControlLattice() const = 0;
     //! @return the smoothing of the RBF weights used (see Params::smoothing).
     CV_WRAP virtual double getSmoothing() const = 0;
-    //! @return the kernel of the lattice field (#RBFKernel), the one chosen when Params::asymmetricKernel is #RBF_AUTOMATIC.
-    CV_WRAP virtual int getAsymmetricKernel() const = 0;
+    /** @return the kernel of the lattice field: the one fit() chose (#RBF_THIN_PLATE or
+    #RBF_QUINTIC) when Params::asymmetricKernel is #RBF_AUTOMATIC, else that field's kernel. Python
+    receives the constant's value, to compare with cv.microdistort.RBF_QUINTIC and the others. */
+    CV_WRAP virtual RBFKernel getAsymmetricKernel() const = 0;
     //! @return the degree of the polynomial field (0 = none).
     CV_WRAP virtual int getPolynomialDegree() const = 0;
     //! @return the RMS residual of the nodes used, px, at the end of fit().
