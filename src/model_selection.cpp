@@ -476,10 +476,13 @@ private:
             return best;
         const auto pos = std::find(radii.begin(), radii.end(), chosen.config.numRadii);
         std::vector<int> around(1, radii.front());
-        if (pos != radii.begin())
-            around.push_back(*(pos - 1));
-        if (pos + 1 != radii.end())
-            around.push_back(*(pos + 1));
+        if (pos != radii.end())
+        {
+            if (pos - radii.begin() > 1)   // the count below, unless it is the front already listed
+                around.push_back(*(pos - 1));
+            if (pos + 1 != radii.end())
+                around.push_back(*(pos + 1));
+        }
         for (int M : around)
         {
             if (M == chosen.config.numRadii)
