@@ -181,6 +181,19 @@ class microdistort_test(NewOpenCVTests):
         self.assertEqual(model.getPolynomialDegree(), 0)
         self.assertFalse(model.isCenterFallback())
 
+    def test_lattice_kernel_is_reported_as_its_constant(self):
+        automatic = fitted_model()['model'].getAsymmetricKernel()
+        self.assertIn(automatic, (cv.microdistort.RBF_THIN_PLATE, cv.microdistort.RBF_QUINTIC))
+        obj, img = make_target()
+        p = cv.microdistort.GenericDistortion.Params()
+        p.controlLattice = (4, 3)
+        p.asymmetricKernel = cv.microdistort.RBF_QUINTIC
+        model = cv.microdistort.GenericDistortion_create(p)
+        model.fit([obj], [img], IMAGE_SIZE)
+        self.assertEqual(tuple(model.getControlLattice()), (4, 3))
+        self.assertEqual(model.getAsymmetricKernel(), cv.microdistort.RBF_QUINTIC)
+        self.assertLess(homography_rms(obj, model.undistortPoints(img)), 0.05)
+
     def test_fit_polynomial_field(self):
         obj, img = make_target()
         p = cv.microdistort.GenericDistortion.Params()
