@@ -7,6 +7,9 @@
 #include "test_precomp.hpp"
 #include "support/truths.hpp"
 
+#include <set>
+#include <sstream>
+
 namespace opencv_test { namespace {
 
 using cv::microdistort::GenericDistortion;
@@ -215,6 +218,29 @@ TEST(Microdistort_GenericDistortion, fit_rejects_bad_input)
     ASSERT_GT(f.size.width, f.size.height);
     EXPECT_THROW(m->fit(obj, img, Size(f.size.height, f.size.width)), cv::Exception);
     EXPECT_TRUE(m->empty());
+}
+
+TEST(Microdistort_GenericDistortion, report_lists_each_scored_candidate_once)
+{
+    // A strong barrel on a 64 px grid: the selection takes 2 radii and screens the counts around
+    // them, where "none" is both the list's front and the count below.
+    const Size size(1280, 1024);
+    RNG rng(7);
+    const SyntheticView view = makeGridView(*makeTruth(TRUTH_STRONG_BARREL, size), size, 64, 0.02, rng);
+    Ptr<GenericDistortion> m = GenericDistortion::create();
+    m->fit(view.objectPoints, view.imagePoints, size);
+    const std::string report = m->getFitReport();
+    ASSERT_EQ(2, m->getNumControlRadii()) << report;
+    std::istringstream lines(report);
+    std::set<std::string> seen;
+    int scored = 0;
+    for (std::string line; std::getline(lines, line);)
+        if (line.find("cv error") != std::string::npos)
+        {
+            scored++;
+            EXPECT_TRUE(seen.insert(line).second) << "listed twice: " << line;
+        }
+    EXPECT_GT(scored, 10) << report;
 }
 
 TEST(Microdistort_GenericDistortion, report_flags_a_misdetected_node)
