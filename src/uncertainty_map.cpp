@@ -7,6 +7,7 @@
 #include "new_projection.hpp"
 #include "center_variance.hpp"
 #include "homography.hpp"
+#include "polygon_samples.hpp"
 
 namespace cv {
 namespace microdistort {
@@ -144,21 +145,6 @@ std::vector<Point2d> samplePoints(const std::vector<int>& gx, const std::vector<
     return samples;
 }
 
-/** Points of a regular grid over the polygon `hull` (ideal px) that lie in it, about maxPoints. */
-std::vector<Point2d> hullPoints(const std::vector<Point2d>& hull, int maxPoints)
-{
-    std::vector<Point2f> poly(hull.begin(), hull.end());
-    const Rect2f box = boundingRect(poly);
-    const double area = std::max(std::abs(contourArea(poly)), 1.0);
-    const double step = std::max(std::sqrt(area / maxPoints), 1e-3);
-    std::vector<Point2d> samples;
-    for (double y = box.y + 0.5 * step; y < box.y + box.height; y += step)
-        for (double x = box.x + 0.5 * step; x < box.x + box.width; x += step)
-            if (pointPolygonTest(poly, Point2f((float)x, (float)y), false) >= 0)
-                samples.push_back(Point2d(x, y));
-    return samples;
-}
-
 /** Grid coordinates 0, step, 2 step, ... and n - 1 (always included). */
 std::vector<int> gridNodes(int n, int step)
 {
@@ -187,7 +173,7 @@ void cellWeights(const std::vector<int>& g, int n, std::vector<int>& cell, std::
 } // namespace
 
 void computeUncertainty(const DistortionModel& model, Size size, const Matx33d& Pinv, OutputArray _stddev,
-                        Point2d centerStdDev, const std::vector<Point2d>& hull)
+                        Point2d centerStdDev, const std::vector<Point2d>& hull, const SelectionSpread& spread)
 {
     CV_INSTRUMENT_REGION();
     CV_Assert(!model.empty());
@@ -207,9 +193,7 @@ void computeUncertainty(const DistortionModel& model, Size size, const Matx33d& 
     const int P = std::max(model.numLinear(), 1);
 
     // 2048 points: the re-fit of the COD's share then costs about as much as the exact grid.
-    std::vector<Point2d> samples;
-    if (hull.size() >= 3)
-        samples = hullPoints(hull, 2048);
+    std::vector<Point2d> samples = polygonSamples(hull, 2048);
     if (samples.size() < 16)
         samples = samplePoints(gx, gy, Pinv, 2048);
     const CenterVariance center(model, centerStdDev, samples);
@@ -228,7 +212,10 @@ void computeUncertainty(const DistortionModel& model, Size size, const Matx33d& 
                 if (outputToIdeal(Pinv, gx[i], gy[j], u))
                     var = weights.at(u, b.data(), b.data() + P, Ji, g.data());
                 if (std::isfinite(var))
-                    var += center.at(u, Ji, b.data(), b.data() + P);
+                {
+                    const double s = spread.at(u);
+                    var += center.at(u, Ji, b.data(), b.data() + P) + s * s;
+                }
                 out[i] = std::sqrt(var);
             }
         }
