@@ -10,6 +10,40 @@ namespace cv {
 namespace microdistort {
 namespace detail {
 
+namespace {
+
+bool sameStructure(const ModelConfig& a, const ModelConfig& b)
+{
+    return a.numRadii == b.numRadii && a.lattice == b.lattice && a.quadratic == b.quadratic && a.quartic == b.quartic &&
+           a.polyDegree == b.polyDegree && (a.lattice.area() == 0 || a.asymKernel == b.asymKernel);
+}
+
+} // namespace
+
+std::vector<ScoredCandidate> closeAlternatives(const std::vector<ScoredCandidate>& scored, const ScoredCandidate& chosen)
+{
+    std::vector<ScoredCandidate> close;
+    if (!std::isfinite(chosen.cvError))
+        return close;
+    for (const ScoredCandidate& c : scored)
+    {
+        if (!std::isfinite(c.cvError) || !c.lensLike || c.illConditioned || sameStructure(c.config, chosen.config) ||
+            c.cvError > chosen.cvError * (1 + kIndistinguishable))
+            continue;
+        auto same = std::find_if(close.begin(), close.end(),
+                                 [&](const ScoredCandidate& k) { return sameStructure(k.config, c.config); });
+        if (same == close.end())
+            close.push_back(c);
+        else if (c.cvError < same->cvError)
+            *same = c;
+    }
+    std::stable_sort(close.begin(), close.end(),
+                     [](const ScoredCandidate& a, const ScoredCandidate& b) { return a.cvError < b.cvError; });
+    if (close.size() > (size_t)kMaxAlternatives)
+        close.resize(kMaxAlternatives);
+    return close;
+}
+
 CandidateRanking::CandidateRanking(int residuals) : residuals_(residuals)
 {
     CV_CheckGT(residuals, 0, "CandidateRanking needs the number of residuals");

@@ -39,6 +39,22 @@ const double kSimplerWins = 2e-3;
     returning a lens-like model that is far off at every node. */
 const double kLensLikeSlack = 2;
 
+/** Candidates whose scores differ by less than this fraction cannot be told apart by them: between
+    candidates GCV differs by up to about 0.7 % by chance (waves at sigma 0.1, 500 nodes), and on a
+    Brown-Conrady view at a 160 px pitch 3 radii scored within 0.7 % of the 2 chosen and had 24-48 %
+    less error in 4 of 5 seeds. */
+const double kIndistinguishable = 1e-2;
+
+/** Alternatives kept for the spread of the choice: the closest few; more add time, not coverage. */
+const int kMaxAlternatives = 3;
+
+/** The candidates of `scored` that cross-validation cannot tell from `chosen`: other structures
+    (ModelConfig but its smoothing), lens-like and well-conditioned, whose score is at most
+    kIndistinguishable above chosen's (a better score included: it lost by a rule); each structure
+    once, at its best score, at most kMaxAlternatives of them, best score first. */
+CV_EXPORTS std::vector<ScoredCandidate> closeAlternatives(const std::vector<ScoredCandidate>& scored,
+                                                          const ScoredCandidate& chosen);
+
 /** The rules by which selectModel() decides between two scored candidates: scores compared in log
     with a margin that favours the simpler candidate, the lens-like candidate first within
     kLensLikeSlack, and a candidate without a finite score never taken. Stateless but for the number

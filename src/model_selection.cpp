@@ -198,6 +198,9 @@ public:
         return scored(out, cfg, pick, ", screened at fixed (COD, H)");
     }
 
+    //! Every candidate scored so far with a finite score, in order.
+    const std::vector<ScoredCandidate>& all() const { return all_; }
+
 private:
     struct Pick
     {
@@ -251,6 +254,8 @@ private:
         cfg.smoothing = pick.smoothing;
         out.config = cfg;
         out.cvError = pick.cvError;
+        if (std::isfinite(out.cvError))
+            all_.push_back(out);
         char buf[96];
         std::snprintf(buf, sizeof(buf), ": cv error %.5f px%s\n", out.cvError, how);
         log_ += describe(cfg) + buf;
@@ -264,6 +269,7 @@ private:
     std::string& log_;
     std::vector<double> grid_;
     TermCriteria criteria_;   // of the candidates' refinements
+    std::vector<ScoredCandidate> all_;
 };
 
 /** The staged search over the candidates (the formulation page's model selection): which are
@@ -356,6 +362,8 @@ public:
             takeIfClearlyBetter(best, polynomialStage(radial, radii), kFieldWins);
         return best;
     }
+
+    const std::vector<ScoredCandidate>& scored() const { return scorer_.all(); }
 
 private:
     // The polynomial field of `degree` on the radial part of radialConfig (the field contains the
@@ -585,10 +593,13 @@ double crossValidationError(const VarProProblem& problem, const LinearSystem& sy
 }
 
 ScoredCandidate selectModel(const std::vector<ViewData>& views, const DistortionModel& base, const Theta& start,
-                            const GenericDistortion::Params& params, double centerPrior, std::string& log)
+                            const GenericDistortion::Params& params, double centerPrior, std::string& log,
+                            std::vector<ScoredCandidate>* alternatives)
 {
     Selector selector(views, base, start, params, centerPrior, log);
     ScoredCandidate best = selector.search();
+    if (alternatives)
+        *alternatives = closeAlternatives(selector.scored(), best);
     if (!std::isfinite(best.cvError))
     {
         std::string fixed;

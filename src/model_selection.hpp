@@ -27,9 +27,11 @@ namespace detail {
     parameters, which are then refined at that smoothing until the choice settles. Lattice sizes,
     and then the radii next to the chosen ones, are screened at the parameters of the model they
     extend (one linear system and one GCV sweep each), and only the one taken is refined.
-    @param log receives one line per candidate. */
+    @param log receives one line per candidate.
+    @param alternatives if given, receives closeAlternatives() of the scored candidates. */
 ScoredCandidate selectModel(const std::vector<ViewData>& views, const DistortionModel& base, const Theta& start,
-                            const GenericDistortion::Params& params, double centerPrior, std::string& log);
+                            const GenericDistortion::Params& params, double centerPrior, std::string& log,
+                            std::vector<ScoredCandidate>* alternatives = nullptr);
 
 /** Whether model can describe a lens over its image: it does not fold there, with a margin, and
     it compresses the image beyond the nodes at most 4 times as much as it does at the nodes

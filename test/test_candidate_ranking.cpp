@@ -8,6 +8,9 @@
 namespace opencv_test { namespace {
 
 using cv::microdistort::detail::CandidateRanking;
+using cv::microdistort::detail::closeAlternatives;
+using cv::microdistort::detail::kIndistinguishable;
+using cv::microdistort::detail::kMaxAlternatives;
 using cv::microdistort::detail::ScoredCandidate;
 using cv::microdistort::detail::kLensLikeSlack;
 using cv::microdistort::detail::kSimplerWins;
@@ -107,6 +110,45 @@ TEST(Microdistort_CandidateRanking, an_alternative_must_win_clearly_and_be_well_
     EXPECT_FALSE(ranking.takesAlternative(best, candidate(3, Size(6, 4), 0.010, true, true), minMargin));
     const ScoredCandidate illBest = candidate(3, Size(8, 6), 0.100, true, true);
     EXPECT_TRUE(ranking.takesAlternative(illBest, candidate(3, Size(6, 4), 0.010, true, true), minMargin));
+}
+
+TEST(Microdistort_CandidateRanking, close_alternatives_are_the_other_structures_scored_as_well)
+{
+    const ScoredCandidate chosen = candidate(2, Size(), 0.100);
+    const double edge = 0.100 * (1 + kIndistinguishable);
+    std::vector<ScoredCandidate> scored;
+    scored.push_back(candidate(2, Size(), 0.099));                  // the choice itself, screened elsewhere
+    scored.push_back(candidate(3, Size(), 0.1002));                  // close
+    scored.push_back(candidate(3, Size(), 0.1001));                  // the same structure, better: kept instead
+    scored.push_back(candidate(4, Size(), 0.096));                   // better, lost by a rule: close
+    scored.push_back(candidate(5, Size(), 1.001 * edge));            // beyond the margin
+    scored.push_back(candidate(6, Size(), 0.100, false));            // not lens-like
+    scored.push_back(candidate(2, Size(6, 4), 0.100, true, true));   // ill-conditioned
+    scored.push_back(candidate(2, Size(8, 6), 0.999 * edge));        // close, a lattice
+    const std::vector<ScoredCandidate> close = closeAlternatives(scored, chosen);
+    ASSERT_EQ(3u, close.size());
+    EXPECT_EQ(4, close[0].config.numRadii);   // best score first
+    EXPECT_EQ(3, close[1].config.numRadii);
+    EXPECT_EQ(0.1001, close[1].cvError);
+    EXPECT_EQ(Size(8, 6), close[2].config.lattice);
+    // The same lattice with another kernel is another structure.
+    ScoredCandidate quintic = candidate(2, Size(8, 6), 0.1003);
+    quintic.config.asymKernel = cv::microdistort::RBF_QUINTIC;
+    EXPECT_EQ(1u, closeAlternatives(std::vector<ScoredCandidate>(1, quintic), candidate(2, Size(8, 6), 0.100)).size());
+    // Without a score the choice has no alternatives.
+    EXPECT_TRUE(closeAlternatives(scored, candidate(2, Size(), std::numeric_limits<double>::infinity())).empty());
+}
+
+TEST(Microdistort_CandidateRanking, close_alternatives_are_at_most_a_few)
+{
+    std::vector<ScoredCandidate> scored;
+    for (int M = 2; M < 2 + 2 * kMaxAlternatives; M++)
+        scored.push_back(candidate(M, Size(), 0.100 + 1e-5 * (10 - M)));
+    const std::vector<ScoredCandidate> close = closeAlternatives(scored, candidate(0, Size(), 0.100));
+    ASSERT_EQ((size_t)kMaxAlternatives, close.size());
+    for (size_t k = 1; k < close.size(); k++)
+        EXPECT_LE(close[k - 1].cvError, close[k].cvError);
+    EXPECT_EQ(1 + 2 * kMaxAlternatives, close[0].config.numRadii);   // the best scored
 }
 
 }} // namespace
