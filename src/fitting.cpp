@@ -108,6 +108,7 @@ struct FitPass
 {
     ModelState state;            // everything but the residuals, masks and the verdict
     ScoredCandidate chosen;      // the selection's choice, which refitChosen() fits again
+    std::vector<ScoredCandidate> alternatives;   // the selection's closeAlternatives(), on the same nodes
     double prior = 0;            // the COD prior of the fit
     bool lensLike = true;
     double minDet = 0, requiredDet = 0;
@@ -318,10 +319,16 @@ FitPass passAt(const VarProProblem& problem, const Theta& theta, const GenericDi
     last pass on to Params::criteria. */
 FitPass provisionalFit(const std::vector<ViewData>& views, const std::vector<ViewData>& from,
                        const DistortionModel& base, const GenericDistortion::Params& params,
-                       ScoredCandidate best, double prior, const ModelState& report)
+                       ScoredCandidate best, std::vector<ScoredCandidate> alternatives, double prior,
+                       const ModelState& report)
 {
     best.theta = transferTheta(best.theta, from, views);
     best.start = transferTheta(best.start, from, views);
+    for (ScoredCandidate& a : alternatives)
+    {
+        a.theta = transferTheta(a.theta, from, views);
+        a.start = transferTheta(a.start, from, views);
+    }
     const auto nodes = std::make_shared<const std::vector<ViewData> >(views);
     const Ptr<const VarProProblem> problem =
         makePtr<VarProProblem>(*nodes, base, best.config, best.theta, params.estimateCenter, prior);
@@ -330,6 +337,7 @@ FitPass provisionalFit(const std::vector<ViewData>& views, const std::vector<Vie
                           prior, report, sys, false);
     pass.views = nodes;
     pass.problem = problem;
+    pass.alternatives = alternatives;
     return pass;
 }
 
@@ -345,6 +353,7 @@ FitPass finalFit(const DistortionModel& base, const GenericDistortion::Params& p
                          pass.state, sys, true);
     out.views = pass.views;
     out.problem = problem;
+    out.alternatives = pass.alternatives;
     out.lensLike = isLensLike(out.state.model, problem->idealNodes(out.theta), &out.minDet, &out.requiredDet);
     // With few nodes the COD is barely determined, and refining on along that flat valley, with the
     // control radii placed from the chosen COD, can end in a fold (measured: 12 nodes of bumps, the
@@ -362,6 +371,7 @@ FitPass finalFit(const DistortionModel& base, const GenericDistortion::Params& p
         {
             checked.views = pass.views;
             checked.problem = selected;
+            checked.alternatives = pass.alternatives;
             out = checked;
             problem = selected;
             sys = selectedSys;
@@ -389,16 +399,18 @@ FitPass fitOnce(const std::vector<ViewData>& views, const DistortionModel& base,
     const Theta start = initialGuess(views, base, params, state);
     const double prior = state.centerFallback ? kFallbackCenterPrior : 0.0;
     std::string log;
-    const ScoredCandidate best = selectModel(views, base, start, params, prior, log);
+    std::vector<ScoredCandidate> alternatives;
+    const ScoredCandidate best = selectModel(views, base, start, params, prior, log, &alternatives);
     state.report += "Candidates:\n" + log;
-    return provisionalFit(views, views, base, params, best, prior, state);
+    return provisionalFit(views, views, base, params, best, alternatives, prior, state);
 }
 
 /** The configuration `previous` chose, fitted again on `views` (the same views, other nodes). */
 FitPass refitChosen(const std::vector<ViewData>& views, const DistortionModel& base,
                     const GenericDistortion::Params& params, const FitPass& previous)
 {
-    return provisionalFit(views, *previous.views, base, params, previous.chosen, previous.prior, previous.state);
+    return provisionalFit(views, *previous.views, base, params, previous.chosen, previous.alternatives, previous.prior,
+                          previous.state);
 }
 
 /** Convex hull of the points (px), as doubles. */
@@ -409,6 +421,37 @@ std::vector<Point2d> nodeHull(const std::vector<Point2d>& points)
     if (!p.empty())
         convexHull(p, hull);
     return std::vector<Point2d>(hull.begin(), hull.end());
+}
+
+/** The spread between pass's model and its alternatives, each built on pass's nodes at its own
+    parameters from the selection (no refinement: they were refined or screened there, and a
+    difference of their fields, not of their convergence, is what the spread is for). */
+SelectionSpread selectionSpread(const FitPass& pass, const DistortionModel& base, const GenericDistortion::Params& params,
+                                const std::vector<Point2d>& hull)
+{
+    std::vector<DistortionModel> models;
+    for (const ScoredCandidate& a : pass.alternatives)
+    {
+        const VarProProblem problem(*pass.views, base, a.config, a.start, params.estimateCenter, pass.prior);
+        LinearSystem scratch;
+        models.push_back(problem.modelAt(a.theta, problem.buildSystem(a.theta, scratch), a.config.smoothing));
+    }
+    return SelectionSpread(pass.state.model, models, hull);
+}
+
+/** The report's line on the alternatives and how far they correct from the chosen model. */
+std::string alternativesLine(const FitPass& pass, const ModelState& state)
+{
+    if (pass.alternatives.empty())
+        return std::string();
+    std::string line = cv::format("Alternatives that cross-validation scores within %.0f %% of the choice:",
+                                  100 * kIndistinguishable);
+    for (size_t k = 0; k < pass.alternatives.size(); k++)
+        line += cv::format("%s %s (%.5f px)", k ? ";" : "", describeStructure(pass.alternatives[k].config).c_str(),
+                           pass.alternatives[k].cvError);
+    const double atNodes = state.selectionSpread.maxAt(pass.problem->idealNodes(pass.theta));
+    return line + cv::format(". Their corrections differ from the chosen one by up to %.4f px at the nodes, "
+                             "beyond a homography; computeUncertaintyMap() includes this spread\n", atNodes);
 }
 
 /** The views without the nodes marked in `outlier` (all views' nodes in order). */
@@ -628,6 +671,7 @@ void finishReport(const std::vector<ViewData>& views, const FitPass& pass, const
     const GenericDistortion::Params& params = state.params;
     const Point2d c = state.model.center, sd = state.centerStdDev;
     report += "Chosen: " + describeStructure(pass.chosen.config) + "\n";
+    report += alternativesLine(pass, state);
     if (pass.chosen.config.numRadii == 0)
         report += cv::format("COD: none, the model has no radial part ((%.3f, %.3f) px only anchors the ideal frame)\n",
                              c.x, c.y);
@@ -766,6 +810,7 @@ ModelState fitGenericDistortion(const std::vector<ViewData>& views, Size imageSi
     ModelState state = pass.state;
     state.targetOffsets = offsets;
     state.nodeHull = nodeHull(pass.problem->idealNodes(pass.theta));
+    state.selectionSpread = selectionSpread(pass, base, params, state.nodeHull);
     state.report = passes + leftOver + state.report;
     size_t k = 0;
     for (const ViewData& v : views)

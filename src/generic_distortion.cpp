@@ -270,7 +270,7 @@ public:
         checkFitted();
         checkImageSize(size, "the map size");
         computeUncertainty(state_.model, size, projectionInverse(newProjection), stddev, state_.centerStdDev,
-                           state_.nodeHull);
+                           state_.nodeHull, state_.selectionSpread);
     }
 
     Params getParams() const CV_OVERRIDE { return state_.params; }

@@ -10,6 +10,7 @@
 #include "opencv2/microdistort/generic_distortion.hpp"
 #include "distortion_model.hpp"
 #include "target_offsets.hpp"
+#include "selection_spread.hpp"
 
 namespace cv {
 namespace microdistort {
@@ -38,6 +39,7 @@ struct ModelState
     bool centerFallback = false;
     Point2d centerStdDev;                //!< standard deviation of the COD (px), 0 when it was not refined
     std::vector<Point2d> nodeHull;       //!< convex hull of the used nodes in the ideal frame (px)
+    SelectionSpread selectionSpread;     //!< how far the candidates scored as well as the model correct from it
     std::string report;
 
     bool empty() const { return model.empty(); }

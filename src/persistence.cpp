@@ -44,6 +44,7 @@ bool isPair(const FileNode& n) { return n.isSeq() && n.size() == 2 && isNumeric(
 bool hasShapeOf(const FileNode& n, const Point2d*) { return isPair(n); }
 bool hasShapeOf(const FileNode& n, const Size*) { return isPair(n); }
 bool hasShapeOf(const FileNode& n, const Vec2d*) { return isPair(n); }
+bool hasShapeOf(const FileNode& n, const Vec4d*) { return n.isSeq() && n.size() == 4 && isNumeric(n); }
 template<typename E> bool hasShapeOf(const FileNode& n, const std::vector<E>*) { return n.isNone() || isNumeric(n); }
 
 /** Value of a required key, of the type's shape. */
@@ -359,6 +360,26 @@ void readParams(const FileNode& fn, GenericDistortion::Params& out)
     out = p;
 }
 
+namespace {
+
+/** The map `selectionSpread`: its box (x, y, width, height) and grid, empty for no spread. */
+SelectionSpread readSelectionSpread(const FileNode& n)
+{
+    parseCheck(n.isMap(), "selectionSpread is not a map");
+    const Vec4d box = readValue<Vec4d>(n, "box");
+    const Mat grid = readMatrix(required(n, "grid"), CV_64FC1, "the selection spread's grid");
+    if (grid.empty())
+        return SelectionSpread();
+    parseCheck(grid.type() == CV_64FC1 && grid.rows >= 2 && grid.cols >= 2,
+               "the selection spread's grid is not a CV_64FC1 matrix of 2 x 2 nodes or more");
+    parseCheck(checkRange(grid, true, nullptr, 0, DBL_MAX), "the selection spread's grid is not finite and >= 0");
+    parseCheck(std::isfinite(box[0]) && std::isfinite(box[1]) && std::isfinite(box[2]) && std::isfinite(box[3]) &&
+               box[2] > 0 && box[3] > 0, "the selection spread's box is not finite with a positive size");
+    return SelectionSpread(grid, Rect2d(box[0], box[1], box[2], box[3]));
+}
+
+} // namespace
+
 void writeState(FileStorage& fs, const ModelState& s)
 {
     writeModel(fs, s.model);
@@ -380,6 +401,9 @@ void writeState(FileStorage& fs, const ModelState& s)
     fs << "rowOffsets" << offsetTable(t.rowY, t.rowOffset) << "columnOffsets" << offsetTable(t.columnX, t.columnOffset);
     fs << "}";
     fs << "nodeHull" << Mat(s.nodeHull, false).reshape(1, (int)s.nodeHull.size());
+    const Rect2d& box = s.selectionSpread.box();
+    fs << "selectionSpread" << "{" << "box" << Vec4d(box.x, box.y, box.width, box.height)
+       << "grid" << s.selectionSpread.grid() << "}";
     fs << "fit" << "{";
     fs << "rms" << s.rms << "cvError" << s.cvError << "smoothing" << s.smoothing;
     fs << "centerFallback" << (int)s.centerFallback << "centerStdDev" << s.centerStdDev;
@@ -442,6 +466,8 @@ void readState(const FileNode& fn, ModelState& out)
             s.nodeHull.push_back(p);
         }
     }
+    if (version >= 7)
+        s.selectionSpread = readSelectionSpread(required(fn, "selectionSpread"));
     const FileNode f = required(fn, "fit");
     s.rms = readValue<double>(f, "rms");
     s.cvError = readValue<double>(f, "cvError");

@@ -22,12 +22,14 @@ namespace detail {
     (their params read as rejectOutliers false) and read as reliable.
     6: Params::estimateTargetOffsets, the fit's `targetOffsets` and `nodeHull`; older fits took the
     target as nominal (their params read as estimateTargetOffsets false), and their uncertainty maps
-    take the gauge over the output image. */
-enum { MODEL_FORMAT_VERSION = 6 };
+    take the gauge over the output image.
+    7: the fit's `selectionSpread`; older fits have none, and their uncertainty maps leave out the
+    choice between equally scored candidates. */
+enum { MODEL_FORMAT_VERSION = 7 };
 
 /** Write params + model + fit statistics into the open map of the caller (after its writeFormat /
     name / version keys): writeParams writes the map `params`; writeState writes the maps `model`
-    `fit` and `targetOffsets`, the matrix `nodeHull` and the sequences `homographies`, `residuals` and `inlierMasks`. Doubles are written with 17
+    `fit`, `targetOffsets` and `selectionSpread`, the matrix `nodeHull` and the sequences `homographies`, `residuals` and `inlierMasks`. Doubles are written with 17
     significant digits, so every value reads back bit-exactly (except the sign of a zero). */
 CV_EXPORTS void writeParams(FileStorage& fs, const GenericDistortion::Params& p);
 CV_EXPORTS void writeState(FileStorage& fs, const ModelState& s);

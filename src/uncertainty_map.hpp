@@ -8,6 +8,7 @@
 #define OPENCV_MICRODISTORT_UNCERTAINTY_MAP_HPP
 
 #include "distortion_model.hpp"
+#include "selection_spread.hpp"
 
 #include <vector>
 
@@ -29,10 +30,12 @@ enum { UNCERTAINTY_GRID_STEP = 8 };
     point. The weights' share is taken modulo the ideal frame's gauge, a homography (and the COD's
     share with the weights and homography re-fitted), by least squares over sample points of the
     region `hull` (a polygon in the ideal frame, px: the nodes' hull), or of the output image when
-    it has fewer than 3 points. Throws when model.covariance is empty. */
+    it has fewer than 3 points. The spread of the model's selection (SelectionSpread) is added in
+    quadrature. Throws when model.covariance is empty. */
 CV_EXPORTS void computeUncertainty(const DistortionModel& model, Size size, const Matx33d& Pinv, OutputArray stddev,
                                   Point2d centerStdDev = Point2d(),
-                                  const std::vector<Point2d>& hull = std::vector<Point2d>());
+                                  const std::vector<Point2d>& hull = std::vector<Point2d>(),
+                                  const SelectionSpread& spread = SelectionSpread());
 
 }}} // namespace cv::microdistort::detail
 

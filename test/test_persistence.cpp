@@ -18,6 +18,7 @@ using cv::microdistort::detail::readParams;
 using cv::microdistort::detail::readState;
 using cv::microdistort::detail::writeParams;
 using cv::microdistort::detail::writeState;
+using cv::microdistort::detail::SelectionSpread;
 
 const char* const kFormats[] = {".yml", ".json", ".xml"};
 
@@ -92,6 +93,10 @@ ModelState makeState(RNG& rng, int numViews = 2)
         }
     for (int k = 0; k < 4 + numViews; k++)
         s.nodeHull.push_back(Point2d(rng.uniform(-10., 1000.), rng.uniform(-10., 800.)));
+    Mat spread(3, 4 + numViews, CV_64F);
+    rng.fill(spread, RNG::UNIFORM, 0., 0.1);
+    s.selectionSpread = SelectionSpread(spread, Rect2d(rng.uniform(-90., -10.), rng.uniform(-90., -10.),
+                                                       rng.uniform(1000., 1100.), rng.uniform(800., 900.)));
     s.reliable = false;
     s.rms = rng.uniform(0., 1.);
     s.cvError = rng.uniform(0., 1.);
@@ -210,6 +215,8 @@ TEST(Microdistort_Persistence, state_round_trip_is_exact)
             EXPECT_EQ(t0.columnX, t.columnX);
             EXPECT_EQ(t0.columnOffset, t.columnOffset);
             EXPECT_EQ(s0.nodeHull, s.nodeHull);
+            expectSameMat(s0.selectionSpread.grid(), s.selectionSpread.grid());
+            EXPECT_EQ(s0.selectionSpread.box(), s.selectionSpread.box());
             EXPECT_EQ(s0.reliable, s.reliable);
             EXPECT_EQ(s0.rms, s.rms);
             EXPECT_EQ(s0.cvError, s.cvError);
@@ -375,6 +382,24 @@ TEST(Microdistort_Persistence, version5_took_the_target_as_listed)
     CV_TEST_EXPECT_EXCEPTION_MESSAGE(readFromString(broken, p, s), "'estimateTargetOffsets'");
 }
 
+TEST(Microdistort_Persistence, version6_has_no_selection_spread)
+{
+    RNG rng(0x51ab);
+    const ModelState s0 = makeState(rng);
+    ASSERT_FALSE(s0.selectionSpread.empty());
+    const std::string v6 = olderText(6, makeParams(), s0, "noSuchKey", "selectionSpread");
+    ASSERT_EQ(std::string::npos, v6.find("selectionSpread"));
+
+    ModelState s;
+    GenericDistortion::Params p;
+    ASSERT_NO_THROW(readFromString(v6, p, s));
+    EXPECT_TRUE(s.selectionSpread.empty());   // its uncertainty map leaves the choice out
+    EXPECT_EQ(s0.nodeHull, s.nodeHull);
+    // As version 7 the same text lacks the new key.
+    const std::string broken = std::regex_replace(v6, std::regex("version: 6\n"), "version: 7\n");
+    CV_TEST_EXPECT_EXCEPTION_MESSAGE(readFromString(broken, p, s), "'selectionSpread'");
+}
+
 TEST(Microdistort_Persistence, missing_key_throws_and_names_it)
 {
     RNG rng(0x9e53);
@@ -388,7 +413,7 @@ TEST(Microdistort_Persistence, missing_key_throws_and_names_it)
         "controlWeights", "useQuadratic", "quadratic", "useQuartic", "quartic", "polyDegree", "polyCoeffs", "covariance",
         "homographies",
         "residuals", "inlierMasks", "targetOffsets", "tolerance", "rowOffsets", "columnOffsets", "nodeHull",
-        "fit", "rms", "cvError", "centerFallback", "centerStdDev", "reliable", "report"};
+        "selectionSpread", "box", "grid", "fit", "rms", "cvError", "centerFallback", "centerStdDev", "reliable", "report"};
     // Every occurrence of every key we write, renamed one at a time.
     const std::regex keyLine("\n( *)([A-Za-z]+):");
     int tested = 0;
@@ -417,8 +442,8 @@ TEST(Microdistort_Persistence, missing_key_throws_and_names_it)
         tested++;
     }
     // params: 13 keys + 2 criteria maps of 3 + the map itself; state: model map + 20, three
-    // sequences, targetOffsets map + 3, nodeHull, fit map + 7.
-    EXPECT_EQ(22 + 37, tested);
+    // sequences, targetOffsets map + 3, nodeHull, selectionSpread map + 2, fit map + 7.
+    EXPECT_EQ(22 + 40, tested);
 }
 
 TEST(Microdistort_Persistence, inconsistent_content_throws)
@@ -426,7 +451,7 @@ TEST(Microdistort_Persistence, inconsistent_content_throws)
     RNG rng(0x9e54);
     const ModelState good = makeState(rng);
     const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
-    std::vector<ModelState> bad(23, good);
+    std::vector<ModelState> bad(26, good);
     bad[0].model.radialWeights.pop_back();
     bad[1].model.controlPoints.pop_back();
     bad[2].model.covariance = Mat::eye(3, 3, CV_64F);
@@ -454,6 +479,15 @@ TEST(Microdistort_Persistence, inconsistent_content_throws)
     std::swap(bad[20].targetOffsets.rowY[0], bad[20].targetOffsets.rowY[1]);
     bad[21].targetOffsets.tolerance = -1;
     bad[22].nodeHull[1].y = nan;
+    // A spread that would make a standard deviation NaN, or one that is not a distance.
+    const Mat spread = good.selectionSpread.grid();
+    const Rect2d box = good.selectionSpread.box();
+    Mat negative = spread.clone(), notFinite = spread.clone();
+    negative.at<double>(1, 2) = -1e-3;
+    notFinite.at<double>(2, 0) = inf;
+    bad[23].selectionSpread = SelectionSpread(negative, box);
+    bad[24].selectionSpread = SelectionSpread(notFinite, box);
+    bad[25].selectionSpread = SelectionSpread(spread, Rect2d(nan, box.y, box.width, box.height));
     for (size_t i = 0; i < bad.size(); i++)
     {
         SCOPED_TRACE(cv::format("case %d", (int)i));

@@ -7,12 +7,14 @@
 #include "support/truths.hpp"
 #include "support/frame_free_error.hpp"
 #include "../src/uncertainty_map.hpp"
+#include "../src/selection_spread.hpp"
 
 namespace opencv_test { namespace {
 
 using cv::microdistort::detail::DistortionModel;
 using cv::microdistort::detail::computeUncertainty;
 using cv::microdistort::detail::UNCERTAINTY_GRID_STEP;
+using cv::microdistort::detail::SelectionSpread;
 
 const Size kImageSize(320, 240);
 
@@ -301,6 +303,118 @@ TEST(Microdistort_Uncertainty, three_standard_deviations_cover_the_error)
     }
     ASSERT_GT(inside, 1000);
     EXPECT_GE(covered, 0.95 * inside) << covered << " of " << inside << " points within 3 sd";
+}
+
+/** Reference of SelectionSpread at ideal point u: the alternative's correction of the chosen
+    model's distorted position, mapped by G, less u (px). */
+double referenceSpread(const DistortionModel& chosen, const DistortionModel& alternative, const Matx33d& G, Point2d u)
+{
+    Point2d v;
+    if (!alternative.inverse(chosen.forward(u), v, 100, 1e-10))
+        return std::numeric_limits<double>::quiet_NaN();
+    return cv::norm(applyHomography(G, v) - u);
+}
+
+// The spread is what an alternative corrects differently beyond the homography that aligns it:
+// checked against an alignment by cv::findHomography on the points of the hull that SelectionSpread
+// aligns over (polygonSamples()' grid for 512 points; the aligned difference reaches 0.9 px here,
+// so other points give another homography). The alternative's COD is 25 px away, so the two frames
+// differ by 2.9 px; an alignment to first order in the homography left 1.1e-2 px, the converged
+// one 1.2e-5 px (the reference's float points).
+TEST(Microdistort_SelectionSpread, is_the_difference_beyond_the_aligning_homography)
+{
+    const Size sz(640, 480);
+    RNG rng(0x5e1);
+    const DistortionModel chosen = makeRandomModel(rng, sz, Point2d(331, 228), 3, cv::microdistort::RBF_CUBIC, Size(),
+                                                   cv::microdistort::RBF_THIN_PLATE, 2e-2);
+    DistortionModel alternative = chosen;
+    alternative.center += Point2d(25, -10);
+    for (double& w : alternative.radialWeights)
+        w *= 1.03;
+    const std::vector<Point2d> hull = { Point2d(64, 48), Point2d(576, 48), Point2d(576, 432), Point2d(64, 432) };
+    const SelectionSpread spread(chosen, std::vector<DistortionModel>(1, alternative), hull);
+    ASSERT_FALSE(spread.empty());
+
+    // The reference alignment, in coordinates about the image centre in units of its size
+    // (findHomography takes floats), over a grid of 512 px * 384 px / 512 cells.
+    const double scale = sz.width;
+    const Point2d mid(0.5 * sz.width, 0.5 * sz.height);
+    std::vector<Point2d> from, to;
+    const double step = std::sqrt(512.0 * 384.0 / 512);
+    for (double y = 48 + 0.5 * step; y < 432; y += step)
+        for (double x = 64 + 0.5 * step; x < 576; x += step)
+        {
+            Point2d v;
+            ASSERT_TRUE(alternative.inverse(chosen.forward(Point2d(x, y)), v, 100, 1e-10));
+            from.push_back((v - mid) * (1 / scale));
+            to.push_back((Point2d(x, y) - mid) * (1 / scale));
+        }
+    const Matx33d N(1 / scale, 0, -mid.x / scale, 0, 1 / scale, -mid.y / scale, 0, 0, 1);
+    const Matx33d G = N.inv() * Matx33d(cv::findHomography(from, to, 0)) * N;
+    double raw = 0;
+    for (size_t i = 0; i < from.size(); i++)
+        raw = std::max(raw, cv::norm(from[i] - to[i]) * scale);
+    ASSERT_GT(raw, 2.0) << "the frames must differ by pixels for the test to tell";
+
+    const Mat& grid = spread.grid();
+    const Rect2d box = spread.box();
+    EXPECT_LE(box.x, 0.5);   // the grid covers the image's ideal positions
+    EXPECT_GE(box.br().x, sz.width - 1.5);
+    double largest = 0, worst = 0;
+    for (int j = 0; j < grid.rows; j++)
+        for (int i = 0; i < grid.cols; i++)
+        {
+            const Point2d u(box.x + box.width * i / (grid.cols - 1), box.y + box.height * j / (grid.rows - 1));
+            const double ref = referenceSpread(chosen, alternative, G, u);
+            ASSERT_TRUE(std::isfinite(ref));
+            largest = std::max(largest, ref);
+            worst = std::max(worst, std::abs(grid.at<double>(j, i) - ref));
+            EXPECT_NEAR(grid.at<double>(j, i), spread.at(u), 1e-12);   // exact at the nodes
+        }
+    EXPECT_GT(largest, 0.02);
+    EXPECT_LT(worst, 1e-3) << "largest spread " << largest;
+    // Beyond the grid, the nearest edge's value.
+    EXPECT_EQ(spread.at(box.tl()), spread.at(box.tl() - Point2d(100, 50)));
+    EXPECT_EQ(0.0, SelectionSpread().at(Point2d(10, 10)));
+}
+
+// On a Brown-Conrady view at a 160 px pitch, 2 radii are chosen in about half of the seeds, and 3
+// score within 1 % of them with less error: the weights' covariance alone left up to 9 % of the
+// points inside the hull beyond 3 standard deviations in a seed. The choice's spread covers them.
+TEST(Microdistort_Uncertainty, three_standard_deviations_cover_the_choice_between_radii)
+{
+    const Size sz(2448, 2048);
+    const Ptr<DistortionTruth> truth = makeBrownConradyTruth(sz);
+    double worst = 1;
+    int withAlternatives = 0;
+    for (int seed = 0; seed < 8; seed++)
+    {
+        RNG rng(0x5eed + 977 * seed);
+        const SyntheticView v = makeGridView(*truth, sz, 160, 0.05, rng);
+        Ptr<cv::microdistort::GenericDistortion> model = cv::microdistort::GenericDistortion::create();
+        model->fit(v.objectPoints2d, v.imagePoints, sz);
+        withAlternatives += model->getFitReport().find("Alternatives that cross-validation scores") != std::string::npos;
+        const DenseTestPoints pts = makeDenseTestPoints(*truth, sz, v.imagePoints, 32);
+        const UncertaintyCoverage c = uncertaintyCoverage(model, pts, frameFreeError(model, pts).homography, sz);
+        ASSERT_GT(c.inside, 500);
+        worst = std::min(worst, (double)c.coveredInside / c.inside);
+
+        if (seed == 0)
+        {
+            // The spread is part of the model file.
+            Ptr<cv::microdistort::GenericDistortion> loaded = cv::microdistort::GenericDistortion::create();
+            FileStorage out(".yml", FileStorage::WRITE | FileStorage::MEMORY);
+            model->write(out);
+            FileStorage in(out.releaseAndGetString(), FileStorage::READ | FileStorage::MEMORY);
+            loaded->read(in.root());
+            Mat a, b;
+            model->computeUncertaintyMap(Size(306, 256), a);
+            loaded->computeUncertaintyMap(Size(306, 256), b);
+            EXPECT_EQ(0.0, cvtest::norm(a, b, NORM_INF));
+        }
+    }
+    EXPECT_GE(withAlternatives, 4);
+    EXPECT_GE(worst, 0.95) << "least share over seeds of the points within 3 sd";
 }
 
 }} // namespace

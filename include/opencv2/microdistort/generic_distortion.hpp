@@ -67,8 +67,8 @@ remap(distorted, corrected, map1, map2, INTER_LINEAR);
 @endcode
 
 A fitted model is saved with Algorithm::save() or Algorithm::write() and loaded with load() or
-read() (YAML, JSON or XML; the file carries a format version, and a file of another version is
-refused). Saving a model neither fitted nor loaded, or to a file that cannot be opened, throws
+read() (YAML, JSON or XML; the file carries a format version: older versions are read, a newer one
+is refused). Saving a model neither fitted nor loaded, or to a file that cannot be opened, throws
 cv::Exception. The const methods are
 thread-safe. On a model neither fitted nor loaded, the corrections, the maps, getOptimalNewProjection(),
 computeUncertaintyMap(), computeRadialProfile(), getCenter(), getHomography(), getNodeResiduals(),
@@ -159,7 +159,7 @@ public:
     @return the loaded model, never empty.
     @throws cv::Exception when the file cannot be opened or parsed, it has no node objname, the node
     is not a GenericDistortion or holds no fitted model (an unfitted model is never saved), its
-    format version is not this module's, a key is missing or malformed, a parameter is out of its
+    format version is newer than this module's, a key is missing or malformed, a parameter is out of its
     range (as create() checks them), or the model is inconsistent (counts that differ, a non-finite
     number, an image side above 32768 px). No other exception type escapes.
     @sa Algorithm::save
@@ -304,10 +304,12 @@ public:
     */
     CV_WRAP virtual Mat getPlaneProjection(int view, double pixelsPerUnit = 0, Size newSize = Size()) const = 0;
 
-    /** @brief Per-pixel standard deviation (px) of the correction, propagated from the fit: from the
-    covariance of the model's weights and from the centre of distortion's (getCenterStdDev()). It
-    describes the noise of the fit, not a model that cannot follow the lens, and leaves out what a
-    homography of the corrected image would absorb. Large values mark where the model extrapolates
+    /** @brief Per-pixel standard deviation (px) of the correction, from the fit: the covariance of the
+    model's weights and the centre of distortion's (getCenterStdDev()) propagated through it, and
+    how far the candidate models that the fit's cross-validation scored as well as the chosen one
+    correct differently from it (the report's "Alternatives" line names them; a model file of
+    format 6 or older has none). It leaves out what a homography of the corrected image would
+    absorb, and a lens that no candidate can follow. Large values mark where the model extrapolates
     (outside the convex hull of the nodes).
     @param size size of the output map.
     @param stddev output CV_32FC1 map.
