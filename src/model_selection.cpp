@@ -245,7 +245,10 @@ private:
         // The regulariser keeps a rich lattice well-posed, but never more unknowns than residuals.
         if (numResiduals(views_) - (nLinear + 8 * (int)views_.size() + 2) >= kMinResidualDof)
             return false;
-        log_ += describe(cfg) + ": skipped (too few nodes)\n";
+        // Stages screen the same sizes again: the log names a skipped one once.
+        const std::string line = describe(cfg) + ": skipped (too few nodes)\n";
+        if (log_.find(line) == std::string::npos)
+            log_ += line;
         return true;
     }
 

@@ -220,6 +220,22 @@ TEST(Microdistort_GenericDistortion, fit_rejects_bad_input)
     EXPECT_TRUE(m->empty());
 }
 
+/** The lines of a fit report that name a candidate (scored or skipped), each of which must appear
+    once; their number. */
+int expectCandidatesListedOnce(const std::string& report)
+{
+    std::istringstream lines(report);
+    std::set<std::string> seen;
+    int listed = 0;
+    for (std::string line; std::getline(lines, line);)
+        if (line.find("cv error") != std::string::npos || line.find("skipped") != std::string::npos)
+        {
+            listed++;
+            EXPECT_TRUE(seen.insert(line).second) << "listed twice: " << line;
+        }
+    return listed;
+}
+
 TEST(Microdistort_GenericDistortion, report_lists_each_scored_candidate_once)
 {
     // A strong barrel on a 64 px grid: the selection takes 2 radii and screens the counts around
@@ -231,16 +247,21 @@ TEST(Microdistort_GenericDistortion, report_lists_each_scored_candidate_once)
     m->fit(view.objectPoints, view.imagePoints, size);
     const std::string report = m->getFitReport();
     ASSERT_EQ(2, m->getNumControlRadii()) << report;
-    std::istringstream lines(report);
-    std::set<std::string> seen;
-    int scored = 0;
-    for (std::string line; std::getline(lines, line);)
-        if (line.find("cv error") != std::string::npos)
-        {
-            scored++;
-            EXPECT_TRUE(seen.insert(line).second) << "listed twice: " << line;
-        }
-    EXPECT_GT(scored, 10) << report;
+    EXPECT_GT(expectCandidatesListedOnce(report), 10) << report;
+}
+
+TEST(Microdistort_GenericDistortion, report_lists_a_skipped_lattice_once)
+{
+    // Bumps on a 64 px grid: the finest lattice has too few nodes, at the lattice stage and when
+    // the sizes are screened again at the refined parameters.
+    const Size size(1280, 1024);
+    RNG rng(7);
+    const SyntheticView view = makeGridView(*makeTruth(TRUTH_RADIAL_BUMPS, size), size, 64, 0.02, rng);
+    Ptr<GenericDistortion> m = GenericDistortion::create();
+    m->fit(view.objectPoints, view.imagePoints, size);
+    const std::string report = m->getFitReport();
+    ASSERT_NE(std::string::npos, report.find("skipped (too few nodes)")) << report;
+    expectCandidatesListedOnce(report);
 }
 
 TEST(Microdistort_GenericDistortion, report_flags_a_misdetected_node)
