@@ -40,6 +40,7 @@ protected:
         return dic::summarizeStrain(dic::computeStrain(f.positions, f.displacements, options.strainRadius)).worst;
     }
 
+    //! Worst strain of DIC on both images resampled through map, the subsets reaching outside the source dropped.
     double strainThroughMap(const Mat& map, int interpolation) const
     {
         return strainOf(dic::measureThroughMap(reference, current, map, interpolation, shift, options));
