@@ -8,6 +8,7 @@
 #include "center_variance.hpp"
 #include "homography.hpp"
 #include "polygon_samples.hpp"
+#include "dense_products.hpp"
 
 namespace cv {
 namespace microdistort {
@@ -31,33 +32,66 @@ Mat covarianceFactor(const Mat& cov)
     return F;
 }
 
-/** The correction's first-order change at ideal point u for each covariance factor f_k (rows of
-    F): J^-1 B f_k into (gx[k], gy[k]); false where J is singular. Leaves J^-1 in Ji and the basis
-    at u in bx, by (scratch of length P). */
-bool factorFields(const DistortionModel& model, const Mat& F, Point2d u, double* bx, double* by, Matx22d& Ji,
-                  double* gx, double* gy)
+/** The covariance factors' fields at a block of ideal points, computed as matrix products (the
+    per-point dot products with every factor were most of the map's cost). */
+struct FieldBlock
 {
-    Matx22d J;
-    model.forward(u, J);
-    const double det = J(0, 0) * J(1, 1) - J(0, 1) * J(1, 0);
-    if (det == 0)
-        return false;
-    Ji = Matx22d(J(1, 1) / det, -J(0, 1) / det, -J(1, 0) / det, J(0, 0) / det);
-    model.basis(u, bx, by);
-    for (int k = 0; k < F.rows; k++)
+    Eigen::MatrixXd Bx, By;      // P x n: the basis at point i in column i
+    Eigen::MatrixXd Gx, Gy;      // n x r: J^-1 B f_k at point i in row i (0 where J is singular)
+    Eigen::MatrixXd Hx, Hy;      // n x 8: the infinitesimal homographies at point i (0 likewise)
+    std::vector<Matx22d> Ji;     // J^-1 per point
+    std::vector<uchar> ok;       // J invertible
+
+    /** The fields of the factors Ft (P x r, one per column) at the n points u; the homography rows
+        at them, normalised as the model normalises. */
+    void compute(const DistortionModel& model, const Eigen::MatrixXd& Ft, const Point2d* u, int n)
     {
-        const double* f = F.ptr<double>(k);
-        double a = 0, c = 0;
-        for (int i = 0; i < F.cols; i++)
+        const int P = std::max(model.numLinear(), 1), r = (int)Ft.cols();
+        Bx.setZero(P, n);
+        By.setZero(P, n);
+        Hx.setZero(n, 8);
+        Hy.setZero(n, 8);
+        Ji.assign(n, Matx22d());
+        ok.assign(n, 0);
+        Eigen::VectorXd j00(n), j01(n), j10(n), j11(n);
+        for (int i = 0; i < n; i++)
         {
-            a += f[i] * bx[i];
-            c += f[i] * by[i];
+            Matx22d J;
+            model.forward(u[i], J);
+            const double det = J(0, 0) * J(1, 1) - J(0, 1) * J(1, 0);
+            j00[i] = j01[i] = j10[i] = j11[i] = 0;
+            if (det == 0)
+                continue;
+            ok[i] = 1;
+            Ji[i] = Matx22d(J(1, 1) / det, -J(0, 1) / det, -J(1, 0) / det, J(0, 0) / det);
+            j00[i] = Ji[i](0, 0);
+            j01[i] = Ji[i](0, 1);
+            j10[i] = Ji[i](1, 0);
+            j11[i] = Ji[i](1, 1);
+            if (model.numLinear() > 0)
+                model.basis(u[i], Bx.col(i).data(), By.col(i).data());
+            double hx[8], hy[8];
+            homographyRows((u[i] - model.origin) * (1.0 / model.scale), hx, hy);
+            for (int a = 0; a < 8; a++)
+            {
+                Hx(i, a) = hx[a];
+                Hy(i, a) = hy[a];
+            }
         }
-        gx[k] = Ji(0, 0) * a + Ji(0, 1) * c;
-        gy[k] = Ji(1, 0) * a + Ji(1, 1) * c;
+        if (r == 0)
+        {
+            Gx.setZero(n, 0);
+            Gy.setZero(n, 0);
+            return;
+        }
+        const Eigen::MatrixXd Ax = product(Bx, Ft, true), Ay = product(By, Ft, true);
+        Gx = j00.asDiagonal() * Ax + j01.asDiagonal() * Ay;
+        Gy = j10.asDiagonal() * Ax + j11.asDiagonal() * Ay;
     }
-    return true;
-}
+};
+
+// Points per block: the blocks' matrices stay within a few MB per thread for the largest models.
+const int kBlockPoints = 256;
 
 /** The weights' share of the variance, modulo the ideal frame's gauge: the fields of the covariance
     factors less their least-squares homography over sample points of the map. The correction is
@@ -68,64 +102,55 @@ bool factorFields(const DistortionModel& model, const Mat& F, Point2d u, double*
 class WeightVariance
 {
 public:
-    WeightVariance(const DistortionModel& model, const Mat& F, const std::vector<Point2d>& samples)
-        : model_(model), F_(F), C_(8, std::max(F.rows, 1), CV_64F, Scalar(0))
+    /** @param Ft the covariance factors, one per column (P x r). */
+    WeightVariance(const DistortionModel& model, const Eigen::MatrixXd& Ft, const std::vector<Point2d>& samples)
+        : model_(model), Ft_(Ft), C_(Eigen::MatrixXd::Zero(8, Ft.cols()))
     {
-        const int r = F.rows, P = std::max(model.numLinear(), 1);
-        if (r == 0)
+        if (Ft.cols() == 0)
             return;
-        Mat HtH(8, 8, CV_64F, Scalar(0)), HtG(8, r, CV_64F, Scalar(0));
-        std::vector<double> b(2 * (size_t)P), g(2 * (size_t)r);
-        for (const Point2d& u : samples)
+        Eigen::MatrixXd HtH = Eigen::MatrixXd::Zero(8, 8), HtG = Eigen::MatrixXd::Zero(8, Ft.cols());
+        FieldBlock b;
+        for (size_t i0 = 0; i0 < samples.size(); i0 += kBlockPoints)
         {
-            Matx22d Ji;
-            if (!factorFields(model, F, u, b.data(), b.data() + P, Ji, g.data(), g.data() + r))
-                continue;
-            double hx[8], hy[8];
-            homographyRows(normalised(u), hx, hy);
-            for (int a = 0; a < 8; a++)
-            {
-                for (int c = 0; c < 8; c++)
-                    HtH.at<double>(a, c) += hx[a] * hx[c] + hy[a] * hy[c];
-                double* row = HtG.ptr<double>(a);
-                for (int k = 0; k < r; k++)
-                    row[k] += hx[a] * g[k] + hy[a] * g[r + k];
-            }
+            const int n = (int)std::min(samples.size() - i0, (size_t)kBlockPoints);
+            b.compute(model, Ft, &samples[i0], n);
+            HtH += b.Hx.transpose() * b.Hx + b.Hy.transpose() * b.Hy;
+            HtG += b.Hx.transpose() * b.Gx + b.Hy.transpose() * b.Gy;
         }
         // Rank-revealing: the samples may cover a narrow part of the frame.
-        solve(HtH, HtG, C_, DECOMP_SVD);
+        Mat hth(8, 8, CV_64F), htg(8, (int)HtG.cols(), CV_64F), c;
+        for (int a = 0; a < 8; a++)
+        {
+            for (int k = 0; k < 8; k++)
+                hth.at<double>(a, k) = HtH(a, k);
+            for (int k = 0; k < htg.cols; k++)
+                htg.at<double>(a, k) = HtG(a, k);
+        }
+        solve(hth, htg, c, DECOMP_SVD);
+        for (int a = 0; a < 8; a++)
+            for (int k = 0; k < htg.cols; k++)
+                C_(a, k) = c.at<double>(a, k);
     }
 
-    /** Variance (px^2, x and y summed) at ideal point u, NaN where J is singular; leaves J^-1 in
-        Ji and the basis at u in bx, by, and uses g (2 r) as scratch. */
-    double at(Point2d u, double* bx, double* by, Matx22d& Ji, double* g) const
+    /** Variances (px^2, x and y summed) at the n ideal points u into var, NaN where J is singular;
+        leaves the fields, J^-1 and the basis of the points in b. */
+    void at(const Point2d* u, int n, double* var, FieldBlock& b) const
     {
-        const int r = F_.rows;
-        if (!factorFields(model_, F_, u, bx, by, Ji, g, g + r))
-            return std::numeric_limits<double>::quiet_NaN();
-        double hx[8], hy[8];
-        homographyRows(normalised(u), hx, hy);
-        double var = 0;
-        for (int k = 0; k < r; k++)
+        b.compute(model_, Ft_, u, n);
+        if (Ft_.cols() > 0)
         {
-            double px = g[k], py = g[r + k];
-            for (int a = 0; a < 8; a++)
-            {
-                const double c = C_.at<double>(a, k);
-                px -= hx[a] * c;
-                py -= hy[a] * c;
-            }
-            var += px * px + py * py;
+            b.Gx -= b.Hx * C_;
+            b.Gy -= b.Hy * C_;
         }
-        return var;
+        for (int i = 0; i < n; i++)
+            var[i] = b.ok[i] ? b.Gx.row(i).squaredNorm() + b.Gy.row(i).squaredNorm()
+                             : std::numeric_limits<double>::quiet_NaN();
     }
 
 private:
-    Point2d normalised(Point2d u) const { return (u - model_.origin) * (1.0 / model_.scale); }
-
     const DistortionModel& model_;
-    const Mat& F_;
-    Mat C_;   // 8 x r: each factor's field's homography
+    const Eigen::MatrixXd& Ft_;
+    Eigen::MatrixXd C_;   // 8 x r: each factor's field's homography
 };
 
 /** Ideal points of every step-th grid node in each direction, step chosen for at most about
@@ -187,6 +212,9 @@ void computeUncertainty(const DistortionModel& model, Size size, const Matx33d& 
     CV_CheckEQ(cov.cols, model.numLinear(), "microdistort: the covariance must be square");
 
     const Mat F = covarianceFactor(cov);
+    Eigen::MatrixXd Ft(F.cols, F.rows);
+    for (int k = 0; k < F.rows; k++)
+        Ft.col(k) = Eigen::Map<const Eigen::VectorXd>(F.ptr<double>(k), F.cols);
     const std::vector<int> gx = gridNodes(size.width, UNCERTAINTY_GRID_STEP);
     const std::vector<int> gy = gridNodes(size.height, UNCERTAINTY_GRID_STEP);
     const int nx = (int)gx.size(), ny = (int)gy.size();
@@ -197,26 +225,41 @@ void computeUncertainty(const DistortionModel& model, Size size, const Matx33d& 
     if (samples.size() < 16)
         samples = samplePoints(gx, gy, Pinv, 2048);
     const CenterVariance center(model, centerStdDev, samples);
-    const WeightVariance weights(model, F, samples);
-    Mat nodes(ny, nx, CV_64FC1);
+    const WeightVariance weights(model, Ft, samples);
+    Mat nodes(ny, nx, CV_64FC1, Scalar(std::numeric_limits<double>::quiet_NaN()));
     parallel_for_(Range(0, ny), [&](const Range& rows) {
-        std::vector<double> b(2 * (size_t)P), g(2 * (size_t)std::max(F.rows, 1));
+        FieldBlock b;
+        std::vector<Point2d> u;
+        std::vector<int> at;
+        std::vector<double> var(kBlockPoints);
         for (int j = rows.start; j < rows.end; j++)
         {
             double* out = nodes.ptr<double>(j);
+            u.clear();
+            at.clear();
             for (int i = 0; i < nx; i++)
             {
-                Point2d u;
-                Matx22d Ji;
-                double var = std::numeric_limits<double>::quiet_NaN();
-                if (outputToIdeal(Pinv, gx[i], gy[j], u))
-                    var = weights.at(u, b.data(), b.data() + P, Ji, g.data());
-                if (std::isfinite(var))
+                Point2d p;
+                if (outputToIdeal(Pinv, gx[i], gy[j], p))
                 {
-                    const double s = spread.at(u);
-                    var += center.at(u, Ji, b.data(), b.data() + P) + s * s;
+                    u.push_back(p);
+                    at.push_back(i);
                 }
-                out[i] = std::sqrt(var);
+            }
+            for (size_t i0 = 0; i0 < u.size(); i0 += kBlockPoints)
+            {
+                const int n = (int)std::min(u.size() - i0, (size_t)kBlockPoints);
+                weights.at(&u[i0], n, var.data(), b);
+                for (int i = 0; i < n; i++)
+                {
+                    double v = var[i];
+                    if (std::isfinite(v))
+                    {
+                        const double s = spread.at(u[i0 + i]);
+                        v += center.at(u[i0 + i], b.Ji[i], b.Bx.col(i).data(), b.By.col(i).data()) + s * s;
+                    }
+                    out[at[i0 + i]] = std::sqrt(v);
+                }
             }
         }
     }, nx * (double)ny * P / 65536.0);
