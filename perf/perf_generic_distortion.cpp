@@ -9,7 +9,8 @@ namespace opencv_test { namespace {
 
 using namespace perf_models;
 
-// The map tests are in perf_maps.cpp, the point tests in perf_points.cpp.
+// The map tests are in perf_maps.cpp, the point tests in perf_points.cpp; here the fit and the
+// uncertainty map.
 
 PERF_TEST(Microdistort_Fit, nodes500_fixed_model)
 {
@@ -35,6 +36,22 @@ PERF_TEST_P(Microdistort_FitAutomatic, nodes, testing::Values(Size(25, 20), Size
 
     declare.time(60);
     TEST_CYCLE() model->fit(g.target, g.image, size);
+
+    SANITY_CHECK_NOTHING();
+}
+
+// The uncertainty map of the automatic fit of 5 000 nodes of the same field (a lattice model), at
+// the image size.
+PERF_TEST(Microdistort_UncertaintyMap, automatic_fit_5000_nodes)
+{
+    const Size size(2448, 2048);
+    const SyntheticGrid g = makeSyntheticGrid(size, 80, 63, true);
+    Ptr<GenericDistortion> model = GenericDistortion::create();
+    model->fit(g.target, g.image, size);
+    Mat sd(size, CV_32FC1);
+    declare.out(sd).time(60);
+
+    TEST_CYCLE() model->computeUncertaintyMap(size, sd);
 
     SANITY_CHECK_NOTHING();
 }
