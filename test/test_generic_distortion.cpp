@@ -236,15 +236,22 @@ int expectCandidatesListedOnce(const std::string& report)
     return listed;
 }
 
-TEST(Microdistort_GenericDistortion, report_lists_each_scored_candidate_once)
+/** The automatic fit of `kind` at 1280 x 1024 on a 64 px grid (sigma 0.02 px). */
+Ptr<GenericDistortion> fitOnCoarseGrid(TruthKind kind)
 {
-    // A strong barrel on a 64 px grid: the selection takes 2 radii and screens the counts around
-    // them, where "none" is both the list's front and the count below.
     const Size size(1280, 1024);
     RNG rng(7);
-    const SyntheticView view = makeGridView(*makeTruth(TRUTH_STRONG_BARREL, size), size, 64, 0.02, rng);
+    const SyntheticView view = makeGridView(*makeTruth(kind, size), size, 64, 0.02, rng);
     Ptr<GenericDistortion> m = GenericDistortion::create();
     m->fit(view.objectPoints, view.imagePoints, size);
+    return m;
+}
+
+TEST(Microdistort_GenericDistortion, report_lists_each_scored_candidate_once)
+{
+    // A strong barrel: the selection takes 2 radii and screens the counts around them, where
+    // "none" is both the list's front and the count below.
+    const Ptr<GenericDistortion> m = fitOnCoarseGrid(TRUTH_STRONG_BARREL);
     const std::string report = m->getFitReport();
     ASSERT_EQ(2, m->getNumControlRadii()) << report;
     EXPECT_GT(expectCandidatesListedOnce(report), 10) << report;
@@ -252,14 +259,9 @@ TEST(Microdistort_GenericDistortion, report_lists_each_scored_candidate_once)
 
 TEST(Microdistort_GenericDistortion, report_lists_a_skipped_lattice_once)
 {
-    // Bumps on a 64 px grid: the finest lattice has too few nodes, at the lattice stage and when
-    // the sizes are screened again at the refined parameters.
-    const Size size(1280, 1024);
-    RNG rng(7);
-    const SyntheticView view = makeGridView(*makeTruth(TRUTH_RADIAL_BUMPS, size), size, 64, 0.02, rng);
-    Ptr<GenericDistortion> m = GenericDistortion::create();
-    m->fit(view.objectPoints, view.imagePoints, size);
-    const std::string report = m->getFitReport();
+    // Bumps: the finest lattice has too few nodes, at the lattice stage and when the sizes are
+    // screened again at the refined parameters.
+    const std::string report = fitOnCoarseGrid(TRUTH_RADIAL_BUMPS)->getFitReport();
     ASSERT_NE(std::string::npos, report.find("skipped (too few nodes)")) << report;
     expectCandidatesListedOnce(report);
 }
