@@ -423,9 +423,10 @@ std::vector<Point2d> nodeHull(const std::vector<Point2d>& points)
     return std::vector<Point2d>(hull.begin(), hull.end());
 }
 
-/** The spread between pass's model and its alternatives, each built on pass's nodes at its own
-    parameters from the selection (no refinement: they were refined or screened there, and a
-    difference of their fields, not of their convergence, is what the spread is for). */
+/** The spread between pass's model and its lens-like alternatives, each built on pass's nodes at
+    its own parameters from the selection (no refinement: they were refined or screened there, and a
+    difference of their fields, not of their convergence, is what the spread is for). A screened
+    alternative was not checked for folds there. */
 SelectionSpread selectionSpread(const FitPass& pass, const DistortionModel& base, const GenericDistortion::Params& params,
                                 const std::vector<Point2d>& hull)
 {
@@ -434,7 +435,9 @@ SelectionSpread selectionSpread(const FitPass& pass, const DistortionModel& base
     {
         const VarProProblem problem(*pass.views, base, a.config, a.start, params.estimateCenter, pass.prior);
         LinearSystem scratch;
-        models.push_back(problem.modelAt(a.theta, problem.buildSystem(a.theta, scratch), a.config.smoothing));
+        const DistortionModel m = problem.modelAt(a.theta, problem.buildSystem(a.theta, scratch), a.config.smoothing);
+        if (isLensLike(m, problem.idealNodes(a.theta)))
+            models.push_back(m);
     }
     return SelectionSpread(pass.state.model, models, hull);
 }
@@ -444,14 +447,20 @@ std::string alternativesLine(const FitPass& pass, const ModelState& state)
 {
     if (pass.alternatives.empty())
         return std::string();
-    std::string line = cv::format("Alternatives that cross-validation scores within %.0f %% of the choice:",
-                                  100 * kIndistinguishable);
+    std::string line = cv::format("Alternatives that cross-validation scores within %.0f %% of the choice's %.5f px:",
+                                  100 * kIndistinguishable, pass.chosen.cvError);
     for (size_t k = 0; k < pass.alternatives.size(); k++)
         line += cv::format("%s %s (%.5f px)", k ? ";" : "", describeStructure(pass.alternatives[k].config).c_str(),
                            pass.alternatives[k].cvError);
-    const double atNodes = state.selectionSpread.maxAt(pass.problem->idealNodes(pass.theta));
-    return line + cv::format(". Their corrections differ from the chosen one by up to %.4f px at the nodes, "
-                             "beyond a homography; computeUncertaintyMap() includes this spread\n", atNodes);
+    std::vector<double> atNodes;
+    for (const Point2d& u : pass.problem->idealNodes(pass.theta))
+        atNodes.push_back(state.selectionSpread.at(u));
+    std::sort(atNodes.begin(), atNodes.end());
+    const double median = atNodes.empty() ? 0 : atNodes[atNodes.size() / 2];
+    const double p95 = atNodes.empty() ? 0 : atNodes[atNodes.size() * 95 / 100];
+    return line + cv::format(". Beyond a homography their corrections differ from the chosen one by %.4f px at the "
+                             "median node and by at most %.4f px at 95 %% of the nodes; computeUncertaintyMap() "
+                             "includes this spread\n", median, p95);
 }
 
 /** The views without the nodes marked in `outlier` (all views' nodes in order). */

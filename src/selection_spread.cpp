@@ -172,12 +172,4 @@ double SelectionSpread::at(Point2d u) const
     return top + ty * (bottom - top);
 }
 
-double SelectionSpread::maxAt(const std::vector<Point2d>& points) const
-{
-    double m = 0;
-    for (const Point2d& p : points)
-        m = std::max(m, at(p));
-    return m;
-}
-
 }}} // namespace cv::microdistort::detail

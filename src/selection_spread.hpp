@@ -41,8 +41,6 @@ public:
     bool empty() const { return grid_.empty(); }
     /** Spread (px) at ideal point u; 0 when empty, NaN at a point that is not finite. */
     double at(Point2d u) const;
-    /** Largest spread at the points (px), 0 when there are none. */
-    double maxAt(const std::vector<Point2d>& points) const;
 
     const Mat& grid() const { return grid_; }
     const Rect2d& box() const { return box_; }
