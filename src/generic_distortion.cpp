@@ -61,6 +61,10 @@ void checkCriteria(const TermCriteria& c, const char* name, int minCount, int ma
         CV_Error_(Error::StsOutOfRange, ("%s.epsilon must be in [%g, 1] (got %g)", name, minEps, c.epsilon));
 }
 
+// A lattice centre per 8 px of the largest image is finer than any fit determines; the bound also
+// keeps the lattice's 2 x area weights within int.
+const int kMaxLatticeSide = kMaxImageSide / 8;
+
 void checkParams(const GenericDistortion::Params& p)
 {
     CV_CheckGE(p.radialKernel, (int)RBF_THIN_PLATE, "unknown radialKernel");
@@ -68,6 +72,11 @@ void checkParams(const GenericDistortion::Params& p)
     CV_CheckGE(p.asymmetricKernel, (int)RBF_AUTOMATIC, "unknown asymmetricKernel");
     CV_CheckLE(p.asymmetricKernel, (int)RBF_INVERSE_MULTIQUADRIC, "unknown asymmetricKernel");
     CV_CheckGE(p.numControlRadii, -1, "numControlRadii must be -1 (none), 0 (automatic) or positive");
+    // The sides first: area() of a side near INT_MIN or INT_MAX overflows.
+    CV_CheckGE(p.controlLattice.width, 0, "controlLattice must not have a negative side");
+    CV_CheckGE(p.controlLattice.height, 0, "controlLattice must not have a negative side");
+    CV_CheckLE(p.controlLattice.width, kMaxLatticeSide, "controlLattice has at most 4096 columns");
+    CV_CheckLE(p.controlLattice.height, kMaxLatticeSide, "controlLattice has at most 4096 rows");
     if (p.controlLattice.area() > 0)
     {
         CV_CheckGE(p.controlLattice.width, 2, "controlLattice needs at least 2 columns");

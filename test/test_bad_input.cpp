@@ -180,6 +180,13 @@ std::vector<Case> catalogue()
         {"create: unknown asymmetricKernel", [] { createWith([](GenericDistortion::Params& p) { p.asymmetricKernel = -2; }); }, "unknown asymmetricKernel"},
         {"create: numControlRadii -2", [] { createWith([](GenericDistortion::Params& p) { p.numControlRadii = -2; }); }, "numControlRadii must be"},
         {"create: a lattice of one column", [] { createWith([](GenericDistortion::Params& p) { p.controlLattice = Size(1, 5); }); }, "at least 2 columns"},
+        // Sides whose product overflows int (found by the fuzzer in a model file's params).
+        {"create: a lattice with a side of INT_MIN", [] { createWith([](GenericDistortion::Params& p) { p.controlLattice = Size(INT_MIN, 2); }); },
+         "must not have a negative side"},
+        {"create: a lattice with a negative side", [] { createWith([](GenericDistortion::Params& p) { p.controlLattice = Size(4, -3); }); },
+         "must not have a negative side"},
+        {"create: a lattice of INT_MAX rows", [] { createWith([](GenericDistortion::Params& p) { p.controlLattice = Size(3, INT_MAX); }); },
+         "at most 4096 rows"},
         {"create: polynomialDegree 1", [] { createWith([](GenericDistortion::Params& p) { p.controlLattice = Size(); p.polynomialDegree = 1; }); },
          "polynomialDegree 1 is the homography's"},
         {"create: polynomialDegree 11", [] { createWith([](GenericDistortion::Params& p) { p.polynomialDegree = 11; }); }, "at most 10"},

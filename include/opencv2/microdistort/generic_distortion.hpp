@@ -99,7 +99,7 @@ public:
         fix it when the correction's derivatives matter, as for strain by image correlation
         (@ref microdistort_formulation). */
         CV_PROP_RW int asymmetricKernel;
-        /** Control-point lattice of the asymmetric RBF field (columns x rows, each at least 2);
+        /** Control-point lattice of the asymmetric RBF field (columns x rows, each 2 to 4096);
         Size() = chosen by fit() (default), "no lattice" included. */
         CV_PROP_RW Size controlLattice;
         /** Degree of the global polynomial field that may stand in for the lattice: -1 = fit()
@@ -147,7 +147,7 @@ public:
     @param params fitting parameters; the defaults choose every knob from the data.
     @return the new model; fit() or read() makes it usable.
     @throws cv::Exception when a parameter is out of its range (an unknown kernel, a lattice under
-    2 x 2, a polynomial degree outside -1..10 or equal to 1, a polynomial field with a lattice or
+    2 x 2 or with a side that is negative or above 4096, a polynomial degree outside -1..10 or equal to 1, a polynomial field with a lattice or
     without the asymmetric part, a non-finite smoothing or fixedCenter, numCentralNodes under 4,
     cvFolds 1 or above 50, criteria or inverseCriteria outside the ranges their fields state).
     */
