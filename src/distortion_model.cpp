@@ -228,23 +228,37 @@ bool DistortionModel::inverse(Point2d d, Point2d& u, int maxIter, double tol) co
     return false;
 }
 
-double DistortionModel::minJacobianDeterminant(int samplesPerSide) const
+bool DistortionModel::borderIdealBox(Rect2d& box, int samplesPerSide) const
 {
-    CV_CheckGE(samplesPerSide, 2, "the grid needs both image borders");
+    CV_CheckGE(samplesPerSide, 2, "the border needs both corners");
     const int n = samplesPerSide;
     const Point2d last(imageSize.width - 1.0, imageSize.height - 1.0);
-    // The undistorted positions of the image lie within those of its border.
     Point2d lo(0, 0), hi = last;
+    bool all = true;
     for (int i = 0; i < n; i++)
         for (int j = 0; j < n; j += (i == 0 || i == n - 1) ? 1 : n - 1)
         {
-            const Point2d d(last.x * i / (n - 1), last.y * j / (n - 1));
             Point2d u;
-            if (!inverse(d, u, 50, 1e-6))
-                return -std::numeric_limits<double>::infinity();
+            if (!inverse(Point2d(last.x * i / (n - 1), last.y * j / (n - 1)), u, 50, 1e-6))
+            {
+                all = false;
+                continue;
+            }
             lo = Point2d(std::min(lo.x, u.x), std::min(lo.y, u.y));
             hi = Point2d(std::max(hi.x, u.x), std::max(hi.y, u.y));
         }
+    box = Rect2d(lo, hi);
+    return all;
+}
+
+double DistortionModel::minJacobianDeterminant(int samplesPerSide) const
+{
+    // The undistorted positions of the image lie within those of its border.
+    Rect2d box;
+    if (!borderIdealBox(box, samplesPerSide))
+        return -std::numeric_limits<double>::infinity();
+    const int n = samplesPerSide;
+    const Point2d lo = box.tl(), hi = box.br();
     double minDet = std::numeric_limits<double>::infinity();
     for (int j = 0; j < n; j++)
         for (int i = 0; i < n; i++)

@@ -106,6 +106,9 @@ struct CV_EXPORTS DistortionModel
         each image border); -inf when one of those has no inverse. A lens keeps it near 1; at 0 the
         model folds, and part of the image has no undistorted position. */
     double minJacobianDeterminant(int samplesPerSide = 17) const;
+    /** Bounding box of the image (px) and of the undistorted positions of samplesPerSide points on
+        each image border, the points with an inverse; false when one of them has none. */
+    bool borderIdealBox(Rect2d& box, int samplesPerSide = 17) const;
     /** Smallest det(dD/du) at the ideal-frame points u (px); +inf when there are none. */
     double minJacobianDeterminant(const std::vector<Point2d>& u) const;
 

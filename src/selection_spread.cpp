@@ -95,25 +95,6 @@ private:
     Matx33d G_ = Matx33d::eye();   // normalised alternative -> chosen corrections
 };
 
-/** Bounding box (px) of the ideal positions of the image border under `model`, and of the image
-    itself: the frame an uncertainty map of the image covers. */
-Rect2d idealBox(const DistortionModel& model)
-{
-    const int n = 17;
-    const Point2d last(model.imageSize.width - 1.0, model.imageSize.height - 1.0);
-    Point2d lo(0, 0), hi = last;
-    for (int i = 0; i < n; i++)
-        for (int j = 0; j < n; j += (i == 0 || i == n - 1) ? 1 : n - 1)
-        {
-            Point2d u;
-            if (!model.inverse(Point2d(last.x * i / (n - 1), last.y * j / (n - 1)), u, 50, 1e-6))
-                continue;
-            lo = Point2d(std::min(lo.x, u.x), std::min(lo.y, u.y));
-            hi = Point2d(std::max(hi.x, u.x), std::max(hi.y, u.y));
-        }
-    return Rect2d(lo, hi);
-}
-
 } // namespace
 
 SelectionSpread::SelectionSpread(const DistortionModel& chosen, const std::vector<DistortionModel>& alternatives,
@@ -121,7 +102,8 @@ SelectionSpread::SelectionSpread(const DistortionModel& chosen, const std::vecto
 {
     if (alternatives.empty())
         return;
-    box_ = idealBox(chosen);
+    // The frame an uncertainty map of the image covers; a border point without an inverse says nothing of it.
+    chosen.borderIdealBox(box_);
     const double step = std::max(box_.width, box_.height) / (kNodesPerSide - 1);
     const int cols = std::max(2, cvCeil(box_.width / step) + 1), rows = std::max(2, cvCeil(box_.height / step) + 1);
     std::vector<Point2d> nodes;

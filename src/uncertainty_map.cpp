@@ -10,6 +10,8 @@
 #include "polygon_samples.hpp"
 #include "dense_products.hpp"
 
+#include "opencv2/core/eigen.hpp"
+
 namespace cv {
 namespace microdistort {
 namespace detail {
@@ -118,18 +120,11 @@ public:
             HtG += b.Hx.transpose() * b.Gx + b.Hy.transpose() * b.Gy;
         }
         // Rank-revealing: the samples may cover a narrow part of the frame.
-        Mat hth(8, 8, CV_64F), htg(8, (int)HtG.cols(), CV_64F), c;
-        for (int a = 0; a < 8; a++)
-        {
-            for (int k = 0; k < 8; k++)
-                hth.at<double>(a, k) = HtH(a, k);
-            for (int k = 0; k < htg.cols; k++)
-                htg.at<double>(a, k) = HtG(a, k);
-        }
+        Mat hth, htg, c;
+        eigen2cv(HtH, hth);
+        eigen2cv(HtG, htg);
         solve(hth, htg, c, DECOMP_SVD);
-        for (int a = 0; a < 8; a++)
-            for (int k = 0; k < htg.cols; k++)
-                C_(a, k) = c.at<double>(a, k);
+        cv2eigen(c, C_);
     }
 
     /** Variances (px^2, x and y summed) at the n ideal points u into var, NaN where J is singular;
