@@ -8,6 +8,8 @@
 #include "batch_eval.hpp"
 #include "map_compute.hpp"
 
+#include <memory>
+
 namespace cv {
 namespace microdistort {
 namespace detail {
@@ -126,14 +128,14 @@ public:
     void grow()
     {
         if ((size_ & (CHUNK - 1)) == 0)
-            chunks_.emplace_back(CHUNK);
+            chunks_.emplace_back(new Leaf[CHUNK]);   // default-initialised: every leaf is written before it is read
         size_++;
     }
     Leaf& operator[](size_t i) { return chunks_[i >> CHUNK_SHIFT][i & (CHUNK - 1)]; }
     const Leaf& operator[](size_t i) const { return chunks_[i >> CHUNK_SHIFT][i & (CHUNK - 1)]; }
 
 private:
-    std::vector<std::vector<Leaf> > chunks_;
+    std::vector<std::unique_ptr<Leaf[]> > chunks_;
     size_t size_ = 0;
 };
 
