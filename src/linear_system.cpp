@@ -36,7 +36,7 @@ Eigen::MatrixXd LinearSystem::designTransposeTimes(const Eigen::Ref<const Eigen:
     const auto top = X.topRows(n), bottom = X.bottomRows(n);
     if (S > 0)
     {
-        const Eigen::MatrixXd XS = Sx.transpose() * top + Sy.transpose() * bottom;
+        const Eigen::MatrixXd XS = product(Sx, top, true) + product(Sy, bottom, true);
         out.topRows(M) = XS.topRows(M);
         out.bottomRows(q) = XS.bottomRows(q);
     }
@@ -59,8 +59,8 @@ void LinearSystem::subtractDesignTimes(const Eigen::MatrixXd& Y, Eigen::Ref<Eige
         Eigen::MatrixXd YS(S, Y.cols());
         YS.topRows(M) = Y.topRows(M);
         YS.bottomRows(q) = Y.bottomRows(q);
-        top.noalias() -= Sx * YS;
-        bottom.noalias() -= Sy * YS;
+        top -= product(Sx, YS);
+        bottom -= product(Sy, YS);
     }
     if (kr > 0)
     {

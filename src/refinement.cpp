@@ -417,7 +417,7 @@ Eigen::MatrixXd VarProProblem::jacobian(const Theta& theta, const Evaluation& ev
             PivotedLdlt(A).solveInPlace(X);
         }
         ev.sys().subtractDesignTimes(X, J.topRows(n2));
-        J.middleRows(n2, P) = -std::sqrt(config_.smoothing) * (Lr_ * X);
+        J.middleRows(n2, P) = -std::sqrt(config_.smoothing) * product(Lr_, X);
     }
     if (prior)
     {
