@@ -64,6 +64,7 @@ void checkCriteria(const TermCriteria& c, const char* name, int minCount, int ma
 // A lattice centre per 8 px of the largest image is finer than any fit determines; the bound also
 // keeps the lattice's 2 x area weights within int.
 const int kMaxLatticeSide = kMaxImageSide / 8;
+static_assert(kMaxLatticeSide == 4096, "checkParams' messages name the bound");
 
 void checkParams(const GenericDistortion::Params& p)
 {

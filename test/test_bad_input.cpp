@@ -180,7 +180,7 @@ std::vector<Case> catalogue()
         {"create: unknown asymmetricKernel", [] { createWith([](GenericDistortion::Params& p) { p.asymmetricKernel = -2; }); }, "unknown asymmetricKernel"},
         {"create: numControlRadii -2", [] { createWith([](GenericDistortion::Params& p) { p.numControlRadii = -2; }); }, "numControlRadii must be"},
         {"create: a lattice of one column", [] { createWith([](GenericDistortion::Params& p) { p.controlLattice = Size(1, 5); }); }, "at least 2 columns"},
-        // Sides whose product overflows int (found by the fuzzer in a model file's params).
+        // Sides whose product overflows int, as a model file's params may hold.
         {"create: a lattice with a side of INT_MIN", [] { createWith([](GenericDistortion::Params& p) { p.controlLattice = Size(INT_MIN, 2); }); },
          "must not have a negative side"},
         {"create: a lattice with a negative side", [] { createWith([](GenericDistortion::Params& p) { p.controlLattice = Size(4, -3); }); },

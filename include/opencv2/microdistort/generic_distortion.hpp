@@ -147,9 +147,10 @@ public:
     @param params fitting parameters; the defaults choose every knob from the data.
     @return the new model; fit() or read() makes it usable.
     @throws cv::Exception when a parameter is out of its range (an unknown kernel, a lattice under
-    2 x 2 or with a side that is negative or above 4096, a polynomial degree outside -1..10 or equal to 1, a polynomial field with a lattice or
-    without the asymmetric part, a non-finite smoothing or fixedCenter, numCentralNodes under 4,
-    cvFolds 1 or above 50, criteria or inverseCriteria outside the ranges their fields state).
+    2 x 2 or with a side that is negative or above 4096, a polynomial degree outside -1..10 or equal
+    to 1, a polynomial field with a lattice or without the asymmetric part, a non-finite smoothing or
+    fixedCenter, numCentralNodes under 4, cvFolds 1 or above 50, criteria or inverseCriteria outside
+    the ranges their fields state).
     */
     CV_WRAP static Ptr<GenericDistortion> create(const GenericDistortion::Params& params = GenericDistortion::Params());
 
