@@ -283,7 +283,7 @@ public:
     Selector(const std::vector<ViewData>& views, const DistortionModel& base, const Theta& start,
              const GenericDistortion::Params& params, double centerPrior, std::string& log)
         : params_(params), imageSize_(base.imageSize), scorer_(views, base, params, centerPrior, log),
-          ranking_(numResiduals(views)), start_(start)
+          ranking_(numResiduals(views)), start_(start), oneView_(views.size() == 1)
     {}
 
     // Takes cand when the ranking says so.
@@ -507,13 +507,19 @@ private:
 
     // The incumbent or the lattice size on top of radialConfig that beats it, screened at the
     // incumbent's parameters (its own size is not screened again); runnerUp, if given, receives the
-    // best screened size. From a lattice-free incumbent finer lattices only cost more once two in a
-    // row have not helped; from a lattice, every size is screened, coarser ones included.
+    // best screened size. Every size is screened, coarser ones included, except from a lattice-free
+    // incumbent with several views: the target moves between them, so a lattice can fit only what
+    // stays fixed in the image, the optic's smooth field, and once two sizes in a row have not
+    // helped a finer one only costs more (with many views, leave-one-view-out makes the finest
+    // screens the fit's dearest). One view cannot tell the target's own departures from the
+    // optic's, and those can be local at any scale (a target that is not flat): a coarse lattice
+    // that does not see them says nothing of a finer one.
     ScoredCandidate screenLattices(const ScoredCandidate& incumbent, const ModelConfig& radialConfig,
                                    const std::vector<Size>& lattices, ScoredCandidate* runnerUp = nullptr)
     {
         ScoredCandidate best = incumbent;
-        const int patience = incumbent.config.lattice.area() > 0 ? (int)lattices.size() : 2;
+        const bool everySize = incumbent.config.lattice.area() > 0 || oneView_;
+        const int patience = everySize ? (int)lattices.size() : 2;
         int worse = 0;
         for (size_t i = 1; i < lattices.size() && worse < patience; i++)
         {
@@ -545,6 +551,7 @@ private:
     CandidateScorer scorer_;
     CandidateRanking ranking_;
     Theta start_;  // the paper's initialisation
+    bool oneView_;
 };
 
 } // namespace

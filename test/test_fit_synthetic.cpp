@@ -79,6 +79,25 @@ TEST(Microdistort_FitRecovery, noisy_bumps_level_reached)
     EXPECT_LE(r.error.rmsInside, kBumpsNoisyReachedPx);
 }
 
+// One view cannot tell a target that is not flat from the optic. Bumps as wide as the pitch are
+// invisible to the coarse lattices, which do not help, and must still be found by a fine one
+// (on seeds 3 and 7 every coarse size scores worse than no lattice).
+TEST(Microdistort_FitRecovery, one_view_finds_local_structure_that_coarse_lattices_miss)
+{
+    const Ptr<DistortionTruth> truth = makeLocalBumpsTruth(defaultTruthImageSize(), 100, 0x10ca1);
+    GenericDistortion::Params radialOnly;
+    radialOnly.useAsymmetric = false;
+    for (uint64 seed : { 3, 7 })
+    {
+        const Recovery automatic = fitAndScore(*truth, 0.05, seed);
+        const Recovery radial = fitAndScore(*truth, 0.05, seed, radialOnly);
+        SCOPED_TRACE(cv::format("seed %d: %.4f px, radial part alone %.4f px\n", (int)seed, automatic.error.rmsInside,
+                                radial.error.rmsInside) + automatic.model->getFitReport());
+        EXPECT_GT(automatic.model->getControlLattice().area(), 0);
+        EXPECT_LT(automatic.error.rmsInside, 0.8 * radial.error.rmsInside);
+    }
+}
+
 // The automatic lattice kernel is the quintic or the thin plate, whichever cross-validates better:
 // on noisy smooth waves the quintic (better by cross-validation and by its true error),
 // on noise-free bumps the thin plate (the fine quintic lattice there is numerically rank-deficient
