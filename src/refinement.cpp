@@ -576,10 +576,13 @@ DistortionModel VarProProblem::makeModel(const Theta& theta, const LinearSystem&
     }
     else
         Ainv = (Nh + smoothing * R_).completeOrthogonalDecomposition().pseudoInverse();
-    const Eigen::MatrixXd AinvN = product(Ainv, Nh);
-    const double df = AinvN.trace();
+    const double df = Ainv.cwiseProduct(Nh.transpose()).sum();   // tr(A^-1 Nh)
     const double sigma2 = r2 / std::max(n - df - numNonlinear(), 1.0);
-    const Eigen::MatrixXd TC = product(T, product(AinvN, Ainv));
+    // A^-1 Nh A^-1 as A^-1 - lambda A^-1 R A^-1 (Nh = A - lambda R; also for the pseudo-inverse):
+    // where Nh is null (radii beyond every node, whose columns are then the same there), A^-1 is
+    // of order 1/lambda, and the product with Nh would multiply Nh's rounding by it twice (hundreds
+    // of px at the nodes of 6 views that leave 5 of 8 radii beyond them).
+    const Eigen::MatrixXd TC = product(T, Eigen::MatrixXd(Ainv - smoothing * product(product(Ainv, R_), Ainv)));
     const Eigen::MatrixXd cov = product(T, TC.transpose()) * sigma2;
     m.covariance.create((int)cov.rows(), (int)cov.cols(), CV_64F);
     for (int i = 0; i < cov.rows(); i++)

@@ -279,6 +279,47 @@ TEST(Microdistort_Uncertainty, grows_outside_the_nodes)
     EXPECT_GT(corners, 3 * meanInside);
 }
 
+// Radii beyond every node have the same columns at the nodes (each is the rho^3 term there), so
+// the weights' normal matrix is singular in their difference and its inverse, regularised by the
+// ridge alone, is of order 1e10 in it. The map must stay of the order of the node noise where the
+// nodes are: the propagation must not multiply the normal matrix's rounding by that inverse.
+TEST(Microdistort_Uncertainty, radii_beyond_every_node_leave_the_map_at_the_noise)
+{
+    const Size sz(1224, 1024);
+    const Ptr<DistortionTruth> truth = makeBrownConradyTruth(sz);
+    RNG rng(0x7a1);
+    std::vector<std::vector<Point3f> > objs;
+    std::vector<std::vector<Point2d> > imgs;
+    std::vector<Point2d> all;
+    const Rect2d central(0.3 * sz.width, 0.3 * sz.height, 0.4 * sz.width, 0.4 * sz.height);
+    for (int k = 0; k < 6; k++)
+    {
+        const SyntheticView v = makeGridView(*truth, sz, 40, 0.05, rng, 8, 0.05 + 0.1 * k, 2e-5 * (k % 3));
+        objs.push_back(std::vector<Point3f>());
+        imgs.push_back(std::vector<Point2d>());
+        for (size_t i = 0; i < v.imagePoints.size(); i++)
+            if (central.contains(v.imagePoints[i]))
+            {
+                objs.back().push_back(v.objectPoints[i]);
+                imgs.back().push_back(v.imagePoints[i]);
+                all.push_back(v.imagePoints[i]);
+            }
+        ASSERT_GE(imgs.back().size(), 30u);
+    }
+    cv::microdistort::GenericDistortion::Params params;
+    params.numControlRadii = 8;   // at (j + 1) / 8 of rho_max: the nodes end at 0.4 of it
+    params.useAsymmetric = false;
+    Ptr<cv::microdistort::GenericDistortion> model = cv::microdistort::GenericDistortion::create(params);
+    model->fit(objs, imgs, sz);
+    Mat sd;
+    model->computeUncertaintyMap(sz, sd);
+    double worst = 0;
+    for (const Point2d& p : all)
+        worst = std::max(worst, (double)sd.at<float>(cvRound(p.y), cvRound(p.x)));
+    SCOPED_TRACE(model->getFitReport());
+    EXPECT_LT(worst, 0.05) << "largest standard deviation at a node (px)";
+}
+
 // The map is a standard deviation a user can take at its word: over noise seeds, the frame-free error
 // of the correction lies within 3 of them at nearly every point inside the node hull. Conditional on
 // the COD it did not: it vanishes at the COD, where every radial basis function does, and about 40 %
