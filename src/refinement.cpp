@@ -471,7 +471,7 @@ Theta VarProProblem::refine(const Theta& start, const TermCriteria& criteria) co
     evaluate(unpack(x), ev);
     const int n = (int)x.size();
     const double dof = std::max(1.0, (double)ev.sys().t.size() - ev.beta.size() - n);
-    double mu = -1;
+    double mu = -1, growth = 2;
     for (int it = 0; it < maxIter; it++)
     {
         const Eigen::MatrixXd J = jacobian(unpack(x), ev);
@@ -499,16 +499,23 @@ Theta VarProProblem::refine(const Theta& start, const TermCriteria& criteria) co
             evaluate(unpack(x + dx), evn);
             if (std::isfinite(evn.cost) && evn.cost < ev.cost)
             {
+                // Nielsen's damping update from the gain ratio, the decrease over the one the
+                // linearisation predicts: a fixed factor alternated between a step too long and one
+                // too short along the valleys where the homographies trade with the weights.
+                const double predicted = -2 * g.dot(dx) - dx.dot(A * dx);
+                const double gain = predicted > 0 ? (ev.cost - evn.cost) / predicted : 1.0;
                 const double rel = (ev.cost - evn.cost) / std::max(ev.cost, 1e-300);
                 x += dx;
                 std::swap(ev, evn);
-                mu = std::max(mu / 3, 1e-15);
+                mu = std::max(mu * std::max(1.0 / 3, 1 - std::pow(2 * gain - 1, 3)), 1e-15);
+                growth = 2;
                 improved = true;
                 if (rel < eps)
                     return unpack(x);
                 break;
             }
-            mu *= 4;
+            mu *= growth;
+            growth *= 2;
         }
         // Normalised parameters move nodes by about |dx| * scale px: below a micro-pixel, stop.
         if (!improved || dx.lpNorm<Eigen::Infinity>() * base_.scale < kStepTolerancePx)
