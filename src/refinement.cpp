@@ -499,9 +499,10 @@ Theta VarProProblem::refine(const Theta& start, const TermCriteria& criteria) co
             evaluate(unpack(x + dx), evn);
             if (std::isfinite(evn.cost) && evn.cost < ev.cost)
             {
-                // Nielsen's damping update from the gain ratio, the decrease over the one the
-                // linearisation predicts: a fixed factor alternated between a step too long and one
-                // too short along the valleys where the homographies trade with the weights.
+                // Nielsen's update from the gain ratio (the decrease over the one the linearisation
+                // predicts): a step only partly trusted keeps the damping, so that along the valleys
+                // where the homographies trade with the weights the steps are not by turns too long
+                // and too short.
                 const double predicted = -2 * g.dot(dx) - dx.dot(A * dx);
                 const double gain = predicted > 0 ? (ev.cost - evn.cost) / predicted : 1.0;
                 const double rel = (ev.cost - evn.cost) / std::max(ev.cost, 1e-300);
