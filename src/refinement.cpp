@@ -124,7 +124,6 @@ VarProProblem::VarProProblem(const std::vector<ViewData>& views, const Distortio
     const int M = config.numRadii, kr = K > 0 ? (int)basis_.Z().cols() : 0;
     const int P = M + 2 * kr + base_.numTail();
     R_ = Eigen::MatrixXd::Zero(P, P);
-    Lr_ = Eigen::MatrixXd::Zero(P, P);
     assembleRows(start, startSystem_);
     radialT_ = startSystem_.orthonormalRadialBasis();
     startSystem_.applyRadialBasis(radialT_);
@@ -141,13 +140,13 @@ VarProProblem::VarProProblem(const std::vector<ViewData>& views, const Distortio
         // On the side-condition null space the energy is positive definite, and Cholesky gives a
         // square root at a small part of an eigendecomposition's cost; when rounding has left it
         // semi-definite, it is clipped at zero in its eigenbasis instead.
-        Eigen::MatrixXd Eb, Lb;
+        Eigen::MatrixXd Eb;
         const Eigen::LLT<Eigen::MatrixXd> llt(E);
         if (llt.info() == Eigen::Success)
         {
             const double gain = dataEnergy * kr / E.trace();
             Eb = gain * E;
-            Lb = std::sqrt(gain) * Eigen::MatrixXd(llt.matrixU());
+            rootBlock_ = std::sqrt(gain) * Eigen::MatrixXd(llt.matrixU());
         }
         else
         {
@@ -155,14 +154,20 @@ VarProProblem::VarProProblem(const std::vector<ViewData>& views, const Distortio
             const Eigen::VectorXd ev = es.eigenvalues().cwiseMax(0.0);
             const double gain = ev.sum() > 0 ? dataEnergy * kr / ev.sum() : 0.0;
             Eb = es.eigenvectors() * (gain * ev).asDiagonal() * es.eigenvectors().transpose();
-            Lb = (gain * ev).cwiseSqrt().asDiagonal() * es.eigenvectors().transpose();
+            rootBlock_ = (gain * ev).cwiseSqrt().asDiagonal() * es.eigenvectors().transpose();
         }
         for (int b = 0; b < 2; b++)
-        {
             R_.block(M + b * kr, M + b * kr, kr, kr) = Eb;
-            Lr_.block(M + b * kr, M + b * kr, kr, kr) = Lb;
-        }
     }
+}
+
+Eigen::MatrixXd VarProProblem::ridgeRows(const Eigen::MatrixXd& X) const
+{
+    Eigen::MatrixXd out = Eigen::MatrixXd::Zero(X.rows(), X.cols());
+    const int kr = (int)rootBlock_.rows(), M = config_.numRadii;
+    for (int b = 0; b < 2 && kr > 0; b++)
+        out.middleRows(M + b * kr, kr).noalias() = rootBlock_ * X.middleRows(M + b * kr, kr);
+    return out;
 }
 
 Eigen::MatrixXd VarProProblem::reducedToFull(const DistortionModel& m) const
@@ -311,7 +316,7 @@ void VarProProblem::evaluate(const Theta& theta, Evaluation& ev) const
     ev.r.resize(sys.t.size() + P + (prior ? 2 : 0));
     ev.r.head(sys.t.size()) = sys.residual(ev.beta);
     if (P > 0)
-        ev.r.segment(sys.t.size(), P) = -std::sqrt(config_.smoothing) * (Lr_ * ev.beta);
+        ev.r.segment(sys.t.size(), P) = -std::sqrt(config_.smoothing) * ridgeRows(ev.beta);
     if (prior)
     {
         const Point2d dc = (theta.center - start_.center) * (centerPrior_ * base_.scale);
@@ -417,7 +422,7 @@ Eigen::MatrixXd VarProProblem::jacobian(const Theta& theta, const Evaluation& ev
             PivotedLdlt(A).solveInPlace(X);
         }
         ev.sys().subtractDesignTimes(X, J.topRows(n2));
-        J.middleRows(n2, P) = -std::sqrt(config_.smoothing) * product(Lr_, X);
+        J.middleRows(n2, P) = -std::sqrt(config_.smoothing) * ridgeRows(X);
     }
     if (prior)
     {

@@ -123,6 +123,9 @@ private:
     Eigen::MatrixXd reducedToFull(const DistortionModel& m) const;
     void assembleSystem(const Theta& theta, LinearSystem& sys) const;   // buildSystem() without the copy
     void assembleRows(const Theta& theta, LinearSystem& sys) const;     // t, Sx, Sy and A
+    /** The ridge rows L_R X of R_ = L_R^T L_R, from L_R's lattice blocks alone: stored dense, L_R
+        would be one more P x P matrix per candidate, zero but for those blocks. */
+    Eigen::MatrixXd ridgeRows(const Eigen::MatrixXd& X) const;
 
     const std::vector<ViewData>& views_;
     DistortionModel base_;         // structure (radii, lattice, quadratic) with zero weights
@@ -135,7 +138,7 @@ private:
     std::vector<std::vector<Point2d> > targetN_;
     SideConditionBasis basis_;            // side-condition null space Z of the lattice
     Eigen::MatrixXd R_;                   // regulariser (reduced layout), zero on the tails
-    Eigen::MatrixXd Lr_;                  // R_ = Lr_^T Lr_
+    Eigen::MatrixXd rootBlock_;           // L, with L^T L each lattice coordinate's block of R_ (kr x kr)
     Eigen::MatrixXd radialT_;             // radial weights = radialT_ * solved ones (empty: the same)
     LinearSystem startSystem_;            // the normal equations at start_
 };
