@@ -112,15 +112,6 @@ std::string describe(const ModelConfig& c)
     return describeStructure(c) + buf;
 }
 
-/** Whether the weights of sys at `smoothing` need the rank-revealing fallback of the solve: its
-    GCV, from normal equations near rcond 1e-14, then no longer measures its error. */
-bool needsFallback(const VarProProblem& problem, const LinearSystem& sys, double smoothing)
-{
-    LinearSolveInfo info;
-    problem.solveWeights(sys, smoothing, &info);
-    return info.usedFallback;
-}
-
 /** Scores one candidate on the nodes: refined from given parameters (evaluate()) or at fixed ones
     (screen()), each with its smoothing picked, and logged. */
 class CandidateScorer
@@ -193,7 +184,7 @@ public:
         // fit scores 0.071 px): such a size is not a candidate. So for a polynomial field that the
         // radial part's many radii make degenerate.
         const bool mayDegenerate = (cfg.asymKernel == RBF_QUINTIC && cfg.lattice.area() > 0) || cfg.polyDegree > 0;
-        if (mayDegenerate && needsFallback(problem, sys, pick.smoothing))
+        if (mayDegenerate && problem.weightsNeedFallback(sys, pick.smoothing))
             pick.cvError = std::numeric_limits<double>::infinity();
         return scored(out, cfg, pick, ", screened at fixed (COD, H)");
     }

@@ -296,6 +296,11 @@ Eigen::VectorXd VarProProblem::solveWeights(const LinearSystem& sys, double smoo
     return solveNormalRegularized(sys.N, sys.g, smoothing, R_, info);
 }
 
+bool VarProProblem::weightsNeedFallback(const LinearSystem& sys, double smoothing) const
+{
+    return sys.N.rows() > 0 && !solvesWithoutFallback(sys.N, sys.g, smoothing, R_);
+}
+
 struct VarProProblem::Evaluation
 {
     const LinearSystem* start = nullptr;   // the problem's own system, when theta is its start

@@ -79,6 +79,8 @@ public:
     const LinearSystem& buildSystem(const Theta& theta, LinearSystem& scratch) const;
     /** Ridge-regularised weights (reduced layout) for the given normal equations and smoothing. */
     Eigen::VectorXd solveWeights(const LinearSystem& sys, double smoothing, LinearSolveInfo* info = nullptr) const;
+    /** Whether solveWeights() needs the rank-revealing fallback for this system and smoothing. */
+    bool weightsNeedFallback(const LinearSystem& sys, double smoothing) const;
 
     /** The cross-validation scores of this problem's systems (valid while the problem lives). */
     CrossValidation crossValidation() const { return CrossValidation(R_, numNonlinear(), views_); }

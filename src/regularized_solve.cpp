@@ -135,6 +135,17 @@ Eigen::MatrixXd solveNormalRegularized(const Eigen::MatrixXd& N, const Eigen::Ma
     return solveMinimumNorm(addRegularization(N, lambda, R), rhs, inf);
 }
 
+bool solvesWithoutFallback(const Eigen::MatrixXd& N, const Eigen::MatrixXd& rhs, double lambda,
+                           const Eigen::MatrixXd& R)
+{
+    CV_CheckEQ((int)N.rows(), (int)N.cols(), "solvesWithoutFallback: the normal matrix must be square");
+    checkSystem(N.cols(), rhs.rows(), rhs.cols(), N.rows(), lambda, R);
+    LinearSolveInfo info;
+    Eigen::MatrixXd M = addRegularization(N, lambda, R);
+    const EquilibratedLdlt ldlt(M);
+    return ldlt.usable(info) && ldlt.solve(rhs).allFinite();
+}
+
 Eigen::MatrixXd solveNormalTruncated(const Eigen::MatrixXd& N, const Eigen::MatrixXd& rhs, double lambda,
                                      const Eigen::MatrixXd& R, double minRcond)
 {

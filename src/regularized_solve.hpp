@@ -42,6 +42,11 @@ CV_EXPORTS Eigen::MatrixXd solveRegularized(const Eigen::MatrixXd& A, const Eige
 CV_EXPORTS Eigen::MatrixXd solveNormalRegularized(const Eigen::MatrixXd& N, const Eigen::MatrixXd& rhs, double lambda,
                                        const Eigen::MatrixXd& R, LinearSolveInfo* info = nullptr);
 
+/** Whether solveNormalRegularized() solves this system without its rank-revealing fallback, found
+    at the cost of the LDLT alone: for a caller that only needs to know. */
+CV_EXPORTS bool solvesWithoutFallback(const Eigen::MatrixXd& N, const Eigen::MatrixXd& rhs, double lambda,
+                                      const Eigen::MatrixXd& R);
+
 /** Same, with the directions the system leaves undetermined given no weight: when the pivot ratio
     of the Jacobi-equilibrated N + lambda R is below minRcond, the minimum-norm solution in
     equilibrated units with that rank threshold. For downdated systems (N less the rows of held-out

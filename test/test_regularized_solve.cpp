@@ -13,6 +13,7 @@ using cv::microdistort::detail::LinearSolveInfo;
 using cv::microdistort::detail::solveNormalRegularized;
 using cv::microdistort::detail::solveNormalTruncated;
 using cv::microdistort::detail::solveRegularized;
+using cv::microdistort::detail::solvesWithoutFallback;
 
 Eigen::MatrixXd randomMatrix(RNG& rng, int rows, int cols)
 {
@@ -191,6 +192,33 @@ TEST(Microdistort_RegularizedSolve, ill_conditioned_square_system_stays_exact)
     EXPECT_TRUE(info.usedFallback);
     EXPECT_EQ(n, info.rank);
     EXPECT_LE((A * x - b).cwiseAbs().maxCoeff(), 1e-6 * b.cwiseAbs().maxCoeff());
+}
+
+TEST(Microdistort_RegularizedSolve, fallback_check_agrees_with_the_solve)
+{
+    // Identical columns 4 and 5: singular without a ridge on them, regular with one; and a
+    // well-posed system. The check must say what the solve reports, in each case.
+    RNG rng(0x5eed08);
+    Eigen::MatrixXd A = randomMatrix(rng, 30, 6);
+    const Eigen::MatrixXd b = randomMatrix(rng, 30, 2);
+    const Eigen::MatrixXd Nw = A.transpose() * A, gw = A.transpose() * b;
+    A.col(5) = A.col(4);
+    const Eigen::MatrixXd N = A.transpose() * A, g = A.transpose() * b;
+    Eigen::MatrixXd partial = Eigen::MatrixXd::Zero(6, 6);
+    partial.topLeftCorner(4, 4).setIdentity();
+    struct Case { const Eigen::MatrixXd *N, *g; double lambda; Eigen::MatrixXd R; bool fallback; };
+    const Case cases[] = { { &Nw, &gw, 0, Eigen::MatrixXd(), false },
+                           { &N, &g, 0, Eigen::MatrixXd(), true },
+                           { &N, &g, 0.5, partial, true },
+                           { &N, &g, 0.5, Eigen::MatrixXd::Identity(6, 6), false } };
+    for (const Case& c : cases)
+    {
+        LinearSolveInfo info;
+        solveNormalRegularized(*c.N, *c.g, c.lambda, c.R, &info);
+        ASSERT_EQ(c.fallback, info.usedFallback) << "the case no longer shows what it is for";
+        EXPECT_EQ(!info.usedFallback, solvesWithoutFallback(*c.N, *c.g, c.lambda, c.R));
+    }
+    EXPECT_THROW(solvesWithoutFallback(N, randomMatrix(rng, 5, 1), 0, Eigen::MatrixXd()), cv::Exception);
 }
 
 TEST(Microdistort_RegularizedSolve, bad_arguments)
