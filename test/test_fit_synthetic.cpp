@@ -99,26 +99,27 @@ TEST(Microdistort_FitRecovery, one_view_finds_local_structure_that_coarse_lattic
 }
 
 // The automatic lattice kernel is the quintic or the thin plate, whichever cross-validates better:
-// on noisy smooth waves the quintic (better by cross-validation and by its true error),
-// on noise-free bumps the thin plate (the fine quintic lattice there is numerically rank-deficient
-// and its GCV says nothing).
+// on noisy smooth waves the quintic, on noisy bumps 100 px wide the thin plate (a finer lattice
+// than the quintic can take; the thin plate was taken and better on 8 seeds of 8, by 5-14 %, and by
+// 14 % on the seed used). Both better by cross-validation and by their true error.
 TEST(Microdistort_FitRecovery, automatic_lattice_kernel_takes_the_better_one)
 {
-    const struct { TruthKind kind; double sigma; int expected; } cases[] = {
-        { TRUTH_RADIAL_WAVES, 0.02, cv::microdistort::RBF_QUINTIC },
-        { TRUTH_RADIAL_BUMPS, 0.0, cv::microdistort::RBF_THIN_PLATE } };
+    const Size size = defaultTruthImageSize();
+    const struct { Ptr<DistortionTruth> truth; double sigma; uint64 seed; int expected; } cases[] = {
+        { makeTruth(TRUTH_RADIAL_WAVES), 0.02, 0x1001, cv::microdistort::RBF_QUINTIC },
+        { makeLocalBumpsTruth(size, 100, 0x10ca1), 0.05, 5, cv::microdistort::RBF_THIN_PLATE } };
     for (const auto& c : cases)
     {
-        const Ptr<DistortionTruth> truth = makeTruth(c.kind);
+        const Ptr<DistortionTruth>& truth = c.truth;
         GenericDistortion::Params p;
         p.polynomialDegree = 0;   // the lattice only (on waves the polynomial field is better still)
         p.asymmetricKernel = cv::microdistort::RBF_AUTOMATIC;
-        const Recovery automatic = fitAndScore(*truth, c.sigma, 0x1001, p);
+        const Recovery automatic = fitAndScore(*truth, c.sigma, c.seed, p);
         ASSERT_EQ(cv::microdistort::RBF_AUTOMATIC, automatic.model->getParams().asymmetricKernel);
         p.asymmetricKernel = cv::microdistort::RBF_QUINTIC;
-        const Recovery quintic = fitAndScore(*truth, c.sigma, 0x1001, p);
+        const Recovery quintic = fitAndScore(*truth, c.sigma, c.seed, p);
         p.asymmetricKernel = cv::microdistort::RBF_THIN_PLATE;
-        const Recovery thinPlate = fitAndScore(*truth, c.sigma, 0x1001, p);
+        const Recovery thinPlate = fitAndScore(*truth, c.sigma, c.seed, p);
         SCOPED_TRACE(cv::format("%s, sigma %.2f: automatic %.6f px (kernel %d), quintic %.6f, thin plate %.6f", truth->name().c_str(),
                                 c.sigma, automatic.error.rmsInside, automatic.model->getAsymmetricKernel(),
                                 quintic.error.rmsInside, thinPlate.error.rmsInside));
