@@ -156,7 +156,7 @@ void LinearSystem::formNormalEquations()
     const auto col = [this](int c) { return c < M ? c : c + 2 * kr; };   // S column -> reduced index
     if (S > 0)
     {
-        const Eigen::MatrixXd NSS = Sx.transpose() * Sx + Sy.transpose() * Sy;
+        const Eigen::MatrixXd NSS = product(Sx, Sx, true) + product(Sy, Sy, true);
         for (int a = 0; a < S; a++)
             for (int b = 0; b < S; b++)
                 N(col(a), col(b)) = NSS(a, b);
@@ -169,7 +169,7 @@ void LinearSystem::formNormalEquations()
         N.block(M + kr, M + kr, kr, kr) = G;
         if (S > 0)
         {
-            const Eigen::MatrixXd NSX = Sx.transpose() * A, NSY = Sy.transpose() * A;
+            const Eigen::MatrixXd NSX = product(Sx, A, true), NSY = product(Sy, A, true);
             for (int a = 0; a < S; a++)
             {
                 N.row(col(a)).segment(M, kr) = NSX.row(a);
