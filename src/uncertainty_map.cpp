@@ -132,14 +132,15 @@ public:
     void at(const Point2d* u, int n, double* var, FieldBlock& b) const
     {
         b.compute(model_, Ft_, u, n);
-        if (Ft_.cols() > 0)
+        const bool none = Ft_.cols() == 0;   // a zero covariance: no factor, and no row of G to take
+        if (!none)
         {
             b.Gx -= b.Hx * C_;
             b.Gy -= b.Hy * C_;
         }
         for (int i = 0; i < n; i++)
-            var[i] = b.ok[i] ? b.Gx.row(i).squaredNorm() + b.Gy.row(i).squaredNorm()
-                             : std::numeric_limits<double>::quiet_NaN();
+            var[i] = !b.ok[i] ? std::numeric_limits<double>::quiet_NaN()
+                              : none ? 0.0 : b.Gx.row(i).squaredNorm() + b.Gy.row(i).squaredNorm();
     }
 
 private:
