@@ -114,6 +114,19 @@ Eigen::MatrixXd solveMinimumNorm(const Eigen::MatrixXd& M, const Eigen::MatrixXd
     return x;
 }
 
+/** x solving (N + lambda R) x = rhs by the equilibrated LDLT; false (info set by usable()) when the
+    rank-revealing fallback is needed instead. */
+bool solveByLdlt(const Eigen::MatrixXd& N, const Eigen::MatrixXd& rhs, double lambda, const Eigen::MatrixXd& R,
+                 LinearSolveInfo& info, Eigen::MatrixXd& x)
+{
+    Eigen::MatrixXd M = addRegularization(N, lambda, R);
+    const EquilibratedLdlt ldlt(M);
+    if (!ldlt.usable(info))
+        return false;
+    x = ldlt.solve(rhs);
+    return x.allFinite();
+}
+
 } // namespace
 
 Eigen::MatrixXd solveNormalRegularized(const Eigen::MatrixXd& N, const Eigen::MatrixXd& rhs, double lambda,
@@ -124,14 +137,9 @@ Eigen::MatrixXd solveNormalRegularized(const Eigen::MatrixXd& N, const Eigen::Ma
 
     LinearSolveInfo localInfo;
     LinearSolveInfo& inf = info ? *info : localInfo;
-    Eigen::MatrixXd M = addRegularization(N, lambda, R);
-    const EquilibratedLdlt ldlt(M);
-    if (ldlt.usable(inf))
-    {
-        const Eigen::MatrixXd x = ldlt.solve(rhs);
-        if (x.allFinite())
-            return x;
-    }
+    Eigen::MatrixXd x;
+    if (solveByLdlt(N, rhs, lambda, R, inf, x))
+        return x;
     return solveMinimumNorm(addRegularization(N, lambda, R), rhs, inf);
 }
 
@@ -141,9 +149,8 @@ bool solvesWithoutFallback(const Eigen::MatrixXd& N, const Eigen::MatrixXd& rhs,
     CV_CheckEQ((int)N.rows(), (int)N.cols(), "solvesWithoutFallback: the normal matrix must be square");
     checkSystem(N.cols(), rhs.rows(), rhs.cols(), N.rows(), lambda, R);
     LinearSolveInfo info;
-    Eigen::MatrixXd M = addRegularization(N, lambda, R);
-    const EquilibratedLdlt ldlt(M);
-    return ldlt.usable(info) && ldlt.solve(rhs).allFinite();
+    Eigen::MatrixXd x;
+    return solveByLdlt(N, rhs, lambda, R, info, x);
 }
 
 Eigen::MatrixXd solveNormalTruncated(const Eigen::MatrixXd& N, const Eigen::MatrixXd& rhs, double lambda,
