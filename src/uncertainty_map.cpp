@@ -149,6 +149,74 @@ private:
     Eigen::MatrixXd C_;   // 8 x r: each factor's field's homography
 };
 
+/** The map's value at output pixels: the weights', the COD's and the selection's shares in quadrature. */
+class PixelStdDev
+{
+public:
+    PixelStdDev(const WeightVariance& weights, const CenterVariance& center, const SelectionSpread& spread,
+                const Matx33d& Pinv)
+        : weights_(weights), center_(center), spread_(spread), Pinv_(Pinv), var_(kBlockPoints)
+    {
+    }
+
+    /** Standard deviations at the n output pixels xy into out, NaN where a pixel has no ideal point
+        or J is singular there. Not reentrant: one object per thread. */
+    void at(const Point2d* xy, int n, double* out)
+    {
+        u_.clear();
+        at_.clear();
+        for (int i = 0; i < n; i++)
+        {
+            out[i] = std::numeric_limits<double>::quiet_NaN();
+            Point2d p;
+            if (outputToIdeal(Pinv_, xy[i].x, xy[i].y, p))
+            {
+                u_.push_back(p);
+                at_.push_back(i);
+            }
+        }
+        for (size_t i0 = 0; i0 < u_.size(); i0 += kBlockPoints)
+        {
+            const int m = (int)std::min(u_.size() - i0, (size_t)kBlockPoints);
+            weights_.at(&u_[i0], m, var_.data(), b_);
+            for (int i = 0; i < m; i++)
+            {
+                double v = var_[i];
+                if (std::isfinite(v))
+                {
+                    const double s = spread_.at(u_[i0 + i]);
+                    v += center_.at(u_[i0 + i], b_.Ji[i], b_.Bx.col(i).data(), b_.By.col(i).data()) + s * s;
+                }
+                out[at_[i0 + i]] = std::sqrt(v);
+            }
+        }
+    }
+
+private:
+    const WeightVariance& weights_;
+    const CenterVariance& center_;
+    const SelectionSpread& spread_;
+    const Matx33d Pinv_;
+    FieldBlock b_;
+    std::vector<Point2d> u_;
+    std::vector<int> at_;
+    std::vector<double> var_;
+};
+
+/** A grid cell whose corners differ by more than this factor is evaluated at every pixel: bilinear
+    interpolation there would carry the steep rise beyond the nodes (radii or lattice points that no
+    node constrains) onto the nodes at the hull's edge, or leave a cell NaN that is partly valid. */
+const double kRefineRatio = 1.25;
+
+bool needsRefinement(double a, double b, double c, double d)
+{
+    const double lo = std::min(std::min(a, b), std::min(c, d)), hi = std::max(std::max(a, b), std::max(c, d));
+    const int finite = std::isfinite(a) + std::isfinite(b) + std::isfinite(c) + std::isfinite(d);
+    if (finite == 0)
+        return false;
+    return finite < 4 || hi > kRefineRatio * lo;
+}
+
 /** Ideal points of every step-th grid node in each direction, step chosen for at most about
     maxPoints of them: where the COD's share re-fits the weights. */
 std::vector<Point2d> samplePoints(const std::vector<int>& gx, const std::vector<int>& gy, const Matx33d& Pinv,
@@ -222,41 +290,15 @@ void computeUncertainty(const DistortionModel& model, Size size, const Matx33d& 
         samples = samplePoints(gx, gy, Pinv, 2048);
     const CenterVariance center(model, centerStdDev, samples);
     const WeightVariance weights(model, Ft, samples);
-    Mat nodes(ny, nx, CV_64FC1, Scalar(std::numeric_limits<double>::quiet_NaN()));
+    Mat nodes(ny, nx, CV_64FC1);
     parallel_for_(Range(0, ny), [&](const Range& rows) {
-        FieldBlock b;
-        std::vector<Point2d> u;
-        std::vector<int> at;
-        std::vector<double> var(kBlockPoints);
+        PixelStdDev eval(weights, center, spread, Pinv);
+        std::vector<Point2d> xy(nx);
         for (int j = rows.start; j < rows.end; j++)
         {
-            double* out = nodes.ptr<double>(j);
-            u.clear();
-            at.clear();
             for (int i = 0; i < nx; i++)
-            {
-                Point2d p;
-                if (outputToIdeal(Pinv, gx[i], gy[j], p))
-                {
-                    u.push_back(p);
-                    at.push_back(i);
-                }
-            }
-            for (size_t i0 = 0; i0 < u.size(); i0 += kBlockPoints)
-            {
-                const int n = (int)std::min(u.size() - i0, (size_t)kBlockPoints);
-                weights.at(&u[i0], n, var.data(), b);
-                for (int i = 0; i < n; i++)
-                {
-                    double v = var[i];
-                    if (std::isfinite(v))
-                    {
-                        const double s = spread.at(u[i0 + i]);
-                        v += center.at(u[i0 + i], b.Ji[i], b.Bx.col(i).data(), b.By.col(i).data()) + s * s;
-                    }
-                    out[at[i0 + i]] = std::sqrt(v);
-                }
-            }
+                xy[i] = Point2d(gx[i], gy[j]);
+            eval.at(xy.data(), nx, nodes.ptr<double>(j));
         }
     }, nx * (double)ny * P / 65536.0);
 
@@ -285,6 +327,33 @@ void computeUncertainty(const DistortionModel& model, Size size, const Matx33d& 
             }
         }
     }, size.area() / 65536.0);
+
+    std::vector<Point> cells;
+    for (int j = 0; j + 1 < ny; j++)
+        for (int i = 0; i + 1 < nx; i++)
+            if (needsRefinement(nodes.at<double>(j, i), nodes.at<double>(j, i + 1), nodes.at<double>(j + 1, i),
+                                nodes.at<double>(j + 1, i + 1)))
+                cells.push_back(Point(i, j));
+    const double cellPixels = UNCERTAINTY_GRID_STEP * (double)UNCERTAINTY_GRID_STEP;
+    parallel_for_(Range(0, (int)cells.size()), [&](const Range& r) {
+        PixelStdDev eval(weights, center, spread, Pinv);
+        std::vector<Point2d> xy;
+        std::vector<double> sd;
+        for (int k = r.start; k < r.end; k++)
+        {
+            const Point c = cells[k];
+            xy.clear();
+            // Half-open cells, the last row and column closed: each pixel written once.
+            const int yEnd = gy[c.y + 1] - (c.y + 2 < ny), xEnd = gx[c.x + 1] - (c.x + 2 < nx);
+            for (int y = gy[c.y]; y <= yEnd; y++)
+                for (int x = gx[c.x]; x <= xEnd; x++)
+                    xy.push_back(Point2d(x, y));
+            sd.resize(xy.size());
+            eval.at(xy.data(), (int)xy.size(), sd.data());
+            for (size_t i = 0; i < xy.size(); i++)
+                stddev.at<float>(cvRound(xy[i].y), cvRound(xy[i].x)) = (float)sd[i];
+        }
+    }, cells.size() * cellPixels * P / 65536.0);
 }
 
 }}} // namespace cv::microdistort::detail

@@ -26,7 +26,8 @@ enum { UNCERTAINTY_GRID_STEP = 8 };
     of UNCERTAINTY_GRID_STEP px (last row and column included), bilinear in between (measured up to
     1.3 % of the largest value for a full covariance, where the fields dip across their gauge; near a
     zero of a rank-deficient one, e.g. a single parameter, up to a quarter of the change over one
-    step); NaN where J is singular or the pixel has no ideal
+    step), exact at every pixel of a cell whose corners differ by more than a factor 1.25 or are
+    partly NaN; NaN where J is singular or the pixel has no ideal
     point. The weights' share is taken modulo the ideal frame's gauge, a homography (and the COD's
     share with the weights and homography re-fitted), by least squares over sample points of the
     region `hull` (a polygon in the ideal frame, px: the nodes' hull), or of the output image when
