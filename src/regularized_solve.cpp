@@ -22,9 +22,6 @@ const double kMinRcond = 1e-12;
 // largest are treated as zero (their directions get no component: minimum-norm solution).
 const double kRankTol = 1e-12;
 
-// Iterative refinement steps after the Cholesky solve in solveRegularized().
-const int kRefinementSteps = 2;
-
 void checkSystem(Eigen::Index n, Eigen::Index rhsRows, Eigen::Index rhsCols, Eigen::Index expectedRows,
                  double lambda, const Eigen::MatrixXd& R)
 {
@@ -164,56 +161,6 @@ Eigen::MatrixXd solveNormalTruncated(const Eigen::MatrixXd& N, const Eigen::Matr
     const Eigen::VectorXd s = equilibrate(M);
     int rank = 0;
     return s.asDiagonal() * solveMinimumNormLeastSquares(M, s.asDiagonal() * rhs, minRcond, rank);
-}
-
-Eigen::MatrixXd solveRegularized(const Eigen::MatrixXd& A, const Eigen::MatrixXd& b, double lambda,
-                                 const Eigen::MatrixXd& R, LinearSolveInfo* info)
-{
-    const Eigen::Index n = A.cols();
-    checkSystem(n, b.rows(), b.cols(), A.rows(), lambda, R);
-
-    LinearSolveInfo localInfo;
-    LinearSolveInfo& inf = info ? *info : localInfo;
-    Eigen::MatrixXd N(n, n);
-    N.setZero();
-    N.selfadjointView<Eigen::Lower>().rankUpdate(A.transpose());
-    N.triangularView<Eigen::StrictlyUpper>() = N.transpose();
-    Eigen::MatrixXd M = addRegularization(N, lambda, R);
-    const EquilibratedLdlt ldlt(M);
-    if (ldlt.usable(inf))
-    {
-        Eigen::MatrixXd x = ldlt.solve(A.transpose() * b);
-        // Forming A^T A loses accuracy in the weak directions (relative error eps / rcond <= 1e-4);
-        // refinement steps with the gradient evaluated from A itself recover it (each contracts
-        // the error by ~eps / rcond), which keeps square interpolation systems exact.
-        for (int iter = 0; iter < kRefinementSteps; iter++)
-        {
-            Eigen::MatrixXd g = A.transpose() * (b - A * x);
-            if (lambda > 0)
-                g -= R.size() == 0 ? Eigen::MatrixXd(lambda * x) : Eigen::MatrixXd(lambda * (R * x));
-            x += ldlt.solve(g);
-        }
-        if (x.allFinite())
-            return x;
-    }
-
-    // Fallback on the augmented design [A; sqrt(lambda) R^(1/2)] rather than on the normal matrix:
-    // it resolves singular values down to kRankTol instead of sqrt(kRankTol), so square
-    // interpolation systems stay exact even when their normal matrix is too ill-conditioned.
-    if (lambda == 0)
-        return solveMinimumNorm(A, b, inf);
-    Eigen::MatrixXd L;
-    if (R.size() == 0)
-        L = Eigen::MatrixXd::Identity(n, n) * std::sqrt(lambda);
-    else
-    {
-        const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(R);
-        L = (eig.eigenvalues().cwiseMax(0.0) * lambda).cwiseSqrt().asDiagonal() * eig.eigenvectors().transpose();
-    }
-    Eigen::MatrixXd Aug(A.rows() + n, n), bAug(A.rows() + n, b.cols());
-    Aug << A, L;
-    bAug << b, Eigen::MatrixXd::Zero(n, b.cols());
-    return solveMinimumNorm(Aug, bAug, inf);
 }
 
 }}} // namespace cv::microdistort::detail

@@ -25,20 +25,13 @@ struct LinearSolveInfo
     bool usedFallback = false;  //!< Cholesky failed or was ill-conditioned; a rank-revealing solve was used
 };
 
-/** Solves min |A x - b|^2 + lambda * x^T R x (R symmetric PSD, same size as x; empty R = identity).
-    Cholesky (LDLT) on the Jacobi-equilibrated normal equations followed by two steps of iterative
-    refinement with residuals computed from A (this recovers the accuracy lost by squaring the
-    condition number, so square interpolation systems are solved exactly); when LDLT fails or
-    rcond < 1e-12, a complete orthogonal decomposition of the augmented design
-    [A; sqrt(lambda) R^(1/2)] (rank threshold 1e-12 relative to the largest pivot) gives the
-    minimum-norm minimiser in the caller's variables. b may have several columns. Throws on
+/** Solves min |A x - b|^2 + lambda * x^T R x (R symmetric PSD, same size as x; empty R = identity)
+    from its normal equations N = A^T A and rhs = A^T b: LDLT of the Jacobi-equilibrated
+    N + lambda R, or, when that fails or its rcond is below 1e-12, a complete orthogonal
+    decomposition of N + lambda R itself (rank threshold 1e-12 relative to the largest pivot), which
+    gives the minimum-norm minimiser and resolves directions down to 1e-12 of the largest eigenvalue
+    of N (1e-6 of the largest singular value of A). rhs may have several columns. Throws on
     mismatched sizes or lambda < 0. */
-CV_EXPORTS Eigen::MatrixXd solveRegularized(const Eigen::MatrixXd& A, const Eigen::MatrixXd& b, double lambda,
-                                 const Eigen::MatrixXd& R, LinearSolveInfo* info = nullptr);
-
-/** Same, from precomputed normal equations N = A^T A and rhs = A^T b. The fallback factors
-    N + lambda R itself, so it resolves directions down to 1e-12 of the largest eigenvalue of N
-    (1e-6 of the largest singular value of A): prefer solveRegularized() when A is at hand. */
 CV_EXPORTS Eigen::MatrixXd solveNormalRegularized(const Eigen::MatrixXd& N, const Eigen::MatrixXd& rhs, double lambda,
                                        const Eigen::MatrixXd& R, LinearSolveInfo* info = nullptr);
 

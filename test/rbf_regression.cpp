@@ -4,8 +4,11 @@
 
 #include "rbf_regression.hpp"
 #include "../src/rbf.hpp"
+#include "../src/dense_products.hpp"
 
 #include "opencv2/core.hpp"
+
+#include <Eigen/Dense>
 
 #include <cmath>
 #include <limits>
@@ -52,6 +55,43 @@ double meanNearestSpacing(const Eigen::MatrixXd& C)
     return sum / (double)K;
 }
 
+/** min |B x - Y|^2 + lambda x^T R x from the design itself: the library's normal-equation solve,
+    then two steps of iterative refinement with residuals from B, which recover what squaring the
+    condition number lost (square interpolation systems come out exact). When the normal matrix is
+    too ill-conditioned for that, the minimum-norm solution of the augmented design
+    [B; sqrt(lambda) R^(1/2)] (R empty = identity), which resolves singular values down to 1e-12
+    instead of 1e-6 of the largest. */
+Eigen::MatrixXd solveDesignRegularized(const Eigen::MatrixXd& B, const Eigen::MatrixXd& Y, double lambda,
+                                       const Eigen::MatrixXd& R, LinearSolveInfo& info)
+{
+    const Eigen::MatrixXd N = B.transpose() * B;
+    Eigen::MatrixXd x = solveNormalRegularized(N, B.transpose() * Y, lambda, R, &info);
+    if (!info.usedFallback)
+    {
+        for (int step = 0; step < 2; step++)
+        {
+            Eigen::MatrixXd g = B.transpose() * (Y - B * x);
+            if (lambda > 0)
+                g -= lambda * (R.size() == 0 ? x : Eigen::MatrixXd(R * x));
+            x += solveNormalRegularized(N, g, lambda, R);
+        }
+        return x;
+    }
+    const Eigen::Index n = B.cols();
+    Eigen::MatrixXd L = Eigen::MatrixXd::Zero(0, n);
+    if (lambda > 0 && R.size() == 0)
+        L = Eigen::MatrixXd::Identity(n, n) * std::sqrt(lambda);
+    else if (lambda > 0)
+    {
+        const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(R);
+        L = (eig.eigenvalues().cwiseMax(0.0) * lambda).cwiseSqrt().asDiagonal() * eig.eigenvectors().transpose();
+    }
+    Eigen::MatrixXd aug(B.rows() + L.rows(), n), rhs = Eigen::MatrixXd::Zero(B.rows() + L.rows(), Y.cols());
+    aug << B, L;
+    rhs.topRows(B.rows()) = Y;
+    return solveMinimumNormLeastSquares(aug, rhs, 1e-12, info.rank);
+}
+
 } // namespace
 
 void RBFRegression::fit(const Eigen::MatrixXd& X, const Eigen::MatrixXd& Y, const Eigen::MatrixXd& C, const Options& opt)
@@ -94,7 +134,7 @@ void RBFRegression::fit(const Eigen::MatrixXd& X, const Eigen::MatrixXd& Y, cons
     }
 
     LinearSolveInfo info;
-    const Eigen::MatrixXd sol = solveRegularized(B, Y, opt.smoothing, R, &info);
+    const Eigen::MatrixXd sol = solveDesignRegularized(B, Y, opt.smoothing, R, info);
     opt_ = opt;
     eps_ = eps;
     C_ = centres;

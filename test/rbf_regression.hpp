@@ -17,8 +17,9 @@ namespace opencv_test {
 
 /** f: R^dim -> R^m (dim 1 or 2), f(x) = sum_j w_j phi(|x - c_j|) + p(x), sum_j w_j q(c_j) = 0 for
     every tail monomial q. fit() minimises sum_i |f(x_i) - y_i|^2 + smoothing * sum_j |w_j|^2 in the
-    null-space form w = Z a (Z from SideConditionBasis, orthonormal, so |w| = |a|) with
-    solveRegularized(). With centres = data and smoothing = 0 it interpolates; this requires
+    null-space form w = Z a (Z from SideConditionBasis, orthonormal, so |w| = |a|), solved from the
+    design (the library's normal-equation solve, refined with residuals from the design). With
+    centres = data and smoothing = 0 it interpolates; this requires
     tailDegree >= rbfMinTailDegree(kernel) (checked). With fewer centres than data it is a
     ridge-regularised least-squares regression (the ridge acts on the RBF weights only, never on the
     tail, so polynomials of the tail degree are reproduced exactly for any smoothing). */

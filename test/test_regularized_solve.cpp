@@ -12,7 +12,6 @@ namespace opencv_test { namespace {
 using cv::microdistort::detail::LinearSolveInfo;
 using cv::microdistort::detail::solveNormalRegularized;
 using cv::microdistort::detail::solveNormalTruncated;
-using cv::microdistort::detail::solveRegularized;
 using cv::microdistort::detail::solvesWithoutFallback;
 
 Eigen::MatrixXd randomMatrix(RNG& rng, int rows, int cols)
@@ -38,18 +37,13 @@ TEST(Microdistort_RegularizedSolve, exact_on_well_posed_system)
     const Eigen::MatrixXd b = A * xTrue;
 
     LinearSolveInfo info;
-    const Eigen::MatrixXd x = solveRegularized(A, b, 0, Eigen::MatrixXd(), &info);
+    const Eigen::MatrixXd x = solveNormalRegularized(A.transpose() * A, A.transpose() * b, 0, Eigen::MatrixXd(), &info);
     // A random 60 x 9 matrix has cond ~ 3: the normal equations lose nothing measurable.
     EXPECT_LE(relErr(x, xTrue), 1e-12);
     EXPECT_FALSE(info.usedFallback);
     EXPECT_EQ(9, info.rank);
     EXPECT_GT(info.rcond, 1e-3);
     EXPECT_LE(info.rcond, 1.0);
-
-    LinearSolveInfo infoN;
-    const Eigen::MatrixXd xN = solveNormalRegularized(A.transpose() * A, A.transpose() * b, 0, Eigen::MatrixXd(), &infoN);
-    EXPECT_LE(relErr(xN, xTrue), 1e-12);
-    EXPECT_FALSE(infoN.usedFallback);
 }
 
 TEST(Microdistort_RegularizedSolve, ridge_matches_closed_form)
@@ -65,8 +59,6 @@ TEST(Microdistort_RegularizedSolve, ridge_matches_closed_form)
     const Eigen::MatrixXd refI = (N + lambda * Eigen::MatrixXd::Identity(7, 7)).fullPivLu().solve(rhs);
     const Eigen::MatrixXd refR = (N + lambda * R).fullPivLu().solve(rhs);
 
-    EXPECT_LE(relErr(solveRegularized(A, b, lambda, Eigen::MatrixXd()), refI), 1e-12);
-    EXPECT_LE(relErr(solveRegularized(A, b, lambda, R), refR), 1e-12);
     EXPECT_LE(relErr(solveNormalRegularized(N, rhs, lambda, Eigen::MatrixXd()), refI), 1e-12);
     EXPECT_LE(relErr(solveNormalRegularized(N, rhs, lambda, R), refR), 1e-12);
 }
@@ -84,19 +76,13 @@ TEST(Microdistort_RegularizedSolve, rank_deficient_gives_minimum_norm)
     const Eigen::MatrixXd ref = A.jacobiSvd(Eigen::ComputeThinU | Eigen::ComputeThinV).solve(b);
 
     LinearSolveInfo info;
-    const Eigen::MatrixXd x = solveRegularized(A, b, 0, Eigen::MatrixXd(), &info);
+    const Eigen::MatrixXd x = solveNormalRegularized(A.transpose() * A, A.transpose() * b, 0, Eigen::MatrixXd(), &info);
     EXPECT_TRUE(info.usedFallback);
     EXPECT_EQ(5, info.rank);
     EXPECT_LT(info.rcond, 1e-12);
-    EXPECT_LE(relErr(x, ref), 1e-10);
-    EXPECT_LE(std::abs(nullDir.dot(x.col(0))), 1e-10 * x.norm());  // no null-space component
-
-    LinearSolveInfo infoN;
-    const Eigen::MatrixXd xN = solveNormalRegularized(A.transpose() * A, A.transpose() * b, 0, Eigen::MatrixXd(), &infoN);
-    EXPECT_TRUE(infoN.usedFallback);
-    EXPECT_EQ(5, infoN.rank);
     // From the normal matrix the error is ~eps * cond(A)^2 (cond ~ 10 here).
-    EXPECT_LE(relErr(xN, ref), 1e-9);
+    EXPECT_LE(relErr(x, ref), 1e-9);
+    EXPECT_LE(std::abs(nullDir.dot(x.col(0))), 1e-9 * x.norm());  // no null-space component
 }
 
 TEST(Microdistort_RegularizedSolve, downdated_system_gives_no_weight_to_a_direction_it_lost)
@@ -141,7 +127,7 @@ TEST(Microdistort_RegularizedSolve, partial_ridge_rank_deficient_in_unpenalised_
     const double lambda = 0.5;
 
     LinearSolveInfo info;
-    const Eigen::MatrixXd x = solveRegularized(A, b, lambda, R, &info);
+    const Eigen::MatrixXd x = solveNormalRegularized(A.transpose() * A, A.transpose() * b, lambda, R, &info);
     EXPECT_TRUE(info.usedFallback);
     EXPECT_EQ(5, info.rank);
     EXPECT_LE(std::abs(x(4) - x(5)), 1e-10 * x.norm());
@@ -166,32 +152,11 @@ TEST(Microdistort_RegularizedSolve, column_scaling_avoids_fallback)
     const Eigen::MatrixXd b = A * xTrue;
 
     LinearSolveInfo info;
-    const Eigen::MatrixXd x = solveRegularized(A, b, 0, Eigen::MatrixXd(), &info);
+    const Eigen::MatrixXd x = solveNormalRegularized(A.transpose() * A, A.transpose() * b, 0, Eigen::MatrixXd(), &info);
     EXPECT_FALSE(info.usedFallback);
     EXPECT_GT(info.rcond, 1e-3);
     for (int i = 0; i < 5; i++)  // every component to full relative precision, whatever its unit
         EXPECT_NEAR(x(i), xTrue(i), 1e-12 * std::abs(xTrue(i))) << "component " << i;
-}
-
-TEST(Microdistort_RegularizedSolve, ill_conditioned_square_system_stays_exact)
-{
-    // cond(A) = 1e9: the normal matrix (cond 1e18) is rejected, the fallback on A itself still
-    // solves the square system to ~eps * cond(A) in the residual.
-    RNG rng(0x5eed06);
-    const int n = 12;
-    const Eigen::HouseholderQR<Eigen::MatrixXd> qu(randomMatrix(rng, n, n)), qv(randomMatrix(rng, n, n));
-    Eigen::VectorXd sv(n);
-    for (int i = 0; i < n; i++)
-        sv(i) = std::pow(10.0, -9.0 * i / (n - 1));
-    const Eigen::MatrixXd U = qu.householderQ(), V = qv.householderQ();
-    const Eigen::MatrixXd A = U * sv.asDiagonal() * V.transpose();
-    const Eigen::MatrixXd b = randomMatrix(rng, n, 1);
-
-    LinearSolveInfo info;
-    const Eigen::MatrixXd x = solveRegularized(A, b, 0, Eigen::MatrixXd(), &info);
-    EXPECT_TRUE(info.usedFallback);
-    EXPECT_EQ(n, info.rank);
-    EXPECT_LE((A * x - b).cwiseAbs().maxCoeff(), 1e-6 * b.cwiseAbs().maxCoeff());
 }
 
 TEST(Microdistort_RegularizedSolve, fallback_check_agrees_with_the_solve)
@@ -225,11 +190,11 @@ TEST(Microdistort_RegularizedSolve, bad_arguments)
 {
     RNG rng(0x5eed07);
     const Eigen::MatrixXd A = randomMatrix(rng, 10, 3), b = randomMatrix(rng, 10, 1);
-    EXPECT_THROW(solveRegularized(A, b, -1, Eigen::MatrixXd()), cv::Exception);
-    EXPECT_THROW(solveRegularized(A, b, std::numeric_limits<double>::quiet_NaN(), Eigen::MatrixXd()), cv::Exception);
-    EXPECT_THROW(solveRegularized(A, randomMatrix(rng, 9, 1), 0, Eigen::MatrixXd()), cv::Exception);
-    EXPECT_THROW(solveRegularized(A, b, 1, Eigen::MatrixXd::Identity(4, 4)), cv::Exception);
-    EXPECT_THROW(solveRegularized(Eigen::MatrixXd(10, 0), b, 0, Eigen::MatrixXd()), cv::Exception);
+    const Eigen::MatrixXd N = A.transpose() * A, g = A.transpose() * b;
+    EXPECT_THROW(solveNormalRegularized(N, g, -1, Eigen::MatrixXd()), cv::Exception);
+    EXPECT_THROW(solveNormalRegularized(N, g, std::numeric_limits<double>::quiet_NaN(), Eigen::MatrixXd()), cv::Exception);
+    EXPECT_THROW(solveNormalRegularized(N, g, 1, Eigen::MatrixXd::Identity(4, 4)), cv::Exception);
+    EXPECT_THROW(solveNormalRegularized(Eigen::MatrixXd(0, 0), Eigen::MatrixXd(0, 1), 0, Eigen::MatrixXd()), cv::Exception);
     EXPECT_THROW(solveNormalRegularized(randomMatrix(rng, 3, 4), randomMatrix(rng, 3, 1), 0, Eigen::MatrixXd()), cv::Exception);
     EXPECT_THROW(solveNormalRegularized(Eigen::MatrixXd::Identity(3, 3), randomMatrix(rng, 4, 1), 0, Eigen::MatrixXd()), cv::Exception);
 }
