@@ -259,6 +259,41 @@ void cellWeights(const std::vector<int>& g, int n, std::vector<int>& cell, std::
     }
 }
 
+/** Overwrites with exact values the pixels of stddev in the cells of the grid `nodes` (exact values
+    at the pixels gx x gy) that needsRefinement(). */
+void refineSteepCells(const Mat& nodes, const std::vector<int>& gx, const std::vector<int>& gy,
+                      const WeightVariance& weights, const CenterVariance& center, const SelectionSpread& spread,
+                      const Matx33d& Pinv, int P, Mat& stddev)
+{
+    const int nx = (int)gx.size(), ny = (int)gy.size();
+    std::vector<Point> cells;
+    for (int j = 0; j + 1 < ny; j++)
+        for (int i = 0; i + 1 < nx; i++)
+            if (needsRefinement(nodes.at<double>(j, i), nodes.at<double>(j, i + 1), nodes.at<double>(j + 1, i),
+                                nodes.at<double>(j + 1, i + 1)))
+                cells.push_back(Point(i, j));
+    const double cellPixels = UNCERTAINTY_GRID_STEP * (double)UNCERTAINTY_GRID_STEP;
+    parallel_for_(Range(0, (int)cells.size()), [&](const Range& r) {
+        PixelStdDev eval(weights, center, spread, Pinv);
+        std::vector<Point2d> xy;
+        std::vector<double> sd;
+        for (int k = r.start; k < r.end; k++)
+        {
+            const Point c = cells[k];
+            xy.clear();
+            // Half-open cells, the last row and column closed: each pixel written once.
+            const int yEnd = gy[c.y + 1] - (c.y + 2 < ny), xEnd = gx[c.x + 1] - (c.x + 2 < nx);
+            for (int y = gy[c.y]; y <= yEnd; y++)
+                for (int x = gx[c.x]; x <= xEnd; x++)
+                    xy.push_back(Point2d(x, y));
+            sd.resize(xy.size());
+            eval.at(xy.data(), (int)xy.size(), sd.data());
+            for (size_t i = 0; i < xy.size(); i++)
+                stddev.at<float>(cvRound(xy[i].y), cvRound(xy[i].x)) = (float)sd[i];
+        }
+    }, cells.size() * cellPixels * P / 65536.0);
+}
+
 } // namespace
 
 void computeUncertainty(const DistortionModel& model, Size size, const Matx33d& Pinv, OutputArray _stddev,
@@ -328,32 +363,7 @@ void computeUncertainty(const DistortionModel& model, Size size, const Matx33d& 
         }
     }, size.area() / 65536.0);
 
-    std::vector<Point> cells;
-    for (int j = 0; j + 1 < ny; j++)
-        for (int i = 0; i + 1 < nx; i++)
-            if (needsRefinement(nodes.at<double>(j, i), nodes.at<double>(j, i + 1), nodes.at<double>(j + 1, i),
-                                nodes.at<double>(j + 1, i + 1)))
-                cells.push_back(Point(i, j));
-    const double cellPixels = UNCERTAINTY_GRID_STEP * (double)UNCERTAINTY_GRID_STEP;
-    parallel_for_(Range(0, (int)cells.size()), [&](const Range& r) {
-        PixelStdDev eval(weights, center, spread, Pinv);
-        std::vector<Point2d> xy;
-        std::vector<double> sd;
-        for (int k = r.start; k < r.end; k++)
-        {
-            const Point c = cells[k];
-            xy.clear();
-            // Half-open cells, the last row and column closed: each pixel written once.
-            const int yEnd = gy[c.y + 1] - (c.y + 2 < ny), xEnd = gx[c.x + 1] - (c.x + 2 < nx);
-            for (int y = gy[c.y]; y <= yEnd; y++)
-                for (int x = gx[c.x]; x <= xEnd; x++)
-                    xy.push_back(Point2d(x, y));
-            sd.resize(xy.size());
-            eval.at(xy.data(), (int)xy.size(), sd.data());
-            for (size_t i = 0; i < xy.size(); i++)
-                stddev.at<float>(cvRound(xy[i].y), cvRound(xy[i].x)) = (float)sd[i];
-        }
-    }, cells.size() * cellPixels * P / 65536.0);
+    refineSteepCells(nodes, gx, gy, weights, center, spread, Pinv, P, stddev);
 }
 
 }}} // namespace cv::microdistort::detail
