@@ -306,18 +306,24 @@ TEST(Microdistort_Uncertainty, radii_beyond_every_node_leave_the_map_at_the_nois
             }
         ASSERT_GE(imgs.back().size(), 30u);
     }
-    cv::microdistort::GenericDistortion::Params params;
-    params.numControlRadii = 8;   // at (j + 1) / 8 of rho_max: the nodes end at 0.4 of it
-    params.useAsymmetric = false;
-    Ptr<cv::microdistort::GenericDistortion> model = cv::microdistort::GenericDistortion::create(params);
-    model->fit(objs, imgs, sz);
-    Mat sd;
-    model->computeUncertaintyMap(sz, sd);
-    double worst = 0;
-    for (const Point2d& p : all)
-        worst = std::max(worst, (double)sd.at<float>(cvRound(p.y), cvRound(p.x)));
-    SCOPED_TRACE(model->getFitReport());
-    EXPECT_LT(worst, 0.05) << "largest standard deviation at a node (px)";
+    // The quintic's radii beyond the nodes raise the map by orders of magnitude within a few pixels
+    // of the hull's edge.
+    for (int kernel : { (int)cv::microdistort::RBF_CUBIC, (int)cv::microdistort::RBF_QUINTIC })
+    {
+        cv::microdistort::GenericDistortion::Params params;
+        params.radialKernel = kernel;
+        params.numControlRadii = 8;   // out to rho_max: the nodes end at 0.4 of it
+        params.useAsymmetric = false;
+        Ptr<cv::microdistort::GenericDistortion> model = cv::microdistort::GenericDistortion::create(params);
+        model->fit(objs, imgs, sz);
+        Mat sd;
+        model->computeUncertaintyMap(sz, sd);
+        double worst = 0;
+        for (const Point2d& p : all)
+            worst = std::max(worst, (double)sd.at<float>(cvRound(p.y), cvRound(p.x)));
+        SCOPED_TRACE(model->getFitReport());
+        EXPECT_LT(worst, 0.05) << "largest standard deviation at a node (px), radial kernel " << kernel;
+    }
 }
 
 // The map is a standard deviation a user can take at its word: over noise seeds, the frame-free error
