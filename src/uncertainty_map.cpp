@@ -164,7 +164,7 @@ public:
     void at(const Point2d* xy, int n, double* out)
     {
         u_.clear();
-        at_.clear();
+        index_.clear();
         for (int i = 0; i < n; i++)
         {
             out[i] = std::numeric_limits<double>::quiet_NaN();
@@ -172,7 +172,7 @@ public:
             if (outputToIdeal(Pinv_, xy[i].x, xy[i].y, p))
             {
                 u_.push_back(p);
-                at_.push_back(i);
+                index_.push_back(i);
             }
         }
         for (size_t i0 = 0; i0 < u_.size(); i0 += kBlockPoints)
@@ -187,7 +187,7 @@ public:
                     const double s = spread_.at(u_[i0 + i]);
                     v += center_.at(u_[i0 + i], b_.Ji[i], b_.Bx.col(i).data(), b_.By.col(i).data()) + s * s;
                 }
-                out[at_[i0 + i]] = std::sqrt(v);
+                out[index_[i0 + i]] = std::sqrt(v);
             }
         }
     }
@@ -199,7 +199,7 @@ private:
     const Matx33d Pinv_;
     FieldBlock b_;
     std::vector<Point2d> u_;
-    std::vector<int> at_;
+    std::vector<int> index_;
     std::vector<double> var_;
 };
 
