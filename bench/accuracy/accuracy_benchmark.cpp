@@ -58,7 +58,7 @@ const char* keys =
     "{ mode         | table    | comma-separated: table, sweeps, rendered, all (= those three), stress, real, dic }"
     "{ data         | ../shared/data | real mode: the shared data folder (dot-grids/) }"
     "{ images       | all      | real mode: all, or comma-separated dot-grid file names }"
-    "{ families     | all      | stress families: all, or comma-separated radial, centre, decentring, outliers, density, coverage, local }"
+    "{ families     | all      | stress families: all, or comma-separated radial, centre, decentring, outliers, density, coverage, local, smooth }"
     "{ sigma        | 0.05     | node noise sigma for table and the radii/lattice sweeps, px }"
     "{ pitch        | 100      | grid pitch, px (60, 100 and 160 are the sweeps' densities) }"
     "{ width        | 2448     | image width, px }"

@@ -110,6 +110,16 @@ std::vector<Cell> makeCells(cv::Size size, const std::string& families)
         add("coverage", cv::format("%.0f %% of the image", 100 * coverage), makeTruth(TRUTH_BROWN_CONRADY, size)).coverage = coverage;
     for (double width : { 60.0, 100.0, 150.0 })
         add("local", cv::format("bumps %.0f px", width), makeLocalBumpsTruth(size, width, 0x10ca1));
+    // Waves under 1.3 periods over the image: a polynomial field's and a lattice's alike, where the
+    // choice between them rests on the score's small differences. Low noise (a dot detector's) at
+    // two densities, and high noise.
+    const struct { double pitch, sigma; } smooth[] = { { 60, 0.02 }, { 100, 0.02 }, { 100, 0.1 } };
+    for (const auto& w : smooth)
+    {
+        Cell& cell = add("smooth", cv::format("waves %.0f px, sigma %.2f", w.pitch, w.sigma), makeRadialWavesTruth(size));
+        cell.pitch = w.pitch;
+        cell.sigma = w.sigma;
+    }
 
     if (families == "all")
         return cells;
