@@ -18,12 +18,12 @@ namespace {
 // score of a screened size by up to a few per cent.
 const double kScreenSlack = 1e-2;
 
-// The polynomial field must beat the lattice chosen by this fraction to replace it. All of its
-// parameters are free where the lattice's are smoothed, and between the two GCV differs by up to
-// about 0.7 % by chance (measured on waves at sigma 0.1, 500 nodes: the field won by 0.3 % and
-// 0.7 % with 1.18-1.21 times the lattice's error); where the field is the better model it wins
-// by 2-2.7 % (sigma 0.008: 0.83-0.97 times the lattice's error).
-const double kFieldWins = 1e-2;
+// The polynomial field must beat the lattice chosen by kFieldWins / sqrt(nodes) of its score to
+// replace it (0.45 % at 500 nodes, 0.27 % at 1 400, 0.71 % at 200): all of its parameters are free
+// where the lattice's are smoothed, so it wins by chance by a few tenths of a per cent, a spread
+// that falls with the number of nodes, and where it is the better model at low noise it wins by
+// little more (the formulation page has the measurements).
+const double kFieldWins = 0.1;
 
 // Residual degrees of freedom a candidate must leave: the relative spread of the residual sum of
 // squares, sqrt(2 / dof), is 0.5 at 8, and beyond that cross-validation cannot rank candidates
@@ -274,7 +274,8 @@ public:
     Selector(const std::vector<ViewData>& views, const DistortionModel& base, const Theta& start,
              const GenericDistortion::Params& params, double centerPrior, std::string& log)
         : params_(params), imageSize_(base.imageSize), scorer_(views, base, params, centerPrior, log),
-          ranking_(numResiduals(views)), start_(start), oneView_(views.size() == 1)
+          ranking_(numResiduals(views)), start_(start), oneView_(views.size() == 1),
+          fieldMargin_(kFieldWins / std::sqrt(0.5 * numResiduals(views)))
     {}
 
     // Takes cand when the ranking says so.
@@ -347,13 +348,13 @@ public:
         // rcond 1e-14, is no longer its error (noise-free nodes, a fine quintic lattice: GCV
         // 1.2e-4 px against a node RMS of 1.1e-3 px).
         // The polynomial field, last, is refined from the radial fit's parameters (polynomialStage()),
-        // and must beat the choice by kFieldWins.
+        // and must beat the choice by fieldMargin_.
         const ScoredCandidate radial = best;
         best = latticeStages(radial, radii, lattices, kernels[0]);
         for (size_t k = 1; k < kernels.size(); k++)
             takeIfClearlyBetter(best, otherKernel(best, radial.config, radii, lattices, kernels[k]));
         if (params_.polynomialDegree < 0)
-            takeIfClearlyBetter(best, polynomialStage(radial, radii), kFieldWins);
+            takeIfClearlyBetter(best, polynomialStage(radial, radii), fieldMargin_);
         return best;
     }
 
@@ -543,6 +544,7 @@ private:
     CandidateRanking ranking_;
     Theta start_;  // the paper's initialisation
     bool oneView_;
+    double fieldMargin_;   // the polynomial field's margin over the choice (kFieldWins)
 };
 
 } // namespace

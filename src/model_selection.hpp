@@ -20,8 +20,9 @@ namespace detail {
     stages with the thin plate, then the quintic's lattices and radii screened at that choice's
     parameters and its best refined; then (Params::polynomialDegree automatic) the polynomial
     field in place of the lattice, its degrees refined from the radial fit's parameters, taken when
-    it beats the lattice by 1 %. A configuration that leaves fewer than 8 residual degrees of
-    freedom is not a candidate; CandidateRanking decides between two candidates.
+    it beats the lattice by 0.1 / sqrt(nodes) of its score. A configuration that leaves fewer than
+    8 residual degrees of freedom is not a candidate; CandidateRanking decides between two
+    candidates.
     Every radial candidate refits the COD and the homographies from `start`, so rich models are not
     favoured by a start taken from a rich model; its smoothing is chosen on a log grid at its
     parameters, which are then refined at that smoothing until the choice settles. Lattice sizes,

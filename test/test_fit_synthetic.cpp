@@ -184,19 +184,24 @@ TEST(Microdistort_FitRecovery, polynomial_field_is_taken_where_it_fits_better)
 {
     // Waves (under 1.3 periods over the image) are a polynomial's field at low noise; bumps are a
     // lattice's at any noise, and at sigma 0.1 on waves the field's gain is not worth its free
-    // parameters. Where it is not taken the selection is the lattice-only one.
-    const struct { TruthKind kind; double sigma; bool taken; } cases[] = {
-        { TRUTH_RADIAL_WAVES, 0.02, true }, { TRUTH_RADIAL_WAVES, 0.1, false }, { TRUTH_RADIAL_BUMPS, 0.02, false } };
+    // parameters. Where it is not taken the selection is the lattice-only one. The margin falls
+    // with the number of nodes: at a pitch of 60 px (1 358 nodes) a field that scores 0.66 %
+    // better has 0.88 times the lattice's error and is taken; at sigma 0.1 and 500 nodes one that
+    // scores 0.27 % better has 1.09 times its error and is not.
+    const struct { TruthKind kind; double sigma; double pitch; uint64 seed; bool taken; } cases[] = {
+        { TRUTH_RADIAL_WAVES, 0.02, kPitchPx, 0x1001, true }, { TRUTH_RADIAL_WAVES, 0.1, kPitchPx, 0x1001, false },
+        { TRUTH_RADIAL_BUMPS, 0.02, kPitchPx, 0x1001, false }, { TRUTH_RADIAL_WAVES, 0.02, 60, 0x1001 + 3 * 7919, true },
+        { TRUTH_RADIAL_WAVES, 0.1, kPitchPx, 0x1001 + 10 * 7919, false } };
     for (const auto& c : cases)
     {
         const Ptr<DistortionTruth> truth = makeTruth(c.kind);
         GenericDistortion::Params p;
         ASSERT_EQ(-1, p.polynomialDegree);   // automatic by default
-        const Recovery automatic = fitAndScore(*truth, c.sigma, 0x1001, p);
+        const Recovery automatic = fitAndScore(*truth, c.sigma, c.seed, p, c.pitch);
         p.polynomialDegree = 0;
-        const Recovery lattice = fitAndScore(*truth, c.sigma, 0x1001, p);
-        SCOPED_TRACE(cv::format("%s, sigma %.2f: automatic %.6f px (degree %d), lattice only %.6f px (%dx%d)",
-                                truth->name().c_str(), c.sigma, automatic.error.rmsInside,
+        const Recovery lattice = fitAndScore(*truth, c.sigma, c.seed, p, c.pitch);
+        SCOPED_TRACE(cv::format("%s, sigma %.2f, pitch %.0f px: automatic %.6f px (degree %d), lattice only %.6f px (%dx%d)",
+                                truth->name().c_str(), c.sigma, c.pitch, automatic.error.rmsInside,
                                 automatic.model->getPolynomialDegree(), lattice.error.rmsInside,
                                 lattice.model->getControlLattice().width, lattice.model->getControlLattice().height));
         EXPECT_EQ(0, lattice.model->getPolynomialDegree());
