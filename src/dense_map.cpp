@@ -25,6 +25,16 @@ const double kNoSource = -1e6;
 const int kCoarsestShift = 8;
 const int kFinestShift = 3;
 
+/** 2^-s for the cell sizes 2^s: ty by a multiplication (exact) rather than a division. */
+const double kInvCell[kCoarsestShift + 1] = { 1.0, 1.0 / 2, 1.0 / 4, 1.0 / 8, 1.0 / 16, 1.0 / 32, 1.0 / 64, 1.0 / 128, 1.0 / 256 };
+
+/** The map is built in stripes, rows of top-level cells, each with its own lattice and its own
+    choice between the lattice and exact evaluation: the top cell shrinks (not below 32 px) until
+    the image holds this many stripes, so that the threads share the work and each stripe's working
+    memory is small. */
+const int kMinStripes = 8;
+const int kMinStripeShift = 5;
+
 /** Maps of at least this size (bytes) are written with non-temporal stores: they exceed the
     caches, so filling cache lines before overwriting them only costs memory bandwidth. */
 const size_t kStreamMinBytes = (size_t)8 << 20;
@@ -60,37 +70,82 @@ bool latticeAvoidsHorizon(const Matx33d& Pinv, Size size, int shift)
     return pos == 4 || neg == 4;
 }
 
-/** Exact G = D(u(q)) - base(q) at the nodes q = (i h, j h), i = -1..nx+1, j = -1..ny+1, of one
-    level (h = 2^shift; nx, ny cells cover the image; the outer ring gives every cell a centred
-    4 x 4 stencil). Nodes are evaluated on demand and stored in blocks of 16 x 16 nodes allocated
-    when first touched, so that fine levels used around a few points stay small. A node holds NaN
-    until requested, +inf while queued for evaluation. */
+/** The output rows of stripe k, the cell row k of size 2^top; the last stripe also holds the last
+    row of the image when it lies on the lower edge of the last cell row. */
+Range stripeRows(Size size, int top, int k)
+{
+    const int last = latticeCells(size.height, top) - 1;
+    return Range(k << top, k == last ? size.height : (k + 1) << top);
+}
+
+/** Node blocks of the level grids (2 x 16 x 16 doubles each), kept while a thread builds one
+    stripe after another: a stripe's working memory is then allocated, and first touched, once
+    per thread rather than once per stripe. */
+class BlockPool
+{
+public:
+    enum { BLOCK_DOUBLES = 2 * 16 * 16 };
+    /** A block filled with NaN (not thread-safe). */
+    double* acquire()
+    {
+        if (used_ == blocks_.size())
+            blocks_.emplace_back(new double[BLOCK_DOUBLES]);
+        double* b = blocks_[used_++].get();
+        std::fill(b, b + BLOCK_DOUBLES, std::numeric_limits<double>::quiet_NaN());
+        return b;
+    }
+    /** Makes every block available again. */
+    void releaseAll() { used_ = 0; }
+
+private:
+    std::vector<std::unique_ptr<double[]> > blocks_;
+    size_t used_ = 0;
+};
+
+/** Exact G = D(u(q)) - base(q) at the nodes q = (i h, j h), i = -1..nx+1, of node rows
+    j = jFirst..jLast of one level (h = 2^shift; nx, ny cells cover the image; the outer ring gives
+    every cell a centred 4 x 4 stencil). Nodes are evaluated on demand and stored in blocks of
+    16 x 16 nodes taken from the pool when first touched, so that fine levels used around a few
+    points stay small. A node holds NaN until requested, +inf while queued for evaluation. */
 struct LevelGrid
 {
     enum { BLOCK_SHIFT = 4, BLOCK = 1 << BLOCK_SHIFT };
     int nx = 0, ny = 0;
 
     bool ready() const { return !blocks_.empty(); }
-    void init(Size size, int s)
+    void init(Size size, int s, int jFirst, int jLast, BlockPool* pool)
     {
         nx = latticeCells(size.width, s);
         ny = latticeCells(size.height, s);
+        jFirst_ = jFirst;
+        jLast_ = jLast;
+        pool_ = pool;
         blockCols_ = (nx + 3 + BLOCK - 1) >> BLOCK_SHIFT;
-        blocks_.assign((size_t)blockCols_ * ((ny + 3 + BLOCK - 1) >> BLOCK_SHIFT), std::vector<double>());
+        blocks_.assign((size_t)blockCols_ * ((jLast - jFirst + BLOCK) >> BLOCK_SHIFT), nullptr);
     }
-    /** The node, allocating its block (not thread-safe). */
+    /** Forgets the nodes (their blocks go back with the pool's releaseAll()). */
+    void clear()
+    {
+        blocks_.clear();
+        jFirst_ = 0;
+        jLast_ = -1;
+    }
+    /** The node, taking its block from the pool (not thread-safe); j must be one of the grid's rows. */
     double* node(int i, int j)
     {
-        std::vector<double>& b = blocks_[blockIndex(i, j)];
-        if (b.empty())
-            b.assign(2 * BLOCK * BLOCK, std::numeric_limits<double>::quiet_NaN());
-        return &b[offset(i, j)];
+        CV_DbgAssert(j >= jFirst_ && j <= jLast_);
+        double*& b = blocks_[blockIndex(i, j)];
+        if (!b)
+            b = pool_->acquire();
+        return b + offset(i, j);
     }
-    /** The node if its block exists, else null. */
+    /** The node if its row is in the grid and its block exists, else null. */
     const double* find(int i, int j) const
     {
-        const std::vector<double>& b = blocks_[blockIndex(i, j)];
-        return b.empty() ? nullptr : &b[offset(i, j)];
+        if (j < jFirst_ || j > jLast_)
+            return nullptr;
+        const double* b = blocks_[blockIndex(i, j)];
+        return b ? b + offset(i, j) : nullptr;
     }
     bool has(int i, int j) const
     {
@@ -99,11 +154,12 @@ struct LevelGrid
     }
 
 private:
-    size_t blockIndex(int i, int j) const { return (size_t)((j + 1) >> BLOCK_SHIFT) * blockCols_ + ((i + 1) >> BLOCK_SHIFT); }
-    static size_t offset(int i, int j) { return 2 * ((size_t)((j + 1) & (BLOCK - 1)) * BLOCK + ((i + 1) & (BLOCK - 1))); }
+    size_t blockIndex(int i, int j) const { return (size_t)((j - jFirst_) >> BLOCK_SHIFT) * blockCols_ + ((i + 1) >> BLOCK_SHIFT); }
+    size_t offset(int i, int j) const { return 2 * ((size_t)((j - jFirst_) & (BLOCK - 1)) * BLOCK + ((i + 1) & (BLOCK - 1))); }
 
-    int blockCols_ = 0;
-    std::vector<std::vector<double> > blocks_;
+    int blockCols_ = 0, jFirst_ = 0, jLast_ = -1;
+    BlockPool* pool_ = nullptr;
+    std::vector<double*> blocks_;
 };
 
 /** A cell of the adaptive lattice that interpolates: the bicubic in (tx, ty) in [0, 1]^2 of both
@@ -118,7 +174,7 @@ struct Leaf
 };
 
 /** Leaves in chunks of 256: appending never moves the stored ones (a growing vector would copy
-    them, and touch fresh memory, once per doubling). */
+    them, and touch fresh memory, once per doubling); clear() keeps the chunks for the next stripe. */
 class LeafStore
 {
 public:
@@ -127,10 +183,11 @@ public:
     /** Appends one leaf, to be filled through operator[] (not thread-safe; filling is). */
     void grow()
     {
-        if ((size_ & (CHUNK - 1)) == 0)
+        if ((size_ >> CHUNK_SHIFT) == chunks_.size())
             chunks_.emplace_back(new Leaf[CHUNK]);   // default-initialised: every leaf is written before it is read
         size_++;
     }
+    void clear() { size_ = 0; }
     Leaf& operator[](size_t i) { return chunks_[i >> CHUNK_SHIFT][i & (CHUNK - 1)]; }
     const Leaf& operator[](size_t i) const { return chunks_[i >> CHUNK_SHIFT][i & (CHUNK - 1)]; }
 
@@ -196,7 +253,8 @@ const double kPow[4][4] = { { 0, 1, 0, 0 },
                             { 0.5, -1, 0.5, 0 },
                             { -1.0 / 6, 0.5, -0.5, 1.0 / 6 } };
 
-/** Quadtree of lattice cells from 2^kCoarsestShift px down to 2^kFinestShift px. A cell whose
+/** Quadtree of lattice cells over one stripe of the map (a row of cells of the top size, at most
+    2^kCoarsestShift px, down to 2^kFinestShift px). A cell whose
     interpolation error, checked against exact evaluation at its centre and its four edge
     midpoints (nodes of the level below) and at the kernel centres inside it, fits the budget is a
     leaf; otherwise it is split into its four children; a cell of the finest size that still fails
@@ -206,28 +264,26 @@ const double kPow[4][4] = { { 0, 1, 0, 0 },
     matter and the error between the samples was measured up to 1.5 times the sampled one, which
     MAP_SAMPLE_SAFETY covers. Adjacent leaves of different sizes may differ on their common edge by
     up to twice the bound. Memory: the node blocks touched, one Leaf per leaf and 4 ints per split
-    cell; requests are evaluated in batches of at most kMaxQueue nodes. */
+    cell; requests are evaluated in batches of at most kMaxQueue nodes. A stripe's tree depends only
+    on the model and on its own nodes, so the stripes are independent. */
 class AdaptiveLattice
 {
 public:
-    /** Builds the tree; false when exact per-pixel evaluation is needed or cheaper. */
-    bool build(const BatchModel& bm, const DistortionModel& model, const Geometry& geo, Size size, double tolPx);
+    /** Builds the tree of stripe `stripe` (cell row of size 2^top, its rows stripeRows(size, top,
+        stripe)), reusing the memory of the previous build; false when exact per-pixel evaluation
+        costs no more. */
+    bool build(const BatchModel& bm, const DistortionModel& model, const Geometry& geo, Size size, double tolPx,
+               int top, int stripe);
 
-    /** The segments of output row y (the same for every row of its band y >> kFinestShift). */
+    /** The segments of output row y of the stripe (the same for every row of its band y >> kFinestShift). */
     void layoutRow(int y, int width, RowLayout& layout) const;
 
     /** The 8 row-polynomial coefficients of every segment of the layout at row y (zero for the
         segments evaluated exactly). */
     void rowCoefficients(int y, RowLayout& layout) const;
 
-    /** Whether some cells are evaluated exactly. */
-    bool hasExactCells() const { return info_.exactCells > 0; }
-
     /** Statistics of the built tree. */
     MapBuildInfo info() const { return info_; }
-
-    /** Upper bound of the segments of a row. */
-    size_t maxSegments() const { return (size_t)latticeCells(size_.width, kFinestShift); }
 
 private:
     /** Cell states in cells_: a leaf index (>= 0), or one of these; a split cell holds
@@ -246,7 +302,7 @@ private:
     {
         LevelGrid& L = grid(s);
         if (!L.ready())
-            L.init(size_, s);
+            initGrid(s);
         double* g = L.node(i, j);
         if (cvIsNaN(g[0]))
         {
@@ -257,6 +313,8 @@ private:
         }
     }
     void evaluateRequested();
+    /** Allocates level s for the node rows the stripe's cells use (their stencils and check points). */
+    void initGrid(int s);
     /** Requests the 4 x 4 stencils of the active cells of level s and their check points. */
     void requestLevel(int s, const std::vector<Active>& active);
     /** Per active cell of level s, its largest sampled error (err) and, when it fits the budget,
@@ -267,6 +325,7 @@ private:
         splits the others into their children (next) and moves the singular samples into them. */
     void splitLevel(int s, const std::vector<Active>& active, const std::vector<double>& err,
                     const std::vector<int>& leafIndex, std::vector<int>& sampleCell, std::vector<Active>& next);
+    void stencil(int s, int ci, int cj, double G[4][4][2]) const;
     void cellPoly(int s, int ci, int cj, CellPoly& p) const;
     double checkError(int s, int ci, int cj) const;
     void addSingularSamples(const BatchModel& bm, const DistortionModel& model, Size size);
@@ -277,19 +336,25 @@ private:
     const Geometry* geo_ = nullptr;
     Size size_;
     int top_ = kCoarsestShift;
+    int stripe_ = 0;                   //!< cell row of the top level
+    BlockPool pool_;                   //!< the node blocks of grids_
     std::vector<LevelGrid> grids_;     //!< levels kFinestShift - 1 .. top_
-    std::vector<int> cells_;           //!< the top level's cells (row-major), then the children of split cells
+    BlockPool prevPool_;               //!< the node blocks of prevGrids_
+    std::vector<LevelGrid> prevGrids_; //!< the levels of the stripe above when it was the last one built, else empty
+    int builtStripe_ = -1;
+    std::vector<int> cells_;           //!< the stripe's cells of the top level, then the children of split cells
     LeafStore leaves_;
     double tol_ = MAP_INTERP_TOL_PX;
     MapBuildInfo info_;
-    size_t evaluations_ = 0;
+    size_t evaluations_ = 0;           //!< nodes and samples the stripe needs, evaluated or reused
+    size_t reused_ = 0;                //!< nodes copied from prevGrids_
     std::vector<Point2d> singularQ_;   //!< output pixels where the kernels are not smooth (clamped to the image)
     std::vector<Vec2d> singularG_;     //!< exact G there
     std::vector<Point3i> queue_;       //!< requested nodes (i, j, level)
 };
 
 /** Evaluates every requested node not known yet; a node at the position of a known node of a
-    coarser level (both indices even) is copied. */
+    coarser level (both indices even), or known to the stripe built just before, is copied. */
 void AdaptiveLattice::evaluateRequested()
 {
     struct Task { int s, i, j; double* g; };
@@ -312,59 +377,86 @@ void AdaptiveLattice::evaluateRequested()
             g[1] = grid(t).find(a, b)[1];
             continue;
         }
+        // The rows next to the previous stripe: counted as evaluations, so that the choice of
+        // the exact path does not depend on which stripe a thread built before.
+        const double* p = prevGrids_.empty() ? nullptr : prevGrids_[q.z - (kFinestShift - 1)].find(q.x, q.y);
+        if (p && std::isfinite(p[0]))
+        {
+            g[0] = p[0];
+            g[1] = p[1];
+            reused_++;
+            evaluations_++;
+            continue;
+        }
         tasks.push_back(Task{ q.z, q.x, q.y, g });
     }
     queue_.clear();
     const int chunk = 128;
-    const int numChunks = (int)((tasks.size() + chunk - 1) / chunk);
-    parallel_for_(Range(0, numChunks), [&](const Range& r) {
-        double ux[chunk], uy[chunk], bx[chunk], by[chunk], dx[chunk], dy[chunk];
-        for (int c = r.start; c < r.end; c++)
+    double ux[chunk], uy[chunk], bx[chunk], by[chunk], dx[chunk], dy[chunk];
+    for (int t0 = 0; t0 < (int)tasks.size(); t0 += chunk)
+    {
+        const int n = std::min((int)tasks.size() - t0, chunk);
+        for (int k = 0; k < n; k++)
         {
-            const int t0 = c * chunk, n = std::min((int)tasks.size() - t0, chunk);
-            for (int k = 0; k < n; k++)
-            {
-                const Task& t = tasks[t0 + k];
-                const double x = (double)t.i * (1 << t.s), y = (double)t.j * (1 << t.s);
-                Point2d u;
-                outputToIdeal(geo_->Pinv, x, y, u);   // latticeAvoidsHorizon() holds
-                const Point2d b = geo_->base(x, y, u);
-                ux[k] = u.x; uy[k] = u.y; bx[k] = b.x; by[k] = b.y;
-            }
-            evalForwardBatch(*bm_, ux, uy, n, dx, dy, nullptr);
-            for (int k = 0; k < n; k++)
-            {
-                tasks[t0 + k].g[0] = dx[k] - bx[k];
-                tasks[t0 + k].g[1] = dy[k] - by[k];
-            }
+            const Task& t = tasks[t0 + k];
+            const double x = (double)t.i * (1 << t.s), y = (double)t.j * (1 << t.s);
+            Point2d u;
+            outputToIdeal(geo_->Pinv, x, y, u);   // latticeAvoidsHorizon() holds
+            const Point2d b = geo_->base(x, y, u);
+            ux[k] = u.x; uy[k] = u.y; bx[k] = b.x; by[k] = b.y;
         }
-    });
+        evalForwardBatch(*bm_, ux, uy, n, dx, dy, nullptr);
+        for (int k = 0; k < n; k++)
+        {
+            tasks[t0 + k].g[0] = dx[k] - bx[k];
+            tasks[t0 + k].g[1] = dy[k] - by[k];
+        }
+    }
     evaluations_ += tasks.size();
+}
+
+/** The 4 x 4 node stencil of cell (ci, cj) of level s: G[b][a] = node (ci - 1 + a, cj - 1 + b). */
+void AdaptiveLattice::stencil(int s, int ci, int cj, double G[4][4][2]) const
+{
+    const LevelGrid& L = grid(s);
+    for (int b = 0; b < 4; b++)
+    {
+        const double* g = L.find(ci - 1, cj - 1 + b);
+        // The row's nodes are consecutive when they lie in one block.
+        const bool oneBlock = ((ci & (LevelGrid::BLOCK - 1)) <= LevelGrid::BLOCK - 4);
+        for (int a = 0; a < 4; a++)
+        {
+            const double* n = oneBlock ? g + 2 * a : L.find(ci - 1 + a, cj - 1 + b);
+            G[b][a][0] = n[0];
+            G[b][a][1] = n[1];
+        }
+    }
+}
+
+/** Power basis c of the cubic through the values v at t = -1, 0, 1, 2 (c_k = sum_a kPow[k][a] v_a,
+    the zero and unit weights left out), the values `stride` apart. */
+inline void cubicThrough(const double* v, int stride, double c[4])
+{
+    const double v0 = v[0], v1 = v[stride], v2 = v[2 * stride], v3 = v[3 * stride];
+    c[0] = v1;
+    c[1] = kPow[1][0] * v0 + kPow[1][1] * v1 + v2 + kPow[1][3] * v3;
+    c[2] = kPow[2][0] * v0 + kPow[2][1] * v1 + kPow[2][2] * v2;
+    c[3] = kPow[3][0] * v0 + kPow[3][1] * v1 + kPow[3][2] * v2 + kPow[3][3] * v3;
 }
 
 /** The bicubic of cell (ci, cj) of level s from its 4 x 4 node stencil. */
 void AdaptiveLattice::cellPoly(int s, int ci, int cj, CellPoly& p) const
 {
-    const LevelGrid& L = grid(s);
-    double G[4][4][2];   // G[b][a]: stencil node (ci - 1 + a, cj - 1 + b)
-    for (int b = 0; b < 4; b++)
-        for (int a = 0; a < 4; a++)
-        {
-            const double* g = L.find(ci - 1 + a, cj - 1 + b);
-            G[b][a][0] = g[0];
-            G[b][a][1] = g[1];
-        }
+    double G[4][4][2];
+    stencil(s, ci, cj, G);
     p.coefSum = 0;
     for (int c = 0; c < 2; c++)
     {
         double H[4][4];   // H[b][k]: coefficient of tx^k along stencil row b
         for (int b = 0; b < 4; b++)
-            for (int k = 0; k < 4; k++)
-                H[b][k] = kPow[k][0] * G[b][0][c] + kPow[k][1] * G[b][1][c] + kPow[k][2] * G[b][2][c] +
-                          kPow[k][3] * G[b][3][c];
+            cubicThrough(&G[b][0][c], 2, H[b]);
         for (int k = 0; k < 4; k++)
-            for (int l = 0; l < 4; l++)
-                p.A[c][k][l] = kPow[l][0] * H[0][k] + kPow[l][1] * H[1][k] + kPow[l][2] * H[2][k] + kPow[l][3] * H[3][k];
+            cubicThrough(&H[0][k], 4, p.A[c][k]);
         // Whole pixels are exact in float while the base plus them stays below 2^24.
         p.K[c] = std::abs(p.A[c][0][0]) < (1 << 22) ? std::round(p.A[c][0][0]) : 0.0;
         p.A[c][0][0] -= p.K[c];
@@ -381,20 +473,19 @@ void AdaptiveLattice::cellPoly(int s, int ci, int cj, CellPoly& p) const
     (-1, 9, 9, -1) / 16, and at t = 0 and 1 it is the node itself. */
 double AdaptiveLattice::checkError(int s, int ci, int cj) const
 {
-    const LevelGrid& L = grid(s), &F = grid(s - 1);
+    const LevelGrid& F = grid(s - 1);
+    double G[4][4][2];
+    stencil(s, ci, cj, G);
     const double w[4] = { -1.0 / 16, 9.0 / 16, 9.0 / 16, -1.0 / 16 };
     double row[4][2] = {}, col[2][2] = {};   // halfway along stencil rows b; down stencil columns 1, 2
     for (int b = 0; b < 4; b++)
         for (int a = 0; a < 4; a++)
-        {
-            const double* g = L.find(ci - 1 + a, cj - 1 + b);
             for (int c = 0; c < 2; c++)
             {
-                row[b][c] += w[a] * g[c];
+                row[b][c] += w[a] * G[b][a][c];
                 if (a == 1 || a == 2)
-                    col[a - 1][c] += w[b] * g[c];
+                    col[a - 1][c] += w[b] * G[b][a][c];
             }
-        }
     double interp[5][2];   // at the half-cell positions (1, 0), (0, 1), (1, 1), (2, 1), (1, 2)
     for (int c = 0; c < 2; c++)
     {
@@ -433,6 +524,7 @@ void AdaptiveLattice::addSingularSamples(const BatchModel& bm, const DistortionM
 {
     singularQ_.clear();
     singularG_.clear();
+    const Range rows = stripeRows(size, top_, stripe_);
     if (model.asymKernel != RBF_THIN_PLATE && model.asymKernel != RBF_CUBIC &&
         model.asymKernel != RBF_LINEAR && model.asymKernel != RBF_QUINTIC)
         return;
@@ -445,6 +537,8 @@ void AdaptiveLattice::addSingularSamples(const BatchModel& bm, const DistortionM
             continue;
         const Point2d qc(std::min(std::max(q[0] / q[2], 0.0), size.width - 1.0),
                          std::min(std::max(q[1] / q[2], 0.0), size.height - 1.0));
+        if (qc.y < rows.start || qc.y >= rows.end)
+            continue;   // checked by the stripe that holds it
         Point2d u;
         if (!outputToIdeal(geo_->Pinv, qc.x, qc.y, u))
             continue;
@@ -461,10 +555,17 @@ void AdaptiveLattice::addSingularSamples(const BatchModel& bm, const DistortionM
         singularG_.push_back(Vec2d(dx[k] - bx[k], dy[k] - by[k]));
 }
 
+void AdaptiveLattice::initGrid(int s)
+{
+    const int ny = latticeCells(size_.height, s);
+    const int c0 = stripe_ << (top_ - s), c1 = std::min(ny, (stripe_ + 1) << (top_ - s));
+    grid(s).init(size_, s, c0 - 1, c1 + 1, &pool_);
+}
+
 void AdaptiveLattice::requestLevel(int s, const std::vector<Active>& active)
 {
     if (!grid(s).ready())
-        grid(s).init(size_, s);
+        initGrid(s);
     for (const Active& c : active)
     {
         for (int b = -1; b <= 2; b++)
@@ -495,48 +596,29 @@ void AdaptiveLattice::checkLevel(int s, const std::vector<Active>& active, const
         const double ex = p.value(0, tx, ty) - singularG_[k][0], ey = p.value(1, tx, ty) - singularG_[k][1];
         err[sampleCell[k]] = std::max(err[sampleCell[k]], std::sqrt(ex * ex + ey * ey));
     }
-    // The cells are independent: checked at the samples in parallel; a slot is appended (serially)
-    // for each cell they do not reject, whose bicubic is then formed once, in parallel, and kept if
-    // it also fits with its own rounding budget. A slot whose cell fails that (rare: the budget
-    // counts only the fractional part of the constant term) stays unused.
-    std::vector<uchar> maybe(active.size(), 0);
-    parallel_for_(Range(0, (int)active.size()), [&](const Range& r) {
-        for (int a = r.start; a < r.end; a++)
-        {
-            const Active& c = active[a];
-            err[a] = std::max(err[a], checkError(s, c.ci, c.cj));
-            maybe[a] = err[a] <= threshold(0);
-        }
-    }, active.size() / 512.0);
-    const size_t firstLeaf = leaves_.size();
+    // A cell is a leaf when its check points fit the budget left by the rounding of its bicubic
+    // (the bicubic is formed only for the cells that fit the budget without it).
     for (size_t a = 0; a < active.size(); a++)
-        if (maybe[a])
+    {
+        const Active& c = active[a];
+        err[a] = std::max(err[a], checkError(s, c.ci, c.cj));
+        if (!(err[a] <= threshold(0)))
+            continue;
+        CellPoly p;
+        cellPoly(s, c.ci, c.cj, p);
+        if (!(err[a] <= threshold(p.coefSum)))
+            continue;
+        leafIndex[a] = (int)leaves_.size();
+        leaves_.grow();
+        Leaf& leaf = leaves_[(size_t)leafIndex[a]];
+        for (int m = 0; m < 2; m++)
         {
-            leafIndex[a] = (int)leaves_.size();
-            leaves_.grow();
+            leaf.K[m] = (float)p.K[m];
+            for (int k = 0; k < 4; k++)
+                for (int l = 0; l < 4; l++)
+                    leaf.T[l][4 * m + k] = (float)p.A[m][k][l];
         }
-    parallel_for_(Range(0, (int)active.size()), [&](const Range& r) {
-        for (int a = r.start; a < r.end; a++)
-        {
-            if (leafIndex[a] < 0)
-                continue;
-            CellPoly p;
-            cellPoly(s, active[a].ci, active[a].cj, p);
-            if (!(err[a] <= threshold(p.coefSum)))
-            {
-                leafIndex[a] = -1;
-                continue;
-            }
-            Leaf& leaf = leaves_[(size_t)leafIndex[a]];
-            for (int m = 0; m < 2; m++)
-            {
-                leaf.K[m] = (float)p.K[m];
-                for (int k = 0; k < 4; k++)
-                    for (int l = 0; l < 4; l++)
-                        leaf.T[l][4 * m + k] = (float)p.A[m][k][l];
-            }
-        }
-    }, (leaves_.size() - firstLeaf) / 512.0);
+    }
 }
 
 void AdaptiveLattice::splitLevel(int s, const std::vector<Active>& active, const std::vector<double>& err,
@@ -589,37 +671,49 @@ void AdaptiveLattice::splitLevel(int s, const std::vector<Active>& active, const
 }
 
 bool AdaptiveLattice::build(const BatchModel& bm, const DistortionModel& model, const Geometry& geo, Size size,
-                            double tolPx)
+                            double tolPx, int top, int stripe)
 {
     tol_ = tolPx;
     bm_ = &bm;
     geo_ = &geo;
     size_ = size;
-    top_ = kCoarsestShift;
-    while (top_ >= kFinestShift && !latticeAvoidsHorizon(geo.Pinv, size, top_))
-        top_--;   // the node boxes shrink with the step: the finer levels avoid the horizon too
-    if (top_ < kFinestShift)
-        return false;
-    grids_.assign(top_ - kFinestShift + 2, LevelGrid());
+    top_ = top;
+    stripe_ = stripe;
+    // A lattice builds one stripe after another: everything but the memory starts afresh, and the
+    // nodes the stripe shares with the one above are copied when that was built just before.
+    if (builtStripe_ >= 0 && builtStripe_ == stripe - 1)
+    {
+        std::swap(pool_, prevPool_);
+        grids_.swap(prevGrids_);
+    }
+    else
+    {
+        prevGrids_.clear();
+    }
+    builtStripe_ = stripe;
+    reused_ = 0;
+    pool_.releaseAll();
+    grids_.resize(top_ - kFinestShift + 2);
+    for (LevelGrid& g : grids_)
+        g.clear();
+    leaves_.clear();
+    queue_.clear();
+    info_ = MapBuildInfo();
 
     addSingularSamples(bm, model, size);
-    const size_t pixels = (size_t)size.area();
+    const Range rows = stripeRows(size, top_, stripe_);
+    const size_t pixels = (size_t)size.width * rows.size();
     evaluations_ = singularQ_.size();
-    grid(top_).init(size, top_);
+    initGrid(top_);
+    const int nx = grid(top_).nx;
     std::vector<Active> active, next;
-    cells_.assign((size_t)grid(top_).nx * grid(top_).ny, (int)NOT_A_CELL);
-    for (int cj = 0; cj < grid(top_).ny; cj++)
-        for (int ci = 0; ci < grid(top_).nx; ci++)
-            active.push_back(Active{ ci, cj, cj * grid(top_).nx + ci });
+    cells_.assign((size_t)nx, (int)NOT_A_CELL);
+    for (int ci = 0; ci < nx; ci++)
+        active.push_back(Active{ ci, stripe_, ci });
     // Per singular sample, the index in `active` of the cell holding it (-1: none, or a leaf above).
     std::vector<int> sampleCell(singularQ_.size());
     for (size_t k = 0; k < singularQ_.size(); k++)
-    {
-        const double h = 1 << top_;
-        const int ci = std::min((int)(singularQ_[k].x / h), grid(top_).nx - 1);
-        const int cj = std::min((int)(singularQ_[k].y / h), grid(top_).ny - 1);
-        sampleCell[k] = cj * grid(top_).nx + ci;
-    }
+        sampleCell[k] = std::min((int)(singularQ_[k].x / (1 << top_)), nx - 1);
     std::vector<double> err;
     std::vector<int> leafIndex;
     for (int s = top_; !active.empty(); s--)
@@ -632,8 +726,9 @@ bool AdaptiveLattice::build(const BatchModel& bm, const DistortionModel& model, 
         active.swap(next);
     }
     info_.lattice = true;
-    info_.evaluations = evaluations_ + ((size_t)info_.exactCells << (2 * kFinestShift));
-    return info_.evaluations < pixels;
+    const size_t exactPixels = (size_t)info_.exactCells << (2 * kFinestShift);
+    info_.evaluations = evaluations_ - reused_ + exactPixels;
+    return evaluations_ + exactPixels < pixels;
 }
 
 /** Appends the segments of row y inside cell `cell` (column ci, row cj of level s), descending
@@ -670,9 +765,9 @@ void AdaptiveLattice::layoutRow(int y, int width, RowLayout& layout) const
     layout.band = y >> kFinestShift;
     layout.numSegments = 0;
     layout.exactSeg.clear();
-    const int cj = std::min(y >> top_, grid(top_).ny - 1);
+    CV_DbgAssert(stripeRows(size_, top_, stripe_).start <= y && y < stripeRows(size_, top_, stripe_).end);
     for (int ci = 0; ci < grid(top_).nx; ci++)
-        emit(top_, ci, cj, cj * grid(top_).nx + ci, y, layout);
+        emit(top_, ci, stripe_, ci, y, layout);
     layout.segStart[layout.numSegments] = width;
 }
 
@@ -681,7 +776,7 @@ void AdaptiveLattice::rowCoefficients(int y, RowLayout& layout) const
     for (int n = 0; n < layout.numSegments; n++)
     {
         const int s = layout.segShift[n];
-        layout.segTy[n] = (double)(y - (layout.segRow[n] << s)) / (1 << s);
+        layout.segTy[n] = (double)(y - (layout.segRow[n] << s)) * kInvCell[s];
     }
     rowCoefficientsBatch(layout.segT.data(), layout.segTy.data(), layout.numSegments, layout.coef.data());
 }
@@ -786,6 +881,72 @@ void latticeRow(const AdaptiveLattice& lattice, const BatchModel& bm, const Geom
     }
 }
 
+/** Per-thread buffers of the map rows: the exact pixels (4 doubles and 2 floats per pixel of a
+    row) and the segments of the lattice rows. */
+struct MapRowBuffers
+{
+    explicit MapRowBuffers(int width) : exactBuf(4 * (size_t)width), exactXY(2 * (size_t)width)
+    {
+        layout.reserve((size_t)latticeCells(width, kFinestShift));
+    }
+    std::vector<double> exactBuf;
+    std::vector<float> exactXY;
+    RowLayout layout;
+};
+
+/** Writes output rows of the maps, from a stripe's lattice or exactly. */
+struct MapFill
+{
+    const BatchModel* bm;
+    const Geometry* geo;
+    int m1type;
+    Mat* map1;
+    Mat* map2;   //!< empty for CV_32FC2
+    bool stream;
+
+    /** Rows [rows.start, rows.end), interpolated from `lattice` (which covers them) or, when it is
+        null, evaluated exactly. */
+    void rows(const AdaptiveLattice* lattice, const Range& rows, MapRowBuffers& buf) const
+    {
+        const int W = map1->cols;
+        buf.layout.band = -1;
+        for (int y = rows.start; y < rows.end; y++)
+        {
+            const MapRows out = { m1type, map1->ptr(y), map2->empty() ? nullptr : map2->ptr(y), map1->elemSize(),
+                                  map2->empty() ? 0 : map2->elemSize() };
+            if (lattice)
+            {
+                latticeRow(*lattice, *bm, *geo, y, W, buf.layout, buf.exactBuf.data(), buf.exactXY.data(), out, stream);
+            }
+            else
+            {
+                exactPixels(*bm, geo->Pinv, y, 0, W, buf.exactBuf.data(), buf.exactXY.data(), buf.exactXY.data() + W);
+                packMapRow(m1type, buf.exactXY.data(), buf.exactXY.data() + W, W, out.row1, out.row2, stream);
+            }
+        }
+    }
+};
+
+/** The statistics of the whole map from those of its stripes. */
+MapBuildInfo mergeStripes(const std::vector<MapBuildInfo>& stripes)
+{
+    MapBuildInfo all;
+    all.lattice = true;
+    for (const MapBuildInfo& s : stripes)
+    {
+        all.lattice = all.lattice && s.lattice;
+        all.exactStripes += s.exactStripes;
+        all.leaves += s.leaves;
+        all.exactCells += s.exactCells;
+        if (s.leaves > 0)
+            all.finestCell = all.finestCell ? std::min(all.finestCell, s.finestCell) : s.finestCell;
+        all.coarsestCell = std::max(all.coarsestCell, s.coarsestCell);
+        all.evaluations += s.evaluations;
+        all.worstSampledError = std::max(all.worstSampledError, s.worstSampledError);
+    }
+    return all;
+}
+
 /** Largest |Pinv q - q| over the image corners for an affine Pinv, px. */
 double affineShift(const Matx33d& Pinv, Size size)
 {
@@ -839,40 +1000,54 @@ void computeUndistortMaps(const DistortionModel& model, Size size, const Matx33d
     geo.Pinv = Pinv;
     const bool affine = Pinv(2, 0) == 0 && Pinv(2, 1) == 0 && Pinv(2, 2) != 0;
     geo.idealBase = !affine || affineShift(Pinv, size) > kFloatBaseMaxShiftPx;
-    AdaptiveLattice lattice;
-    const bool useLattice = lattice.build(bm, model, geo, size, tolPx);
-    if (info)
-    {
-        *info = useLattice ? lattice.info() : MapBuildInfo();
-        info->idealBase = geo.idealBase;
-    }
+    int top = kCoarsestShift;
+    while (top > kMinStripeShift && latticeCells(size.height, top) < kMinStripes)
+        top--;
+    while (top >= kFinestShift && !latticeAvoidsHorizon(Pinv, size, top))
+        top--;   // the node boxes shrink with the step: the finer levels avoid the horizon too
+    const bool useLattice = top >= kFinestShift;
+    const int stripes = useLattice ? latticeCells(size.height, top) : 0;
 
     const size_t mapBytes = map1.total() * map1.elemSize() + (map2.empty() ? 0 : map2.total() * map2.elemSize());
-    const bool stream = mapBytes >= kStreamMinBytes;
-    parallel_for_(Range(0, size.height), [&](const Range& rows) {
-        const int W = size.width;
-        // Exact pixels: whole rows without the lattice, the exact cells of a row with it.
-        const int exactWidth = !useLattice || lattice.hasExactCells() ? W : 0;
-        std::vector<double> exactBuf(4 * (size_t)exactWidth);
-        std::vector<float> exactXY(2 * (size_t)exactWidth);
-        RowLayout layout;
-        if (useLattice)
-            layout.reserve(lattice.maxSegments());
-        for (int y = rows.start; y < rows.end; y++)
-        {
-            const MapRows out = { m1type, map1.ptr(y), map2.empty() ? nullptr : map2.ptr(y), map1.elemSize(),
-                                  map2.empty() ? 0 : map2.elemSize() };
-            if (useLattice)
+    const MapFill fill = { &bm, &geo, m1type, &map1, &map2, mapBytes >= kStreamMinBytes };
+    if (!useLattice)
+    {
+        parallel_for_(Range(0, size.height), [&](const Range& rows) {
+            MapRowBuffers buf(size.width);
+            fill.rows(nullptr, rows, buf);
+        }, size.area() / 65536.0);
+        if (info)
+            *info = MapBuildInfo();
+    }
+    else
+    {
+        // Each task builds a run of consecutive stripes in one lattice, which reuses its memory
+        // and the nodes each stripe shares with the one above.
+        std::vector<MapBuildInfo> stripeInfo(stripes);
+        parallel_for_(Range(0, stripes), [&](const Range& r) {
+            MapRowBuffers buf(size.width);
+            AdaptiveLattice lattice;
+            for (int k = r.start; k < r.end; k++)
             {
-                latticeRow(lattice, bm, geo, y, W, layout, exactBuf.data(), exactXY.data(), out, stream);
+                const Range rows = stripeRows(size, top, k);
+                if (lattice.build(bm, model, geo, size, tolPx, top, k))
+                {
+                    stripeInfo[k] = lattice.info();
+                    fill.rows(&lattice, rows, buf);
+                }
+                else
+                {
+                    stripeInfo[k].exactStripes = 1;
+                    stripeInfo[k].evaluations = (size_t)size.width * rows.size();
+                    fill.rows(nullptr, rows, buf);
+                }
             }
-            else
-            {
-                exactPixels(bm, Pinv, y, 0, W, exactBuf.data(), exactXY.data(), exactXY.data() + W);
-                packMapRow(m1type, exactXY.data(), exactXY.data() + W, W, out.row1, out.row2, stream);
-            }
-        }
-    }, size.area() / 65536.0);
+        }, std::min(stripes, std::max(1, getNumThreads())));
+        if (info)
+            *info = mergeStripes(stripeInfo);
+    }
+    if (info)
+        info->idealBase = geo.idealBase;
 }
 
 }}} // namespace cv::microdistort::detail

@@ -34,7 +34,8 @@ const double MAP_SAMPLE_SAFETY = 0.5;
 /** What computeUndistortMaps() did (for tests and benchmarks). */
 struct MapBuildInfo
 {
-    bool lattice = false;          //!< interpolated (true) or exact per pixel (false)
+    bool lattice = false;          //!< every stripe interpolated (true), or some or all exact per pixel (false)
+    int exactStripes = 0;          //!< stripes (rows of top-level cells) evaluated exactly per pixel
     bool idealBase = false;        //!< interpolated the displacement from the exact ideal point
     int leaves = 0;                //!< lattice cells used for interpolation
     int exactCells = 0;            //!< cells of the finest size that failed the check: evaluated exactly
@@ -48,9 +49,11 @@ struct MapBuildInfo
     normalised to CV_16SC2, CV_32FC1 or CV_32FC2 and validated by the caller); tolPx is the
     interpolation tolerance, 0 for mapTolerance(size).
 
-    D is evaluated exactly (batched SIMD evaluation) on an adaptive lattice of output pixels and
+    The map is built in stripes of rows, rows of top-level cells (256 px, or smaller so that there
+    are at least 8 stripes, down to 32 px), each independently and in parallel. In a stripe, D is
+    evaluated exactly (batched SIMD evaluation) on an adaptive lattice of output pixels and
     interpolated per pixel by the tensor-product cubic through the 4 x 4 nearest nodes. Cells are
-    squares of 2^k px, from 256 down to 8; a cell is kept when its interpolation error, compared
+    squares of 2^k px, from the top size down to 8; a cell is kept when its interpolation error, compared
     with exact evaluation at its centre and edge midpoints, is at most MAP_SAMPLE_SAFETY times what
     the tolerance leaves after the float rounding of the row polynomial, and split into four
     otherwise (fine cells gather around the singular points of the kernels, e.g. thin-plate
@@ -58,14 +61,15 @@ struct MapBuildInfo
     affine and moves the image by at most 32 px, and otherwise the displacement D(u) - u from the
     exact ideal point u = Pinv q, whose projective division is done per pixel in float64: a
     perspective Pinv stays exact up to the interpolation of the (smooth) displacement. A cell of the
-    finest size (8 px) that still fails is evaluated exactly, pixel by pixel; when the lattice would
-    cross the horizon of P or cost as many evaluations as there are pixels, the whole map is.
+    finest size (8 px) that still fails is evaluated exactly, pixel by pixel; a stripe whose lattice
+    would cost as many evaluations as it has pixels is evaluated exactly, and the whole map is when
+    the lattice would cross the horizon of P.
     CV_16SC2 is encoded from the float value exactly as cv::convertMaps encodes a CV_32FC2 map. A
-    pixel without an ideal point gets a source far outside the image (remap's border). Rows are
-    computed in parallel stripes; the result does not depend on the number of threads.
+    pixel without an ideal point gets a source far outside the image (remap's border). The result
+    does not depend on the number of threads.
     Cost: one exact evaluation per lattice node and about three per leaf (the checks), then a cubic
-    per component and pixel. Extra memory: the node blocks touched (16 bytes per node), 128 bytes
-    per leaf, a few rows per thread. Maps of 8 MB and more are written with non-temporal stores. */
+    per component and pixel. Extra memory, per thread: the node blocks its stripe touches (16 bytes
+    per node), 136 bytes per leaf of the stripe, a few rows. Maps of 8 MB and more are written with non-temporal stores. */
 CV_EXPORTS void computeUndistortMaps(const DistortionModel& model, Size size, const Matx33d& Pinv, int m1type,
                           OutputArray map1, OutputArray map2, MapBuildInfo* info = nullptr,
                           double tolPx = 0);

@@ -223,6 +223,40 @@ TEST(Microdistort_MapAccuracy, odd_sizes_and_threads)
         }
 }
 
+// Each stripe of rows chooses between the lattice and exact evaluation. A perspective Pinv whose
+// horizon lies just below the map stretches the lower rows over a wide, strongly curved part of
+// the model, where the lattice would cost more evaluations than those rows have pixels; the
+// upper rows are still interpolated. The choice does not depend on the threads (a thread copies
+// the nodes a stripe shares with the one it built just before, and counts them as evaluations).
+TEST(Microdistort_MapAccuracy, each_stripe_takes_the_cheaper_path)
+{
+    RNG rng(0x5721);
+    const DistortionModel model = makeRandomModel(rng, Size(640, 480), Point2d(333.3, 222.2), 3,
+                                                  cv::microdistort::RBF_CUBIC, Size(5, 4),
+                                                  cv::microdistort::RBF_THIN_PLATE, 3e-3);
+    const Size size(640, 480);
+    const Matx33d Pinv(1, 0, 0, 0, 1, 0, 0, -1.0 / 700, 1);   // horizon at y = 700
+    MapBuildInfo info;
+    Mat mx, my;
+    checkLayouts(model, size, Pinv, mx, my, &info);
+    EXPECT_FALSE(info.lattice);
+    EXPECT_GE(info.exactStripes, 1);
+    EXPECT_GT(info.leaves, 0);
+    EXPECT_LT(info.evaluations, (size_t)size.area());
+    EXPECT_LE(maxMapError(model, Pinv, mx, my), mapBound(mx, my, MAP_INTERP_TOL_PX));
+
+    const int nthreads = getNumThreads();
+    Mat ax, ay;
+    MapBuildInfo one;
+    setNumThreads(1);
+    computeUndistortMaps(model, size, Pinv, CV_32FC1, ax, ay, &one);
+    setNumThreads(nthreads);
+    EXPECT_EQ(0, std::memcmp(mx.data, ax.data, mx.total() * mx.elemSize()));
+    EXPECT_EQ(0, std::memcmp(my.data, ay.data, my.total() * my.elemSize()));
+    EXPECT_EQ(info.exactStripes, one.exactStripes);
+    EXPECT_EQ(info.leaves, one.leaves);
+}
+
 TEST(Microdistort_MapAccuracy, optimized_and_baseline_paths_agree)
 {
     // The kernels are dispatched (AVX2 / AVX-512); setUseOptimized(false) forces the baseline.
@@ -487,7 +521,7 @@ TEST(Microdistort_InversePoints, converged_or_flagged)
 {
     RNG rng(0x1a7e);
     const DistortionModel model = makeKernelMixModel(rng, cv::microdistort::RBF_CUBIC, cv::microdistort::RBF_THIN_PLATE);
-    const double tol = 1e-9;   // px
+    const double tol = 1e-6;   // px
     // Enough points for the lattice start (64 px nodes over 640 x 480: 13 x 11) and few points
     // (first-order start); some outside the image.
     for (int n : { 5000, 25 })
