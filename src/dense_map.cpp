@@ -566,15 +566,34 @@ void AdaptiveLattice::requestLevel(int s, const std::vector<Active>& active)
 {
     if (!grid(s).ready())
         initGrid(s);
-    for (const Active& c : active)
+    // Siblings (consecutive cells of one 2 x 2 block, a rectangle) share most of their stencils
+    // and check points: the union of theirs is requested once.
+    for (size_t g = 0; g < active.size();)
     {
-        for (int b = -1; b <= 2; b++)
-            for (int a = -1; a <= 2; a++)
-                request(s, c.ci + a, c.cj + b);
-        for (int b = 0; b <= 2; b++)
-            for (int a = 0; a <= 2; a++)
-                if ((a & 1) || (b & 1))   // the centre and the edge midpoints
-                    request(s - 1, 2 * c.ci + a, 2 * c.cj + b);
+        int c0 = active[g].ci, c1 = c0, r0 = active[g].cj, r1 = r0;
+        size_t e = g + 1;
+        for (; e < active.size() && (active[e].ci >> 1) == (active[g].ci >> 1) &&
+               (active[e].cj >> 1) == (active[g].cj >> 1); e++)
+        {
+            c0 = std::min(c0, active[e].ci);
+            c1 = std::max(c1, active[e].ci);
+            r0 = std::min(r0, active[e].cj);
+            r1 = std::max(r1, active[e].cj);
+        }
+        if ((size_t)((c1 - c0 + 1) * (r1 - r0 + 1)) != e - g)
+        {
+            e = g + 1;   // not a rectangle: this cell alone
+            c1 = c0 = active[g].ci;
+            r1 = r0 = active[g].cj;
+        }
+        for (int j = r0 - 1; j <= r1 + 2; j++)
+            for (int i = c0 - 1; i <= c1 + 2; i++)
+                request(s, i, j);
+        for (int j = 2 * r0; j <= 2 * r1 + 2; j++)
+            for (int i = 2 * c0; i <= 2 * c1 + 2; i++)
+                if ((i & 1) || (j & 1))   // the centres and the edge midpoints
+                    request(s - 1, i, j);
+        g = e;
     }
     evaluateRequested();
 }
