@@ -17,6 +17,7 @@
 // 20 000 nodes, single-threaded (no OpenCV counterpart).
 //
 // Usage: microdistort_bench_perf [--repeats=N] [--quick]   (--quick: 2448x2048, 1e5 points, 500 nodes)
+// With OPENCV_CPU_DISABLE=AVX512-SKX in the environment, both sides run without AVX-512.
 
 #include "perf_models.hpp"
 #include "support/truths.hpp"
@@ -226,8 +227,12 @@ int main(int argc, char** argv)
     if (quick)
         sizes = { Size(2448, 2048) };
     std::printf("microdistort side-by-side benchmark: median of %d alternating repeats, ratio = ours / OpenCV\n", repeats);
-    std::printf("OpenCV %s, threads available: %d, model: 6 control radii + 6x5 thin-plate lattice (fitted)\n\n",
+    std::printf("OpenCV %s, threads available: %d, model: 6 control radii + 6x5 thin-plate lattice (fitted)\n",
                 CV_VERSION, allThreads);
+    // The module's kernels and OpenCV's follow the same switch (OPENCV_CPU_DISABLE=AVX512-SKX
+    // measures both without AVX-512).
+    std::printf("SIMD: %s\n\n", checkHardwareSupport(CV_CPU_AVX512_SKX) ? "AVX-512 (SKX)"
+                : checkHardwareSupport(CV_CPU_AVX2) ? "AVX2 (AVX-512 unavailable or disabled)" : "baseline");
 
     std::printf("ratio = wall-clock medians; cpu ratio (1 thread) = medians of the calling thread's CPU time\n");
     std::printf("%-26s %7s %9s %9s %7s %9s %10s\n", "initUndistortRectifyMap", "threads", "ours ms", "opencv ms",
