@@ -110,6 +110,7 @@ private:
 struct LevelGrid
 {
     enum { BLOCK_SHIFT = 4, BLOCK = 1 << BLOCK_SHIFT };
+    static_assert(BlockPool::BLOCK_DOUBLES == 2 * BLOCK * BLOCK, "a pool block holds one block of nodes");
     int nx = 0, ny = 0;
 
     bool ready() const { return !blocks_.empty(); }
