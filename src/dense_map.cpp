@@ -26,7 +26,8 @@ const int kCoarsestShift = 8;
 const int kFinestShift = 3;
 
 /** 2^-s for the cell sizes 2^s: ty by a multiplication (exact) rather than a division. */
-const double kInvCell[kCoarsestShift + 1] = { 1.0, 1.0 / 2, 1.0 / 4, 1.0 / 8, 1.0 / 16, 1.0 / 32, 1.0 / 64, 1.0 / 128, 1.0 / 256 };
+const double kInvCell[kCoarsestShift + 1] = { 1.0,       1.0 / 2,  1.0 / 4,   1.0 / 8,  1.0 / 16,
+                                               1.0 / 32,  1.0 / 64, 1.0 / 128, 1.0 / 256 };
 
 /** The map is built in stripes, rows of top-level cells, each with its own lattice and its own
     choice between the lattice and exact evaluation: the top cell shrinks (not below 32 px) until

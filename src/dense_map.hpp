@@ -34,7 +34,7 @@ const double MAP_SAMPLE_SAFETY = 0.5;
 /** What computeUndistortMaps() did (for tests and benchmarks). */
 struct MapBuildInfo
 {
-    bool lattice = false;          //!< every stripe interpolated (true), or some or all exact per pixel (false)
+    bool lattice = false;          //!< every stripe interpolated (true), or some exact per pixel (false)
     int exactStripes = 0;          //!< stripes (rows of top-level cells) evaluated exactly per pixel
     bool idealBase = false;        //!< interpolated the displacement from the exact ideal point
     int leaves = 0;                //!< lattice cells used for interpolation
@@ -53,10 +53,10 @@ struct MapBuildInfo
     are at least 8 stripes, down to 32 px), each independently and in parallel. In a stripe, D is
     evaluated exactly (batched SIMD evaluation) on an adaptive lattice of output pixels and
     interpolated per pixel by the tensor-product cubic through the 4 x 4 nearest nodes. Cells are
-    squares of 2^k px, from the top size down to 8; a cell is kept when its interpolation error, compared
-    with exact evaluation at its centre and edge midpoints, is at most MAP_SAMPLE_SAFETY times what
-    the tolerance leaves after the float rounding of the row polynomial, and split into four
-    otherwise (fine cells gather around the singular points of the kernels, e.g. thin-plate
+    squares of 2^k px, from the top size down to 8; a cell is kept when its interpolation error,
+    compared with exact evaluation at its centre and edge midpoints, is at most MAP_SAMPLE_SAFETY
+    times what the tolerance leaves after the float rounding of the row polynomial, and split into
+    four otherwise (fine cells gather around the singular points of the kernels, e.g. thin-plate
     centres). The interpolated quantity is the displacement from the pixel itself when Pinv is
     affine and moves the image by at most 32 px, and otherwise the displacement D(u) - u from the
     exact ideal point u = Pinv q, whose projective division is done per pixel in float64: a
@@ -69,7 +69,8 @@ struct MapBuildInfo
     does not depend on the number of threads.
     Cost: one exact evaluation per lattice node and about three per leaf (the checks), then a cubic
     per component and pixel. Extra memory, per thread: the node blocks its stripe touches (16 bytes
-    per node), 136 bytes per leaf of the stripe, a few rows. Maps of 8 MB and more are written with non-temporal stores. */
+    per node), 136 bytes per leaf of the stripe, a few rows. Maps of 8 MB and more are written with
+    non-temporal stores. */
 CV_EXPORTS void computeUndistortMaps(const DistortionModel& model, Size size, const Matx33d& Pinv, int m1type,
                           OutputArray map1, OutputArray map2, MapBuildInfo* info = nullptr,
                           double tolPx = 0);
