@@ -521,7 +521,7 @@ TEST(Microdistort_InversePoints, converged_or_flagged)
 {
     RNG rng(0x1a7e);
     const DistortionModel model = makeKernelMixModel(rng, cv::microdistort::RBF_CUBIC, cv::microdistort::RBF_THIN_PLATE);
-    const double tol = 1e-6;   // px
+    const double tol = 1e-9;   // px
     // Enough points for the lattice start (64 px nodes over 640 x 480: 13 x 11) and few points
     // (first-order start); some outside the image.
     for (int n : { 5000, 25 })
