@@ -297,8 +297,10 @@ private:
     {
         int ci, cj, slot;
     };
-    LevelGrid& grid(int s) { return grids_[s - (kFinestShift - 1)]; }
-    const LevelGrid& grid(int s) const { return grids_[s - (kFinestShift - 1)]; }
+    /** Index of level s in grids_ and prevGrids_. */
+    static size_t levelIndex(int s) { return (size_t)(s - (kFinestShift - 1)); }
+    LevelGrid& grid(int s) { return grids_[levelIndex(s)]; }
+    const LevelGrid& grid(int s) const { return grids_[levelIndex(s)]; }
     /** Queues a node for evaluateRequested() unless known or queued. */
     void request(int s, int i, int j)
     {
@@ -381,7 +383,7 @@ void AdaptiveLattice::evaluateRequested()
         }
         // The rows next to the previous stripe: counted as evaluations, so that the choice of
         // the exact path does not depend on which stripe a thread built before.
-        const double* p = prevGrids_.empty() ? nullptr : prevGrids_[q.z - (kFinestShift - 1)].find(q.x, q.y);
+        const double* p = prevGrids_.empty() ? nullptr : prevGrids_[levelIndex(q.z)].find(q.x, q.y);
         if (p && std::isfinite(p[0]))
         {
             g[0] = p[0];
