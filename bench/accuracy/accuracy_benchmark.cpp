@@ -18,7 +18,8 @@
 //   real      (only when named) the shared real dot grids (--data), 5-fold cross-validation of ours
 //             and every anchor on the module's own detection (real_data.hpp)
 //   dic       (only when named) virtual strain of image correlation on a rigidly translated speckle
-//             plate, raw and corrected each way, from 1 to --views calibration views (dic_strain.hpp)
+//             plate, raw and corrected each way, from 1 to --views calibration views, --trials seeds
+//             from --seed, each checked (dic_strain.hpp)
 // Everything printed is also written as CSV (and the sweeps as PNG plots) into --out.
 
 #include "support/anchors.hpp"
@@ -65,7 +66,7 @@ const char* keys =
     "{ height       | 2048     | image height, px }"
     "{ truths       | all      | truths of the table and rendered modes: all, or comma-separated names }"
     "{ sweep_truths | brown_conrady,radial_bumps,radial_waves | truths of the sweeps }"
-    "{ trials       | 1        | noise realisations per table cell and rendered scenario (metrics averaged) }"
+    "{ trials       | 1        | noise realisations per table cell and rendered scenario (metrics averaged); dic mode: seeds, each checked }"
     "{ views        | 1,2,4,8,16 | dic mode: calibration view counts }"
     "{ strain_radius | 8       | dic mode: strain windows of 2 m x 10 px (DIC grid step 10 px) }"
     "{ seed         | 4        | base random seed }"
@@ -651,6 +652,7 @@ int main(int argc, char** argv)
             dopt.views = views;
             dopt.strainRadius = strainRadius;
             dopt.seed = c.seed;
+            dopt.seeds = c.trials;
             dopt.out = c.out;
             mdbench::runDicStrain(dopt);
         }

@@ -175,14 +175,12 @@ public:
         return s.worst;
     }
 
-    void writeCsv(const std::string& dir) const
+    //! The rows as CSV lines, each led by the seed.
+    void writeCsv(std::ostream& csv, uint64 seed) const
     {
-        cv::utils::fs::createDirectories(dir);
-        std::ofstream csv(cv::utils::fs::join(dir, "dic_strain.csv"));
-        csv << "correction,worst_ue,exx_ue,eyy_ue,exy_ue,valid\n";
         for (const StrainRow& r : rows_)
-            csv << '"' << r.label << "\"," << r.strain.worst << "," << r.strain.rmsExx << "," << r.strain.rmsEyy << ","
-                << r.strain.rmsExy << "," << r.strain.valid << "\n";
+            csv << seed << ",\"" << r.label << "\"," << r.strain.worst << "," << r.strain.rmsExx << ","
+                << r.strain.rmsEyy << "," << r.strain.rmsExy << "," << r.strain.valid << "\n";
     }
 
 private:
@@ -268,39 +266,43 @@ void oursRows(DicBench& bench, const DistortionTruth& truth, const std::vector<S
         bench.strainAtPoints(rawField, oursAtPoints(smooth, smooth->getPlaneProjection(0, o.pitch / kTargetPitch)))));
 }
 
-int printChecks(const DicResults& r, const std::vector<int>& counts)
+//! One check of the acceptance: what it asks, whether it holds, and the values compared.
+struct Check
 {
-    int failed = 0;
-    auto check = [&](bool ok, const std::string& what) {
-        std::printf("  [%s] %s\n", ok ? "pass" : "FAIL", what.c_str());
-        failed += ok ? 0 : 1;
-    };
-    std::printf("checks:\n");
-    check(r.oracleBSpline <= 1.5 * r.control, cv::format("remapBSpline with the truth's map %.1f <= 1.5 x control %.1f",
-                                                         r.oracleBSpline, r.control));
+    std::string what;
+    bool ok;
+    std::string values;
+};
+
+std::vector<Check> checksOf(const DicResults& r, const std::vector<int>& counts)
+{
+    std::vector<Check> checks;
+    checks.push_back(Check{"remapBSpline with the truth's map <= 1.5 x control", r.oracleBSpline <= 1.5 * r.control,
+                           cv::format("%.1f against %.1f", r.oracleBSpline, r.control)});
     if (counts.front() == 1)
     {
-        check(r.oursOneViewBest <= 0.5 * r.openCVBest, cv::format("ours from 1 view %.1f <= 0.5 x OpenCV's best %.1f",
-                                                                  r.oursOneViewBest, r.openCVBest));
-        check(r.oursPointsOne <= r.oursCubicOne, cv::format("ours at the points %.1f <= ours through remap cubic %.1f",
-                                                            r.oursPointsOne, r.oursCubicOne));
+        checks.push_back(Check{"ours from 1 view <= 0.5 x OpenCV's best", r.oursOneViewBest <= 0.5 * r.openCVBest,
+                               cv::format("%.1f against %.1f (%.3f x)", r.oursOneViewBest, r.openCVBest,
+                                          r.oursOneViewBest / r.openCVBest)});
+        checks.push_back(Check{"ours at the points <= ours through remap cubic", r.oursPointsOne <= r.oursCubicOne,
+                               cv::format("%.1f against %.1f", r.oursPointsOne, r.oursCubicOne)});
     }
     for (int quintic = 0; quintic < 2; quintic++)
     {
         const std::vector<double>& v = quintic ? r.quinticByViews : r.oursByViews;
-        const char* which = quintic ? "ours with the quintic lattice" : "ours";
+        const std::string which = quintic ? "ours with the quintic lattice" : "ours";
         std::string values;
         bool falls = true;
         for (size_t i = 0; i < v.size(); i++)
         {
-            values += cv::format("%s%.1f", i ? ", " : "", v[i]);
+            values += cv::format("%s%.2f", i ? ", " : "", v[i]);
             falls = falls && (i == 0 || v[i] <= v[i - 1]);
         }
-        check(falls, cv::format("%s falls with the number of views: %s", which, values.c_str()));
-        check(v.back() <= 2 * r.oracleBest, cv::format("%s from %d views %.1f <= 2 x the truth's best %.1f", which,
-                                                       counts.back(), v.back(), r.oracleBest));
+        checks.push_back(Check{which + " falls with the number of views", falls, values});
+        checks.push_back(Check{cv::format("%s from %d views <= 2 x the truth's best", which.c_str(), counts.back()),
+                               v.back() <= 2 * r.oracleBest, cv::format("%.1f against %.1f", v.back(), r.oracleBest)});
     }
-    return failed;
+    return checks;
 }
 
 std::vector<int> viewCounts(const std::string& list)
@@ -313,16 +315,16 @@ std::vector<int> viewCounts(const std::string& list)
     return counts;
 }
 
-} // namespace
-
-int runDicStrain(const DicStrainOptions& o)
+/** One seed's table: the plate, the image noise and the calibration views all follow o.seed. */
+DicResults runSeed(const DicStrainOptions& o, std::ostream* csv)
 {
     DicBench bench(o);
     const cv::Ptr<DistortionTruth> truth = makeRadialBumpsTruth(o.size);
-    std::printf("\n== DIC virtual strain: %s truth, %d x %d px, plate shifted by (%.1f, %.1f) px, image noise %.2f grey "
-                "+ 8 bits, PSF %.2f px; subsets %d px every %d px, strain windows %d px; calibration nodes every %.0f px, "
-                "sigma %.3f px ==\n", truth->name().c_str(), o.size.width, o.size.height, o.shift.x, o.shift.y,
-                o.noiseGrey, o.psfSigma, 2 * o.subsetRadius + 1, o.step, 2 * o.strainRadius * o.step, o.pitch, o.sigma);
+    std::printf("\n== DIC virtual strain, seed %d: %s truth, %d x %d px, plate shifted by (%.1f, %.1f) px, image noise "
+                "%.2f grey + 8 bits, PSF %.2f px; subsets %d px every %d px, strain windows %d px; calibration nodes "
+                "every %.0f px, sigma %.3f px ==\n", (int)o.seed, truth->name().c_str(), o.size.width, o.size.height,
+                o.shift.x, o.shift.y, o.noiseGrey, o.psfSigma, 2 * o.subsetRadius + 1, o.step,
+                2 * o.strainRadius * o.step, o.pitch, o.sigma);
     std::printf("  %-58s %8s %8s %8s %8s %7s\n", "correction (worst component's RMS strain, microstrain)", "worst", "exx",
                 "eyy", "exy", "/ctrl");
     const dic::SpecklePattern plate = dic::makeSpecklePattern(cv::Size2d(o.size.width, o.size.height), bench.rng());
@@ -346,9 +348,47 @@ int runDicStrain(const DicStrainOptions& o)
     }
     for (size_t i = 0; i < counts.size(); i++)
         oursRows(bench, *truth, views, counts[i], i == 0, raw, rawField, table, r);
-    const int failed = printChecks(r, counts);
+    if (csv)
+        table.writeCsv(*csv, o.seed);
+    return r;
+}
+
+} // namespace
+
+int runDicStrain(const DicStrainOptions& o)
+{
+    CV_CheckGE(o.seeds, 1, "dic mode: at least one seed");
+    std::ofstream csv;
     if (!o.out.empty())
-        table.writeCsv(o.out);
+    {
+        cv::utils::fs::createDirectories(o.out);
+        csv.open(cv::utils::fs::join(o.out, "dic_strain.csv"));
+        csv << "seed,correction,worst_ue,exx_ue,eyy_ue,exy_ue,valid\n";
+    }
+    const std::vector<int> counts = viewCounts(o.views);
+    std::vector<std::vector<Check> > bySeed;
+    for (int k = 0; k < o.seeds; k++)
+    {
+        DicStrainOptions one = o;
+        one.seed = o.seed + (uint64)k;
+        bySeed.push_back(checksOf(runSeed(one, csv.is_open() ? &csv : nullptr), counts));
+        std::printf("checks, seed %d:\n", (int)one.seed);
+        for (const Check& c : bySeed.back())
+            std::printf("  [%s] %s: %s\n", c.ok ? "pass" : "FAIL", c.what.c_str(), c.values.c_str());
+    }
+    // Every seed is its own realisation of plate, noise and views: a check holds when it holds on each.
+    int failed = 0;
+    std::printf("\nchecks over seeds %d to %d:\n", (int)o.seed, (int)o.seed + o.seeds - 1);
+    for (size_t i = 0; i < bySeed[0].size(); i++)
+    {
+        std::string failing;
+        for (int k = 0; k < o.seeds; k++)
+            if (!bySeed[k][i].ok)
+                failing += cv::format("%s%d (%s)", failing.empty() ? "" : "; ", (int)o.seed + k, bySeed[k][i].values.c_str());
+        failed += failing.empty() ? 0 : 1;
+        std::printf("  [%s] %s%s\n", failing.empty() ? "pass" : "FAIL", bySeed[0][i].what.c_str(),
+                    failing.empty() ? ", every seed" : (", fails on seed " + failing).c_str());
+    }
     return failed;
 }
 

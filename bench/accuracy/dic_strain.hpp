@@ -27,16 +27,18 @@ struct DicStrainOptions
     int subsetRadius = 15;          //!< DIC subsets of (2r + 1)^2 px
     int strainRadius = 8;           //!< strain windows of (2m) * step px
     std::string views = "1,2,4,8,16";   //!< calibration view counts
-    uint64 seed = 4;
+    uint64 seed = 4;                //!< the first seed of plate, image noise and calibration views
+    int seeds = 1;                  //!< seeds seed, seed + 1, ..., each a table of its own
     std::string out;                //!< output directory (CSV); empty = none
 };
 
-/** Prints the table (worst component's RMS strain, µε, and each component) and the checks: the
-    module's resampler with the truth's own map <= 1.5 x the undistorted control; ours from one
+/** Prints, for each seed, the table (worst component's RMS strain, µε, and each component) and
+    the checks: the module's resampler with the truth's own map <= 1.5 x the undistorted control; ours from one
     view <= 0.5 x OpenCV's best single-view model, each applied its best way; our point-level
     correction <= our image-level correction with cv::remap INTER_CUBIC; ours falls with the number
-    of views, and from the most views is <= 2 x the truth's own correction.
-    @return the number of failed checks. */
+    of views, and from the most views is <= 2 x the truth's own correction. Then each check over
+    all seeds, with the seeds where it fails and their values.
+    @return the number of checks that fail on at least one seed. */
 int runDicStrain(const DicStrainOptions& options);
 
 } // namespace mdbench
