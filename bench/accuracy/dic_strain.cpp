@@ -315,8 +315,9 @@ std::vector<int> viewCounts(const std::string& list)
     return counts;
 }
 
-/** One seed's table: the plate, the image noise and the calibration views all follow o.seed. */
-DicResults runSeed(const DicStrainOptions& o, std::ostream* csv)
+/** One seed's table for the view counts of o.views: the plate, the image noise and the
+    calibration views all follow o.seed. */
+DicResults runSeed(const DicStrainOptions& o, const std::vector<int>& counts, std::ostream* csv)
 {
     DicBench bench(o);
     const cv::Ptr<DistortionTruth> truth = makeRadialBumpsTruth(o.size);
@@ -334,7 +335,6 @@ DicResults runSeed(const DicStrainOptions& o, std::ostream* csv)
     DicResults r;
     referenceRows(bench, *truth, raw, rawField, plate, table, r);
 
-    const std::vector<int> counts = viewCounts(o.views);
     cv::RNG viewRng(o.seed + 1);
     const std::vector<SyntheticView> views =
         calibrationViews(*truth, o, *std::max_element(counts.begin(), counts.end()), viewRng);
@@ -371,7 +371,7 @@ int runDicStrain(const DicStrainOptions& o)
     {
         DicStrainOptions one = o;
         one.seed = o.seed + (uint64)k;
-        bySeed.push_back(checksOf(runSeed(one, csv.is_open() ? &csv : nullptr), counts));
+        bySeed.push_back(checksOf(runSeed(one, counts, csv.is_open() ? &csv : nullptr), counts));
         std::printf("checks, seed %d:\n", (int)one.seed);
         for (const Check& c : bySeed.back())
             std::printf("  [%s] %s: %s\n", c.ok ? "pass" : "FAIL", c.what.c_str(), c.values.c_str());

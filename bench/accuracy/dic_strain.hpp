@@ -33,11 +33,11 @@ struct DicStrainOptions
 };
 
 /** Prints, for each seed, the table (worst component's RMS strain, µε, and each component) and
-    the checks: the module's resampler with the truth's own map <= 1.5 x the undistorted control; ours from one
-    view <= 0.5 x OpenCV's best single-view model, each applied its best way; our point-level
-    correction <= our image-level correction with cv::remap INTER_CUBIC; ours falls with the number
-    of views, and from the most views is <= 2 x the truth's own correction. Then each check over
-    all seeds, with the seeds where it fails and their values.
+    the checks: the module's resampler with the truth's own map <= 1.5 x the undistorted control;
+    ours from one view <= 0.5 x OpenCV's best single-view model, each applied its best way; our
+    point-level correction <= our image-level correction with cv::remap INTER_CUBIC; ours falls
+    with the number of views, and from the most views is <= 2 x the truth's own correction. Then
+    each check over all seeds, with the seeds where it fails and their values.
     @return the number of checks that fail on at least one seed. */
 int runDicStrain(const DicStrainOptions& options);
 
